@@ -1,0 +1,35 @@
+"""mintraj: minimum-time, jerk-limited trajectories for wheeled mobile robots.
+
+Data flows one way: geometry (:class:`QuinticBezier`, :class:`Line`,
+:class:`Path`) -> sampled path -> speed profile (:func:`min_time_profile`) ->
+:class:`Trajectory` -> scenario studies (racetrack, warehouse) -> reports.
+"""
+
+from __future__ import annotations
+
+from .errors import (
+    ContinuityError,
+    GeometryError,
+    InfeasibleProfileError,
+    LayoutError,
+    LimitsError,
+    MintrajError,
+    PathFileError,
+    TrackError,
+)
+from .limits import Limits
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ContinuityError",
+    "GeometryError",
+    "InfeasibleProfileError",
+    "LayoutError",
+    "Limits",
+    "LimitsError",
+    "MintrajError",
+    "PathFileError",
+    "TrackError",
+    "__version__",
+]

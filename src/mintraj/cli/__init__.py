@@ -1,0 +1,39 @@
+"""The ``mintraj`` command line: parses arguments, calls the library, prints.
+
+Every subcommand lives in a module of its own beside this file; this module
+only gathers them and turns input errors into one line on stderr and exit
+status 2.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ..errors import MintrajError
+
+
+class _Group(click.Group):
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except MintrajError as exc:
+            click.echo(f"mintraj: error: {exc}", err=True)
+            ctx.exit(2)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="mintraj")
+def main() -> None:
+    """Minimum-time, jerk-limited trajectories for wheeled mobile robots."""
+
+
+def _register() -> None:
+    from . import commands  # noqa: F401  (each module adds its command to `main`)
+
+
+_register()
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

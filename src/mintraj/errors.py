@@ -1,0 +1,40 @@
+"""Exceptions raised by mintraj.
+
+Every error a user can cause by bad input is a :class:`MintrajError` (a
+``ValueError``), whose message names the offending value.  The command line
+turns these into one sentence on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+
+class MintrajError(ValueError):
+    """Base class of every input error raised by mintraj."""
+
+
+class GeometryError(MintrajError):
+    """A curve or path cannot be built from the given parameters."""
+
+
+class ContinuityError(GeometryError):
+    """Two path segments do not join with continuous position, heading and curvature."""
+
+
+class PathFileError(MintrajError):
+    """A path file is malformed."""
+
+
+class LimitsError(MintrajError):
+    """A kinematic limit is missing, non-finite or not positive."""
+
+
+class InfeasibleProfileError(MintrajError):
+    """No speed profile satisfies the limits and boundary conditions on this path."""
+
+
+class TrackError(MintrajError):
+    """A racetrack file or corridor is malformed."""
+
+
+class LayoutError(MintrajError):
+    """A warehouse layout is malformed or cannot hold the requested turns."""

@@ -1,0 +1,35 @@
+"""Writing output files completely or not at all."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from os import PathLike
+from typing import IO, Iterator
+
+__all__ = ["atomic_write"]
+
+
+@contextlib.contextmanager
+def atomic_write(
+    file: str | PathLike[str], mode: str = "w", **open_kwargs
+) -> Iterator[IO]:
+    """Open a temporary file beside `file`, and move it into place on success.
+
+    If the body raises, the temporary file is removed and `file` is left as
+    it was: a reader never sees half a file.
+    """
+    target = os.fspath(file)
+    directory = os.path.dirname(os.path.abspath(target))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.basename(target))
+    try:
+        with os.fdopen(fd, mode, **open_kwargs) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise

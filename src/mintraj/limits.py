@@ -1,0 +1,129 @@
+"""Kinematic limits of a wheeled robot: one frozen, validated dataclass."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from os import PathLike
+from typing import Any, Mapping
+
+from .errors import LimitsError
+
+__all__ = ["Limits"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits on speed, acceleration and jerk (paper eq. 2).
+
+    Parameters
+    ----------
+    v_max : float
+        Largest speed, m/s.
+    a_r_max : float
+        Semi-axis of the acceleration ellipse along the normal (radial
+        acceleration ``v**2 * kappa``), m/s^2.
+    a_t_max : float
+        Semi-axis of the acceleration ellipse along the tangent, m/s^2.
+    j_r_max : float
+        Semi-axis of the jerk ellipse along the normal, m/s^3.
+    j_t_max : float
+        Semi-axis of the jerk ellipse along the tangent, m/s^3.
+
+    Raises
+    ------
+    LimitsError
+        If a value is not a finite number greater than zero.
+    """
+
+    v_max: float
+    a_r_max: float
+    a_t_max: float
+    j_r_max: float
+    j_t_max: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                try:
+                    value = float(value)
+                except (TypeError, ValueError):
+                    raise LimitsError(
+                        f"limit {f.name} must be a number, got {value!r}"
+                    ) from None
+            value = float(value)
+            if not math.isfinite(value) or value <= 0.0:
+                raise LimitsError(
+                    f"limit {f.name} must be finite and > 0, got {value!r}"
+                )
+            object.__setattr__(self, f.name, value)
+
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any]) -> "Limits":
+        """Build limits from a mapping with exactly the five field names.
+
+        Raises
+        ------
+        LimitsError
+            If a key is missing or unknown, or a value is invalid.
+        """
+        names = [f.name for f in fields(cls)]
+        unknown = sorted(set(table) - set(names))
+        if unknown:
+            raise LimitsError(
+                f"unknown limit key(s) {', '.join(unknown)}; expected {', '.join(names)}"
+            )
+        missing = [n for n in names if n not in table]
+        if missing:
+            raise LimitsError(f"missing limit key(s) {', '.join(missing)}")
+        return cls(**{n: table[n] for n in names})
+
+    @classmethod
+    def from_toml(cls, file: str | PathLike[str], table: str | None = None) -> "Limits":
+        """Load limits from a TOML file.
+
+        Parameters
+        ----------
+        file : path-like
+            The TOML file.  Its top level holds the five keys, or a table
+            ``[limits]`` does, or the table named by `table`.
+        table : str, optional
+            Name of the table to read (dotted names are not supported).
+
+        Raises
+        ------
+        LimitsError
+            If the file cannot be read or parsed, or the values are invalid.
+        """
+        try:
+            with open(file, "rb") as fh:
+                doc = tomllib.load(fh)
+        except OSError as exc:
+            raise LimitsError(f"cannot read limits file {str(file)!r}: {exc.strerror}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise LimitsError(f"limits file {str(file)!r} is not valid TOML: {exc}") from None
+        if table is not None:
+            if table not in doc or not isinstance(doc[table], dict):
+                raise LimitsError(f"limits file {str(file)!r} has no table [{table}]")
+            doc = doc[table]
+        elif "limits" in doc and isinstance(doc["limits"], dict):
+            doc = doc["limits"]
+        try:
+            return cls.from_mapping(doc)
+        except LimitsError as exc:
+            raise LimitsError(f"limits file {str(file)!r}: {exc}") from None
+
+    def replace(self, **changes: float) -> "Limits":
+        """Return a copy with some values changed (validated again)."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        for key in changes:
+            if key not in values:
+                raise LimitsError(f"unknown limit {key!r}")
+        values.update(changes)
+        return Limits(**values)
+
+    def as_dict(self) -> dict[str, float]:
+        """The five limits as a plain dict (SI units)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
