@@ -1,0 +1,1 @@
+"""Adapters that run mintraj and its peers on the same benchmark case."""
