@@ -17,6 +17,7 @@ from .errors import (
     PathFileError,
     TrackError,
 )
+from .geometry import Line, Path, QuinticBezier, SampledPath, demo_path, dkappa0_for_zero_radial_jerk
 from .limits import Limits
 
 __version__ = "0.1.0"
@@ -26,6 +27,12 @@ __all__ = [
     "GeometryError",
     "InfeasibleProfileError",
     "LayoutError",
+    "Line",
+    "Path",
+    "QuinticBezier",
+    "SampledPath",
+    "demo_path",
+    "dkappa0_for_zero_radial_jerk",
     "Limits",
     "LimitsError",
     "MintrajError",

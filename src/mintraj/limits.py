@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, fields
 from os import PathLike
@@ -46,9 +47,9 @@ class Limits:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                try:
-                    value = float(value)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise LimitsError(f"limit {f.name} must be a number, got {value!r}")
+            value = float(value)
                 except (TypeError, ValueError):
                     raise LimitsError(
                         f"limit {f.name} must be a number, got {value!r}"

@@ -1,0 +1,139 @@
+"""Compiled kernels for polynomial curves in the power basis.
+
+A planar curve of degree 5 is stored as ``coef`` of shape (6, 2) with
+``r(lam) = sum_i coef[i] * lam**i``.  Arc length is integrated with composite
+Gauss-Legendre quadrature; the arc-length inverse uses Newton's method on the
+exact integral, so sampling by arc length is accurate to rounding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(10)
+GL_NODES = np.ascontiguousarray(_GL_NODES)
+GL_WEIGHTS = np.ascontiguousarray(_GL_WEIGHTS)
+
+
+@njit(cache=True)
+def _derivs(coef, lam):
+    """Point and first three derivatives w.r.t. lam at one parameter value."""
+    x0 = 0.0
+    y0 = 0.0
+    x1 = 0.0
+    y1 = 0.0
+    x2 = 0.0
+    y2 = 0.0
+    x3 = 0.0
+    y3 = 0.0
+    # Horner's scheme for the polynomial and its derivatives.
+    for i in range(5, -1, -1):
+        x3 = x3 * lam + 3.0 * x2
+        y3 = y3 * lam + 3.0 * y2
+        x2 = x2 * lam + 2.0 * x1
+        y2 = y2 * lam + 2.0 * y1
+        x1 = x1 * lam + x0
+        y1 = y1 * lam + y0
+        x0 = x0 * lam + coef[i, 0]
+        y0 = y0 * lam + coef[i, 1]
+    return x0, y0, x1, y1, x2, y2, x3, y3
+
+
+@njit(cache=True)
+def speed(coef, lam):
+    """|dr/dlam| at one parameter value."""
+    x1 = 0.0
+    y1 = 0.0
+    for i in range(5, 0, -1):
+        x1 = x1 * lam + i * coef[i, 0]
+        y1 = y1 * lam + i * coef[i, 1]
+    return np.sqrt(x1 * x1 + y1 * y1)
+
+
+@njit(cache=True)
+def _integral(coef, a, b, nodes, weights):
+    half = 0.5 * (b - a)
+    mid = 0.5 * (b + a)
+    total = 0.0
+    for k in range(nodes.shape[0]):
+        total += weights[k] * speed(coef, mid + half * nodes[k])
+    return total * half
+
+
+@njit(cache=True)
+def arclength_table(coef, n_panels, nodes, weights):
+    """Cumulative arc length at ``n_panels + 1`` uniform parameter knots."""
+    lam = np.linspace(0.0, 1.0, n_panels + 1)
+    s = np.zeros(n_panels + 1)
+    for k in range(n_panels):
+        s[k + 1] = s[k] + _integral(coef, lam[k], lam[k + 1], nodes, weights)
+    return lam, s
+
+
+@njit(cache=True)
+def lam_from_s(coef, lam_knots, s_knots, s_query, nodes, weights):
+    """Parameter values at which the curve has the given arc lengths."""
+    n = s_query.shape[0]
+    out = np.empty(n)
+    last = s_knots.shape[0] - 1
+    for q in range(n):
+        s = s_query[q]
+        if s <= 0.0:
+            out[q] = 0.0
+            continue
+        if s >= s_knots[last]:
+            out[q] = 1.0
+            continue
+        k = np.searchsorted(s_knots, s) - 1
+        if k < 0:
+            k = 0
+        if k >= last:
+            k = last - 1
+        a = lam_knots[k]
+        b = lam_knots[k + 1]
+        sa = s_knots[k]
+        sb = s_knots[k + 1]
+        lam = a + (b - a) * (s - sa) / (sb - sa) if sb > sa else a
+        for _ in range(30):
+            f = sa + _integral(coef, a, lam, nodes, weights) - s
+            df = speed(coef, lam)
+            if df <= 0.0:
+                break
+            step = f / df
+            new = lam - step
+            # Keep the iterate inside the bracketing panel.
+            if new < a:
+                new = 0.5 * (a + lam)
+            elif new > b:
+                new = 0.5 * (b + lam)
+            lam = new
+            if abs(step) < 1e-15:
+                break
+        out[q] = lam
+    return out
+
+
+@njit(cache=True)
+def frenet(coef, lam):
+    """x, y, heading, curvature and d(curvature)/ds at parameter values."""
+    n = lam.shape[0]
+    x = np.empty(n)
+    y = np.empty(n)
+    heading = np.empty(n)
+    kappa = np.empty(n)
+    dkappa = np.empty(n)
+    for q in range(n):
+        x0, y0, x1, y1, x2, y2, x3, y3 = _derivs(coef, lam[q])
+        sp2 = x1 * x1 + y1 * y1
+        sp = np.sqrt(sp2)
+        cross = x1 * y2 - y1 * x2
+        x[q] = x0
+        y[q] = y0
+        heading[q] = np.arctan2(y1, x1)
+        kappa[q] = cross / (sp2 * sp)
+        dk_dlam = (x1 * y3 - y1 * x3) / (sp2 * sp) - 3.0 * cross * (
+            x1 * x2 + y1 * y2
+        ) / (sp2 * sp2 * sp)
+        dkappa[q] = dk_dlam / sp
+    return x, y, heading, kappa, dkappa

@@ -1,0 +1,307 @@
+"""Paths: G2-continuous chains of lines and quintic Bézier curves, and their samples."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from os import PathLike
+from typing import Sequence, Union
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import ContinuityError, GeometryError, PathFileError
+from ..io import atomic_write
+from .bezier import QuinticBezier
+from .line import Line
+
+__all__ = ["Path", "SampledPath", "Segment"]
+
+Segment = Union[Line, QuinticBezier]
+
+# Default joint tolerances: what the construction reproduces to rounding,
+# with room for coordinates written to a file and read back.
+POSITION_TOL = 1e-6  # m
+HEADING_TOL = 1e-6  # rad
+CURVATURE_TOL = 1e-6  # 1/m, relative to max(1, |kappa|)
+
+# A guard against a sampling step that would exhaust memory.
+MAX_SAMPLES = 20_000_000
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True, eq=False)
+class SampledPath:
+    """A path sampled at (nearly) uniform arc-length steps.
+
+    Attributes
+    ----------
+    s : numpy.ndarray, shape (N,)
+        Arc length from the start, m; strictly increasing, ``s[0] = 0``.
+    x, y : numpy.ndarray, shape (N,)
+        Position, m.
+    heading : numpy.ndarray, shape (N,)
+        Tangent direction, rad from the +x axis (in (-pi, pi]).
+    curvature : numpy.ndarray, shape (N,)
+        Signed curvature, 1/m.
+    dcurvature : numpy.ndarray, shape (N,)
+        dkappa/ds, 1/m^2.  At a joint where it jumps, the side of larger
+        magnitude (the one that limits the radial jerk more).
+    joint_indices : numpy.ndarray of int, shape (n_segments + 1,)
+        Sample index of every segment boundary, first and last included.
+    path : Path
+        The path that was sampled.
+    """
+
+    s: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    curvature: np.ndarray
+    dcurvature: np.ndarray
+    joint_indices: np.ndarray
+    path: "Path"
+
+    @property
+    def points(self) -> np.ndarray:
+        """Positions as an (N, 2) array, m."""
+        return np.column_stack([self.x, self.y])
+
+    @property
+    def length(self) -> float:
+        """Arc length of the sampled path, m."""
+        return float(self.s[-1])
+
+    def __len__(self) -> int:
+        return int(self.s.shape[0])
+
+
+class Path:
+    """A chain of :class:`Line` and :class:`QuinticBezier` segments.
+
+    Parameters
+    ----------
+    segments : sequence of Line or QuinticBezier
+        At least one segment, in driving order.
+    check : bool, optional
+        Check that every joint is continuous in position, tangent direction
+        and curvature (G2).  Default True.
+    position_tol, heading_tol, curvature_tol : float, optional
+        Tolerances of that check: m, rad, and 1/m relative to
+        ``max(1, |kappa|)``.
+
+    Raises
+    ------
+    GeometryError
+        If there is no segment or an item is not a segment.
+    ContinuityError
+        If a joint is discontinuous; the message names the joint, both
+        values and the tolerance.
+    """
+
+    def __init__(
+        self,
+        segments: Sequence[Segment],
+        *,
+        check: bool = True,
+        position_tol: float = POSITION_TOL,
+        heading_tol: float = HEADING_TOL,
+        curvature_tol: float = CURVATURE_TOL,
+    ) -> None:
+        segs = list(segments)
+        if not segs:
+            raise GeometryError("a path needs at least one segment, got none")
+        for i, seg in enumerate(segs):
+            if not isinstance(seg, (Line, QuinticBezier)):
+                raise GeometryError(
+                    f"segment {i} must be a Line or a QuinticBezier, got {type(seg).__name__}"
+                )
+        self._segments = tuple(segs)
+        if check:
+            for i in range(len(segs) - 1):
+                _check_joint(i, segs[i], segs[i + 1], position_tol, heading_tol, curvature_tol)
+        lengths = np.array([seg.length for seg in segs])
+        self._joint_s = np.concatenate([[0.0], np.cumsum(lengths)])
+        self._joint_s.setflags(write=False)
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The segments, in driving order."""
+        return self._segments
+
+    @property
+    def length(self) -> float:
+        """Total arc length, m."""
+        return float(self._joint_s[-1])
+
+    @property
+    def joint_s(self) -> np.ndarray:
+        """Arc length at every segment boundary, first (0) and last included, m."""
+        return self._joint_s
+
+    def evaluate(self, s: ArrayLike):
+        """Geometry at arc lengths `s`.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Arc lengths from the start, m, in [0, length].
+
+        Returns
+        -------
+        x, y, heading, curvature, dcurvature : numpy.ndarray
+            m, m, rad, 1/m, 1/m^2; each of the shape of ``atleast_1d(s)``.
+        """
+        s_arr = np.atleast_1d(np.asarray(s, dtype=float))
+        if s_arr.ndim != 1:
+            raise GeometryError(f"arc lengths must be a scalar or 1-D array, got shape {s_arr.shape}")
+        tol = 1e-9 * max(1.0, self.length)
+        if not np.all(np.isfinite(s_arr)) or s_arr.min() < -tol or s_arr.max() > self.length + tol:
+            bad = float(s_arr[~(np.isfinite(s_arr) & (s_arr >= -tol) & (s_arr <= self.length + tol))][0])
+            raise GeometryError(
+                f"arc length {bad!r} m is outside the path [0, {self.length!r}] m"
+            )
+        s_arr = np.clip(s_arr, 0.0, self.length)
+        index = np.searchsorted(self._joint_s, s_arr, side="right") - 1
+        index = np.clip(index, 0, len(self._segments) - 1)
+        out = [np.empty_like(s_arr) for _ in range(5)]
+        for i in np.unique(index):
+            mask = index == i
+            local = np.clip(s_arr[mask] - self._joint_s[i], 0.0, self._segments[i].length)
+            for dst, src in zip(out, self._segments[i].evaluate(local)):
+                dst[mask] = src
+        return tuple(out)
+
+    def sample(self, ds: float) -> SampledPath:
+        """Sample the path at (nearly) uniform arc-length steps.
+
+        Each segment of length L is split into ``ceil(L / ds)`` equal steps,
+        so every joint is a sample and no step exceeds `ds`.
+
+        Parameters
+        ----------
+        ds : float
+            Largest arc-length step, m (> 0).
+
+        Returns
+        -------
+        SampledPath
+        """
+        if isinstance(ds, bool) or not isinstance(ds, (int, float, np.floating, np.integer)):
+            raise GeometryError(f"sampling step ds must be a number, got {ds!r}")
+        ds = float(ds)
+        if not math.isfinite(ds) or ds <= 0.0:
+            raise GeometryError(f"sampling step ds must be finite and > 0, got {ds!r} m")
+        counts = [max(1, math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
+        total = sum(counts) + 1
+        if total > MAX_SAMPLES:
+            raise GeometryError(
+                f"sampling step ds = {ds!r} m gives {total} samples on a {self.length:.6g} m "
+                f"path, more than {MAX_SAMPLES}"
+            )
+        s = np.empty(total)
+        cols = [np.empty(total) for _ in range(5)]
+        joints = np.empty(len(self._segments) + 1, dtype=np.int64)
+        start = 0
+        prev_dk_end = 0.0
+        for i, (seg, n) in enumerate(zip(self._segments, counts)):
+            local = np.linspace(0.0, seg.length, n + 1)
+            values = seg.evaluate(local)
+            joints[i] = start
+            s[start : start + n + 1] = self._joint_s[i] + local
+            for dst, src in zip(cols, values):
+                dst[start : start + n + 1] = src
+            if i > 0:
+                # The joint sample holds the larger |dkappa/ds| of its two sides
+                # and the mean curvature (equal to within the joint tolerance).
+                dk_start = values[4][0]
+                if abs(prev_dk_end) > abs(dk_start):
+                    cols[4][start] = prev_dk_end
+                cols[3][start] = 0.5 * (prev_curv_end + values[3][0])
+            prev_dk_end = values[4][-1]
+            prev_curv_end = values[3][-1]
+            start += n
+        joints[-1] = total - 1
+        s[-1] = self.length
+        x, y, heading, curvature, dcurvature = cols
+        if not (np.all(np.isfinite(curvature)) and np.all(np.isfinite(dcurvature))):
+            k = int(np.argmax(~(np.isfinite(curvature) & np.isfinite(dcurvature))))
+            raise GeometryError(
+                f"the path has a cusp (infinite curvature) at arc length {s[k]:.6g} m"
+            )
+        for arr in (s, x, y, heading, curvature, dcurvature, joints):
+            arr.setflags(write=False)
+        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self)
+
+    # ------------------------------------------------------------------ files
+    def to_dict(self) -> dict:
+        """The path-file form: ``{"segments": [...]}``."""
+        return {"segments": [seg.to_dict() for seg in self._segments]}
+
+    def to_json(self, file: str | PathLike[str]) -> None:
+        """Write the path file (JSON, full float precision), atomically."""
+        with atomic_write(file, "w", encoding="utf-8") as fh:
+            json.dump(self.to_dict(), fh, indent=1)
+            fh.write("\n")
+
+    @classmethod
+    def from_dict(cls, doc, *, check: bool = True) -> "Path":
+        """Build a path from the path-file form; see :meth:`from_json`."""
+        from .pathfile import segments_from_document
+
+        return cls(segments_from_document(doc), check=check)
+
+    @classmethod
+    def from_json(cls, file: str | PathLike[str], *, check: bool = True) -> "Path":
+        """Read a path file.
+
+        The format is ``{"segments": [{"type": "line", "start": [x, y],
+        "end": [x, y]}, {"type": "bezier", "control_points": [[x, y], ...6]}]}``
+        in metres.
+
+        Raises
+        ------
+        PathFileError
+            If the file cannot be read or is malformed; the message names
+            the segment and field.
+        ContinuityError
+            If a joint is not G2 (unless ``check=False``).
+        """
+        from .pathfile import read_document
+
+        return cls.from_dict(read_document(file), check=check)
+
+    def __len__(self) -> int:
+        return len(self._segments)
+
+    def __repr__(self) -> str:
+        return f"Path({len(self._segments)} segments, length={self.length:.6g} m)"
+
+
+def _check_joint(i, left, right, position_tol, heading_tol, curvature_tol) -> None:
+    where = f"joint {i} (between segment {i} and segment {i + 1})"
+    p, q = left.end_point, right.start_point
+    gap = float(np.hypot(*(q - p)))
+    if gap > position_tol:
+        raise ContinuityError(
+            f"{where} is not continuous in position: segment {i} ends at {p.tolist()} and "
+            f"segment {i + 1} starts at {q.tolist()} ({gap:.3g} m apart, tolerance {position_tol:g} m)"
+        )
+    h0, h1 = left.end_heading, right.start_heading
+    dh = abs(_wrap(h1 - h0))
+    if dh > heading_tol:
+        raise ContinuityError(
+            f"{where} is not continuous in heading: {h0!r} rad vs {h1!r} rad "
+            f"(difference {dh:.3g} rad, tolerance {heading_tol:g} rad)"
+        )
+    k0, k1 = left.end_curvature, right.start_curvature
+    dk = abs(k1 - k0)
+    if dk > curvature_tol * max(1.0, abs(k0), abs(k1)):
+        raise ContinuityError(
+            f"{where} is not continuous in curvature: {k0!r} 1/m vs {k1!r} 1/m "
+            f"(difference {dk:.3g} 1/m, tolerance {curvature_tol:g} 1/m)"
+        )

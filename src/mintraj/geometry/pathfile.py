@@ -1,0 +1,71 @@
+"""Reading the path-file format, with errors that name the segment and field."""
+
+from __future__ import annotations
+
+import json
+from os import PathLike
+
+import numpy as np
+
+from ..errors import GeometryError, PathFileError
+from .bezier import QuinticBezier
+from .line import Line
+
+
+def read_document(file: str | PathLike[str]):
+    """Parse a path file into a Python object, or raise PathFileError."""
+    try:
+        with open(file, "r", encoding="utf-8") as fh:
+            return json.load(fh)
+    except OSError as exc:
+        raise PathFileError(f"cannot read path file {str(file)!r}: {exc.strerror}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise PathFileError(f"path file {str(file)!r} is not valid JSON: {exc}") from None
+
+
+def _coords(value, shape, where: str) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise PathFileError(f"{where} must be numbers of shape {shape}, got {value!r}") from None
+    if arr.shape != shape:
+        raise PathFileError(f"{where} must have shape {shape}, got {arr.shape}: {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise PathFileError(f"{where} must be finite, got {value!r}")
+    return arr
+
+
+def segments_from_document(doc) -> list:
+    """The segments described by a parsed path file."""
+    if not isinstance(doc, dict) or "segments" not in doc:
+        raise PathFileError('a path file must be a JSON object with a "segments" list')
+    items = doc["segments"]
+    if not isinstance(items, list) or not items:
+        raise PathFileError('"segments" must be a non-empty list')
+    segments = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise PathFileError(f"segment {i} must be an object, got {item!r}")
+        kind = item.get("type")
+        try:
+            if kind == "line":
+                for key in ("start", "end"):
+                    if key not in item:
+                        raise PathFileError(f'segment {i} (line) has no field "{key}"')
+                start = _coords(item["start"], (2,), f'segment {i} (line) field "start"')
+                end = _coords(item["end"], (2,), f'segment {i} (line) field "end"')
+                segments.append(Line(start, end))
+            elif kind == "bezier":
+                if "control_points" not in item:
+                    raise PathFileError(f'segment {i} (bezier) has no field "control_points"')
+                pts = _coords(
+                    item["control_points"], (6, 2), f'segment {i} (bezier) field "control_points"'
+                )
+                segments.append(QuinticBezier(pts))
+            else:
+                raise PathFileError(
+                    f'segment {i} field "type" must be "line" or "bezier", got {kind!r}'
+                )
+        except GeometryError as exc:
+            raise PathFileError(f"segment {i}: {exc}") from None
+    return segments

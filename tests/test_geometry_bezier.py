@@ -1,0 +1,240 @@
+"""QuinticBezier and the paper's construction, against slow independent oracles.
+
+Oracle: de Casteljau evaluation (no power basis, no code of the package) at
+six parameter values; the degree-5 interpolating polynomial through them is
+the curve itself, so its derivatives at the ends are exact up to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from mintraj import GeometryError, QuinticBezier, dkappa0_for_zero_radial_jerk
+
+
+def de_casteljau(points: np.ndarray, lam: float) -> np.ndarray:
+    pts = np.array(points, dtype=float)
+    while len(pts) > 1:
+        pts = (1.0 - lam) * pts[:-1] + lam * pts[1:]
+    return pts[0]
+
+
+def oracle_derivatives(points: np.ndarray, lam0: float):
+    """r, r', r'', r''' at lam0 from de Casteljau samples (exact interpolation)."""
+    nodes = np.linspace(0.0, 1.0, 6)
+    values = np.array([de_casteljau(points, t) for t in nodes])
+    out = []
+    for dim in range(2):
+        poly = np.polynomial.Polynomial.fit(nodes, values[:, dim], 5, domain=[0, 1], window=[0, 1])
+        out.append([poly.deriv(k)(lam0) if k else poly(lam0) for k in range(4)])
+    return [np.array([out[0][k], out[1][k]]) for k in range(4)]
+
+
+def oracle_frame(points, lam0):
+    r, r1, r2, r3 = oracle_derivatives(points, lam0)
+    sp = math.hypot(*r1)
+    cross = r1[0] * r2[1] - r1[1] * r2[0]
+    kappa = cross / sp**3
+    dk_dlam = (r1[0] * r3[1] - r1[1] * r3[0]) / sp**3 - 3 * cross * (r1 @ r2) / sp**5
+    return r, math.atan2(r1[1], r1[0]), kappa, dk_dlam, sp
+
+
+def angle_diff(a, b):
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+construction = st.fixed_dictionaries(
+    {
+        "p0": st.tuples(st.floats(-20, 20), st.floats(-20, 20)),
+        "phi1": st.floats(-math.pi, math.pi),
+        "turn": st.floats(0.15, math.pi - 0.15) | st.floats(-math.pi + 0.15, -0.15),
+        "dist": st.floats(1.0, 10.0),
+        "bearing": st.floats(-1.2, 1.2),
+        "d1f": st.floats(0.1, 0.45),
+        "d5f": st.floats(0.1, 0.45),
+        "kappa0": st.floats(-1.0, 1.0),
+        "kappa5": st.floats(-1.0, 1.0),
+        "dkappa0": st.floats(-3.0, 3.0),
+    }
+)
+
+
+def build(params):
+    p0 = np.array(params["p0"])
+    phi5 = params["phi1"] + params["turn"]
+    heading = params["phi1"] + params["bearing"]
+    p5 = p0 + params["dist"] * np.array([math.cos(heading), math.sin(heading)])
+    d1 = params["d1f"] * params["dist"]
+    d5 = params["d5f"] * params["dist"]
+    curve = QuinticBezier.from_construction(
+        p0, params["phi1"], d1, params["kappa0"], p5, phi5, d5, params["kappa5"],
+        dkappa0=params["dkappa0"],
+    )
+    return curve, p0, p5, phi5, d1, d5
+
+
+@given(construction)
+def test_construction_reproduces_its_parameters(params):
+    curve, p0, p5, phi5, d1, d5 = build(params)
+    pts = curve.control_points
+    r0, h0, k0, dk0, sp0 = oracle_frame(pts, 0.0)
+    r1, h1, k1, _, sp1 = oracle_frame(pts, 1.0)
+    scale = params["dist"]
+    np.testing.assert_allclose(r0, p0, atol=1e-9 * scale)
+    np.testing.assert_allclose(r1, p5, atol=1e-9 * scale)
+    assert angle_diff(h0, params["phi1"]) < 1e-9
+    assert angle_diff(h1, phi5) < 1e-9
+    assert abs(k0 - params["kappa0"]) < 1e-7 * max(1, abs(params["kappa0"]))
+    assert abs(k1 - params["kappa5"]) < 1e-7 * max(1, abs(params["kappa5"]))
+    assert abs(dk0 - params["dkappa0"]) < 1e-6 * max(1.0, abs(params["dkappa0"]), abs(k0) / d1 * 10)
+    # The paper's distances: |P0 P1| = d1, |P4 P5| = d5.
+    assert math.hypot(*(pts[1] - pts[0])) == pytest.approx(d1, rel=1e-12)
+    assert math.hypot(*(pts[5] - pts[4])) == pytest.approx(d5, rel=1e-12)
+    # The curve's own end queries agree with the oracle.
+    assert curve.curvature(0.0) == pytest.approx(k0, rel=1e-8, abs=1e-10)
+    assert curve.curvature(1.0) == pytest.approx(k1, rel=1e-8, abs=1e-10)
+    assert curve.curvature_derivative(0.0) * sp0 == pytest.approx(dk0, rel=1e-7, abs=1e-8)
+
+
+@given(construction, st.floats(0.0, 1.0))
+def test_curve_and_derivatives_match_de_casteljau(params, lam):
+    curve = build(params)[0]
+    pts = curve.control_points
+    expected = oracle_derivatives(pts, lam)
+    scale = float(np.abs(pts).max()) + params["dist"]
+    for order in range(4):
+        np.testing.assert_allclose(
+            curve.curve(lam, order), expected[order], atol=1e-9 * scale * 60**order
+        )
+
+
+def test_curve_vectorised_shapes():
+    curve = QuinticBezier(np.arange(12.0).reshape(6, 2) ** 1.1)
+    assert curve.curve(0.3).shape == (2,)
+    assert curve.curve([0.1, 0.2, 0.3], order=2).shape == (3, 2)
+    assert np.shape(curve.curvature(np.linspace(0, 1, 5))) == (5,)
+    assert isinstance(curve.curvature(0.5), float)
+
+
+@given(construction)
+def test_length_matches_scipy_quad(params):
+    curve = build(params)[0]
+    pts = curve.control_points
+
+    expected, _ = quad(lambda t: math.hypot(*_hodo(pts, t)), 0.0, 1.0, epsabs=0, epsrel=1e-13, limit=200)
+    assert curve.length == pytest.approx(expected, rel=1e-9)
+
+
+def _hodo(points, t):
+    """First derivative by de Casteljau on the hodograph."""
+    return 5.0 * de_casteljau(np.diff(points, axis=0), t)
+
+
+@given(construction, st.floats(0.05, 0.95))
+def test_dkappa_ds_matches_finite_differences_of_curvature(params, lam):
+    curve = build(params)[0]
+    pts = curve.control_points
+    h = 1e-5
+
+    def kappa(t):
+        return oracle_frame(pts, t)[2]
+
+    dk_dlam = (kappa(lam + h) - kappa(lam - h)) / (2 * h)
+    ds_dlam = math.hypot(*_hodo(pts, lam))
+    expected = dk_dlam / ds_dlam
+    got = curve.curvature_derivative(lam)
+    assert got == pytest.approx(expected, rel=1e-4, abs=1e-5 * (1 + abs(kappa(lam))))
+
+
+@given(construction, st.floats(0.0, 1.0))
+def test_points_at_arc_length_have_that_arc_length(params, frac):
+    curve = build(params)[0]
+    pts = curve.control_points
+    s = frac * curve.length
+    lam = float(curve.lam_at(s)[0])
+    travelled, _ = quad(lambda t: math.hypot(*_hodo(pts, t)), 0.0, lam, epsabs=1e-14, epsrel=1e-13, limit=200)
+    assert travelled == pytest.approx(s, rel=1e-9, abs=1e-12)
+
+
+def test_curvature_sign_is_positive_for_left_turns():
+    left = QuinticBezier.from_construction((0, 0), 0.0, 1.0, 0.0, (3, 3), math.pi / 2, 1.0, 0.0)
+    right = QuinticBezier.from_construction((0, 0), 0.0, 1.0, 0.0, (3, -3), -math.pi / 2, 1.0, 0.0)
+    assert left.curvature(0.5) > 0
+    assert right.curvature(0.5) < 0
+
+
+def test_control_points_is_a_copy():
+    curve = QuinticBezier(np.random.default_rng(0).random((6, 2)))
+    pts = curve.control_points
+    pts[:] = 0
+    assert not np.allclose(curve.control_points, 0)
+
+
+def test_dkappa0_for_zero_radial_jerk_zeroes_radial_jerk():
+    kappa0, d1, v, a_t = 0.4, 0.7, 1.2, 0.5
+    dk_dlam = dkappa0_for_zero_radial_jerk(kappa0, d1, v, a_t)
+    curve = QuinticBezier.from_construction((0, 0), 0.3, d1, kappa0, (4, 3), 1.4, 0.9, -0.2, dk_dlam)
+    dk_ds = curve.curvature_derivative(0.0)
+    radial_jerk = 3 * v * a_t * kappa0 + v**3 * dk_ds
+    assert abs(radial_jerk) < 1e-9
+
+
+def test_parallel_lines_raise_naming_the_angles():
+    with pytest.raises(GeometryError, match=r"phi1 = 0\.3 rad and phi5 = 0\.3 rad are equal"):
+        QuinticBezier.from_construction((0, 0), 0.3, 1.0, 0.5, (5, 2), 0.3, 1.0, 0.0)
+    with pytest.raises(GeometryError, match="opposite"):
+        QuinticBezier.from_construction((0, 0), 0.0, 1.0, 0.2, (0, 2), math.pi, 1.0, 0.2)
+
+
+def test_coincident_lines_choose_the_documented_point():
+    # A straight "curve": both lines of P3 are the x-axis.
+    curve = QuinticBezier.from_construction((0, 0), 0.0, 1.0, 0.0, (6, 0), 0.0, 1.0, 0.0)
+    pts = curve.control_points
+    p2, p4 = pts[2], pts[4]
+    np.testing.assert_allclose(pts[3], [(p2[0] + p4[0]) / 2, 0.0], atol=1e-12)
+    assert curve.curvature(0.5) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"d1": 0.0}, r"d1 must be > 0, got 0\.0"),
+        ({"d5": -1.0}, r"d5 must be > 0, got -1\.0"),
+        ({"kappa0": float("nan")}, r"kappa0 must be finite, got nan"),
+        ({"phi5": float("inf")}, r"phi5 must be finite, got inf"),
+        ({"p0": (0, 0, 0)}, r"p0 must be a point \[x, y\] of shape \(2,\), got shape \(3,\)"),
+        ({"p5": "x"}, r"p5 must be a point"),
+    ],
+)
+def test_construction_rejects_bad_values(kwargs, message):
+    args = dict(p0=(0, 0), phi1=0.0, d1=1.0, kappa0=0.0, p5=(3, 3), phi5=1.5, d5=1.0, kappa5=0.0)
+    args.update(kwargs)
+    with pytest.raises(GeometryError, match=message):
+        QuinticBezier.from_construction(**args)
+
+
+@pytest.mark.parametrize(
+    "points, message",
+    [
+        (np.zeros((5, 2)), r"needs 6 control points of shape \(6, 2\), got an array of shape \(5, 2\)"),
+        (np.array([[0, 0]] * 5 + [[np.nan, 1]]), r"control point P5 has a non-finite coordinate"),
+        (np.ones((6, 2)), r"all six control points coincide"),
+    ],
+)
+def test_bad_control_points(points, message):
+    with pytest.raises(GeometryError, match=message):
+        QuinticBezier(points)
+
+
+def test_bad_lam_and_order():
+    curve = QuinticBezier(np.random.default_rng(1).random((6, 2)))
+    with pytest.raises(GeometryError, match=r"lam must lie in \[0, 1\], got 1\.5"):
+        curve.curve(1.5)
+    with pytest.raises(GeometryError, match="order must be 0, 1, 2 or 3, got 4"):
+        curve.curve(0.5, order=4)
