@@ -50,11 +50,6 @@ class Limits:
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise LimitsError(f"limit {f.name} must be a number, got {value!r}")
             value = float(value)
-                except (TypeError, ValueError):
-                    raise LimitsError(
-                        f"limit {f.name} must be a number, got {value!r}"
-                    ) from None
-            value = float(value)
             if not math.isfinite(value) or value <= 0.0:
                 raise LimitsError(
                     f"limit {f.name} must be finite and > 0, got {value!r}"
