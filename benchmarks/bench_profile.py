@@ -104,8 +104,9 @@ def run_row(make, case: Case, lim: BenchLimits, cfg, slow: bool = False,
     try:
         outcome = (prep.quality or prep.run)()
         if slow:
+            # the outcome call above was the warm-up
             timing = measure(prep.run, budget_s=0.0, min_reps=cfg.slow_reps,
-                             max_reps=cfg.slow_reps, warmup=1)
+                             max_reps=cfg.slow_reps, warmup=0)
         else:
             timing = measure(prep.run, budget_s=cfg.budget, min_reps=cfg.min_reps,
                              max_reps=cfg.max_reps, warmup=cfg.warmup)
@@ -300,14 +301,17 @@ def coldstart_lines(cs: dict) -> list[str]:
         if "error" in d:
             lines.append(f"{what}: failed: {d['error']}")
             continue
-        lines.append(f"{what}: import mintraj {d['import_s']:.2f} s; first min_time_profile call "
+        lines.append(f"{what}: import mintraj {d['import_s']:.2f} s; sample the path to N samples (bisection, ~60 samplings) "
+                     f"{d['sample_path_s']:.3f} s; first min_time_profile call "
                      f"{d['first_call_s']:.3f} s, second {d['second_call_s'] * 1e3:.3g} ms; "
                      f"numba cache misses {d['cache_misses']} (compiles), hits {d['cache_hits']}, "
                      f"in {d['jit_functions']} jitted functions; whole process {d['process_wall_s']:.2f} s")
     if "cold" in cs and "warm" in cs and "error" not in cs["cold"] and "error" not in cs["warm"]:
         c, w = cs["cold"], cs["warm"]
-        lines.append(f"numba compile time of a cold start ~ {c['first_call_s'] - w['first_call_s']:.2f} s "
-                     f"(first call, cold minus warm process); second process compiled again: "
+        prof = c['first_call_s'] - w['first_call_s']
+        both = prof + c['sample_path_s'] - w['sample_path_s']
+        lines.append(f"numba compile time of a cold start: profile {prof:.2f} s, profile + geometry "
+                     f"{both:.2f} s (cold minus warm process); second process compiled again: "
                      f"{'NO' if w['cache_misses'] == 0 else 'YES (' + str(w['cache_misses']) + ' misses)'}")
     cli = cs.get("cli", {})
     if "error" in cli:

@@ -48,7 +48,9 @@ def main() -> None:
     from peers import mintraj_peer
     from peers.case import PAPER_LIMITS, curved_case
 
-    case = curved_case(kind, n)
+    tc = time.perf_counter()
+    case = curved_case(kind, n)  # sampling the path compiles the geometry kernels
+    t_case = time.perf_counter() - tc
     lim = mintraj_peer.limits(PAPER_LIMITS)
     t1 = time.perf_counter()
     traj = mintraj.min_time_profile(case.sampled, lim)
@@ -56,7 +58,7 @@ def main() -> None:
     t2 = time.perf_counter()
     mintraj.min_time_profile(case.sampled, lim)
     t_second = time.perf_counter() - t2
-    out = {"import_s": t_import, "first_call_s": t_first, "second_call_s": t_second,
+    out = {"import_s": t_import, "sample_path_s": t_case, "first_call_s": t_first, "second_call_s": t_second,
            "duration_s": float(traj.duration), "numba_cache_dir": os.environ.get("NUMBA_CACHE_DIR")}
     out.update(numba_stats())
     print(json.dumps(out))
