@@ -33,7 +33,7 @@ if os.path.join(REPO, "src") not in sys.path:
     sys.path.insert(1, os.path.join(REPO, "src"))
 
 from peers import copp_peer, mintraj_peer, ruckig_peer, toppra_peer, tph_peer  # noqa: E402
-from peers.base import Outcome, Prepared, accel_ellipse_on_grid  # noqa: E402
+from peers.base import Outcome, Prepared, accel_ellipse_on_grid, jerk_ellipse_on_grid  # noqa: E402
 from peers.case import PAPER_LIMITS, BenchLimits, Case, curved_case, line_case  # noqa: E402
 
 
@@ -77,6 +77,7 @@ class Row:
     timing: Timing | None = None
     outcome: Outcome | None = None
     grid_check: float | None = None
+    grid_jerk: float | None = None
     error: str | None = None
     reference: bool = False
 
@@ -118,6 +119,8 @@ def run_row(make, case: Case, lim: BenchLimits, cfg, slow: bool = False,
     row.timing, row.outcome = timing, outcome
     if outcome.v is not None:
         row.grid_check = accel_ellipse_on_grid(case, outcome.v, lim, outcome.a_t)
+        if outcome.a_t is not None and outcome.jerk_limited:
+            row.grid_jerk = jerk_ellipse_on_grid(case, outcome.v, outcome.a_t, lim)
     print(f"  measured {row.label}: median {timing.median_s * 1e3:.4g} ms over {timing.reps} calls, "
           f"travel time {outcome.duration:.5f} s", file=sys.stderr, flush=True)
     return row
@@ -250,12 +253,12 @@ def fmt_ms(x: float | None) -> str:
 
 def section_table(sec: Section) -> tuple[list[str], list[list[str]], list[str]]:
     headers = ["solver", "median ms", "p90 ms", "calls", "x mintraj time", "travel time s",
-               "vs mintraj", "max grid accel", "jerk-limited"]
+               "vs mintraj", "max grid accel", "max grid jerk", "jerk-limited"]
     ref = next((r for r in sec.rows if r.reference and r.timing), None)
     body, notes = [], []
     for r in sec.rows:
         if r.error:
-            body.append([r.label, "-", "-", "-", "-", "-", "-", "-", "-"])
+            body.append([r.label] + ["-"] * (len(headers) - 1))
             notes.append(f"{r.label}: {r.error}")
             continue
         t, o = r.timing, r.outcome
@@ -269,6 +272,7 @@ def section_table(sec: Section) -> tuple[list[str], list[list[str]], list[str]]:
         body.append([r.label, fmt_ms(t.median_s), fmt_ms(t.p90_s), str(t.reps), ratio,
                      f"{o.duration:.5f}", dtime,
                      "-" if r.grid_check is None else f"{r.grid_check:.4f}",
+                     "-" if r.grid_jerk is None else f"{r.grid_jerk:.4f}",
                      "yes" if o.jerk_limited else "no"])
         notes.append(f"{r.label}: {r.mapping}" + (f"; {o.note}" if o.note else ""))
     return headers, body, notes
@@ -360,6 +364,9 @@ def environment_lines(cfg) -> list[str]:
         "(a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 and (v/v_max)^2, a_R = kappa v^2, a_T the solver's own at "
         "the samples (mintraj, copp TOPP3) or, for piecewise-constant a_T (toppra, TPH, copp TOPP2), "
         "each interval's a_T at both of its ends; above 1 means a limit is exceeded on the grid",
+        "'max grid jerk' = max of (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the samples for jerk-limited "
+        "solvers with a_T at the samples, j_T = v da_T/ds - kappa^2 v^3 (da_T/ds of each interval, "
+        "both ends), j_R = 3 kappa v a_T + kappa' v^3; a finite-difference estimate on the grid",
     ]
 
 

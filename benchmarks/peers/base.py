@@ -68,6 +68,26 @@ def accel_ellipse_on_grid(case: Case, v: np.ndarray, lim: BenchLimits,
     return float(max(e0.max(), e1.max(), (v.max() / lim.v_max) ** 2))
 
 
+def jerk_ellipse_on_grid(case: Case, v: np.ndarray, a_t: np.ndarray, lim: BenchLimits) -> float:
+    """Largest (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the samples, by finite differences in s.
+
+    For solvers with a tangential acceleration a_T at the samples (mintraj,
+    copp's TOPP3): dv'/dt = v da_T/ds from each interval's slope of a_T (copp's
+    c = db/ds, constant on an interval), evaluated at both ends of the interval
+    with j_T = v (da_T/ds) - kappa^2 v^3 and j_R = 3 kappa v a_T + kappa' v^3.
+    """
+    v = np.asarray(v, dtype=np.float64)
+    a_t = np.asarray(a_t, dtype=np.float64)
+    slope = np.diff(a_t) / np.diff(case.s)
+    worst = 0.0
+    for idx in (slice(0, -1), slice(1, None)):
+        vv, aa, kk, dk = v[idx], a_t[idx], case.kappa[idx], case.dkappa[idx]
+        jt = vv * slope - kk * kk * vv ** 3
+        jr = 3.0 * kk * vv * aa + dk * vv ** 3
+        worst = max(worst, float(((jt / lim.j_t_max) ** 2 + (jr / lim.j_r_max) ** 2).max()))
+    return worst
+
+
 def trapezoid_time(s: np.ndarray, v: np.ndarray) -> float:
     """Travel time of a v(s) profile with v^2 linear in s between samples:
     dt = 2 ds / (v_k + v_{k+1}), exact for that model (also when v_k = 0)."""
