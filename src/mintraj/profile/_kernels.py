@@ -1,0 +1,674 @@
+"""Compiled kernels of the minimum-time speed profile.
+
+Representation
+--------------
+The profile is built as a sequence of *knots* (t, s, v, a) in time between
+which the input ``u = d2v/dt2`` is constant, so that s(t) is an exact cubic
+on every piece.  :class:`mintraj.trajectory.Trajectory` interpolates knots with
+quintic Hermite pieces, which reproduce such cubics exactly; the output is
+therefore exact kinematics between knots, not only at them.
+
+Kinematics (kappa = curvature, dk = dkappa/ds):
+    a_R = v^2 kappa,   j_T = u - v^3 kappa^2,   j_R = 3 v a kappa + v^3 dk.
+
+Algorithm (see ``velocity-profile.md``)
+---------------------------------------
+1. ``step1``: speed and acceleration only, forward/backward in w = v^2 on the
+   arc-length samples -> the envelope U(s) every feasible profile lies under.
+2. Jerk.  A greedy pass in time integrates with the largest admissible input
+   while a *braking test* (the state reached if we switched to the smallest
+   admissible input now) stays under the envelope; where the test fails the
+   switch time is found by bisection, which yields the tangent jerk-bounded
+   transition of the paper's single-point repair.  Places the greedy cannot
+   follow upwards (minima of U, where U touches the limit curve, and the end)
+   are prepared beforehand by *cones*: the same greedy pass run backwards on
+   the reversed path from the touching state, which lowers the envelope
+   before them (the paper's interval repair).  The end cone is spliced on
+   exactly, so the end state is met to rounding.
+
+Everything here is O(N) memory; the braking tests are short (a few samples)
+except near switches.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# Status codes shared with the Python wrapper.
+OK = 0
+ERR_CAPACITY = 1
+ERR_START = 2  # the start state cannot stay under the envelope
+ERR_END = 3  # the end condition was not met
+ERR_STALL = 4  # speed fell to zero in the interior
+
+_BISECT = 48
+
+
+@njit(cache=True)
+def _interp(S, X, i, s):
+    h = S[i + 1] - S[i]
+    if h <= 0.0:
+        return X[i]
+    f = (s - S[i]) / h
+    if f < 0.0:
+        f = 0.0
+    elif f > 1.0:
+        f = 1.0
+    return X[i] + f * (X[i + 1] - X[i])
+
+
+@njit(cache=True)
+def accel_bounds(v, k, dk, a_t, a_r, j_r):
+    """Interval [lo, hi] of tangential acceleration allowed at speed v.
+
+    The acceleration ellipse, and the radial jerk j_R = 3 v a k + v^3 dk
+    kept within 0.95 j_R,max so that some tangential jerk stays available.
+    """
+    r = v * v * abs(k) / a_r
+    if r >= 1.0:
+        A = 0.0
+    else:
+        A = a_t * math.sqrt(1.0 - r * r)
+    lo = -A
+    hi = A
+    c = 3.0 * v * k
+    if c != 0.0:
+        b = v * v * v * dk
+        jr = 0.95 * j_r
+        x1 = (-jr - b) / c
+        x2 = (jr - b) / c
+        if x1 > x2:
+            x1, x2 = x2, x1
+        if x1 > lo:
+            lo = x1
+        if x2 < hi:
+            hi = x2
+    return lo, hi
+
+
+@njit(cache=True)
+def input_bounds(v, a, k, dk, j_r, j_t):
+    """Interval [lo, hi] of u = d2v/dt2 allowed by the jerk ellipse."""
+    v3 = v * v * v
+    jr = 3.0 * v * a * k + v3 * dk
+    q = 1.0 - (jr / j_r) ** 2
+    if q > 0.0:
+        JT = j_t * math.sqrt(q)
+    else:
+        JT = 0.0
+    c = v3 * k * k
+    return c - JT, c + JT
+
+
+@njit(cache=True)
+def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
+    """Speed limit from v_max, the radial acceleration and steady-state jerk."""
+    n = kappa.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        v = v_max
+        k = abs(kappa[i])
+        if k > 0.0:
+            va = math.sqrt(a_r / k)
+            if va < v:
+                v = va
+        q = (dkappa[i] / j_r) ** 2 + (kappa[i] * kappa[i] / j_t) ** 2
+        if q > 0.0:
+            # Holding a constant speed still needs |j_T| = v^3 k^2 and
+            # |j_R| = v^3 |dk|; leave 10 % of the ellipse to change speed.
+            vj = 0.965 * q ** (-1.0 / 6.0)
+            if vj < v:
+                v = vj
+        out[i] = v
+    return out
+
+
+@njit(cache=True)
+def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
+    """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
+
+    w_end < 0 leaves the end free.  Returns w at the samples.
+    """
+    n = S.shape[0]
+    w = np.empty(n)
+    for i in range(n):
+        w[i] = vlim[i] * vlim[i]
+    if w_start < w[0]:
+        w[0] = w_start
+    for i in range(n - 1):
+        ds = S[i + 1] - S[i]
+        lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        if hi < 0.0:
+            hi = 0.0
+        wt = w[i] + 2.0 * hi * ds
+        lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        if hi2 < hi:
+            hi = max(hi2, 0.0)
+        wt = w[i] + 2.0 * hi * ds
+        if wt < w[i + 1]:
+            w[i + 1] = wt
+    if w_end >= 0.0 and w_end < w[n - 1]:
+        w[n - 1] = w_end
+    for i in range(n - 1, 0, -1):
+        ds = S[i] - S[i - 1]
+        lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        if lo > 0.0:
+            lo = 0.0
+        wt = w[i] - 2.0 * lo * ds
+        lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i - 1], dkappa[i - 1], a_t, a_r, j_r)
+        if lo2 > lo:
+            lo = min(lo2, 0.0)
+        wt = w[i] - 2.0 * lo * ds
+        if wt < w[i - 1]:
+            w[i - 1] = wt
+    return w
+
+
+@njit(cache=True)
+def step1_knots(S, w, out_t, out_v, out_a):
+    """Time knots of a step-1 profile (constant acceleration per interval)."""
+    n = S.shape[0]
+    t = 0.0
+    for i in range(n):
+        out_v[i] = math.sqrt(max(w[i], 0.0))
+    for i in range(n - 1):
+        ds = S[i + 1] - S[i]
+        a = (w[i + 1] - w[i]) / (2.0 * ds)
+        out_a[i] = a
+        vs = out_v[i] + out_v[i + 1]
+        out_t[i] = t
+        if vs <= 0.0:
+            return -1.0
+        t += 2.0 * ds / vs
+    out_t[n - 1] = t
+    out_a[n - 1] = out_a[n - 2] if n > 1 else 0.0
+    return t
+
+
+# --------------------------------------------------------------- kinematics
+@njit(cache=True)
+def _advance(v, a, u, tau):
+    ds = tau * (v + tau * (0.5 * a + tau * u / 6.0))
+    return ds, v + tau * (a + 0.5 * u * tau), a + u * tau
+
+
+@njit(cache=True)
+def _stop_time(v, a, u):
+    """Smallest tau > 0 with v + a tau + u tau^2 / 2 = 0, or -1."""
+    if u == 0.0:
+        if a < 0.0:
+            return -v / a
+        return -1.0
+    c2 = 0.5 * u
+    disc = a * a - 4.0 * c2 * v
+    if disc < 0.0:
+        return -1.0
+    sq = math.sqrt(disc)
+    best = -1.0
+    r1 = (-a - sq) / (2.0 * c2)
+    r2 = (-a + sq) / (2.0 * c2)
+    if r1 > 1e-300:
+        best = r1
+    if r2 > 1e-300 and (best < 0.0 or r2 < best):
+        best = r2
+    return best
+
+
+@njit(cache=True)
+def time_for_distance(v, a, u, d):
+    """Time to cover distance d from (v, a) under constant u, or -1 if the
+    speed reaches zero first."""
+    if d <= 0.0:
+        return 0.0
+    ts = _stop_time(v, a, u)
+    if ts > 0.0:
+        dd, _, _ = _advance(v, a, u, ts)
+        if dd < d:
+            return -1.0
+        hi = ts
+    else:
+        # speed stays positive: expand until the distance is covered
+        hi = d / v if v > 0.0 else 1.0
+        for _ in range(200):
+            dd, _, _ = _advance(v, a, u, hi)
+            if dd >= d:
+                break
+            hi *= 2.0
+    lo = 0.0
+    # initial guess from the quadratic model
+    disc = v * v + 2.0 * a * d
+    if disc > 0.0 and v + math.sqrt(disc) > 0.0:
+        x = 2.0 * d / (v + math.sqrt(disc))
+    else:
+        x = 0.5 * hi
+    if x <= lo or x >= hi:
+        x = 0.5 * (lo + hi)
+    for _ in range(100):
+        dd, vv, _ = _advance(v, a, u, x)
+        f = dd - d
+        if f > 0.0:
+            hi = x
+        else:
+            lo = x
+        if abs(f) <= 1e-15 * d or hi - lo <= 1e-16 * hi:
+            return x
+        xn = x - f / vv if vv > 0.0 else -1.0
+        if xn <= lo or xn >= hi:
+            xn = 0.5 * (lo + hi)
+        x = xn
+    return x
+
+
+# ----------------------------------------------------------------- envelope
+@njit(cache=True)
+def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
+    """Per interval: the largest acceleration from which a state on the
+    envelope can still bend down fast enough to stay under it later."""
+    n = S.shape[0]
+    aF = np.empty(n)
+    aF[n - 1] = 1e300
+    for i in range(n - 2, -1, -1):
+        ds = S[i + 1] - S[i]
+        aE = (wE[i + 1] - wE[i]) / (2.0 * ds)
+        vm = 0.5 * (math.sqrt(wE[i]) + math.sqrt(wE[i + 1]))
+        lo, hi = input_bounds(vm, aE, kappa[i], dkappa[i], j_r, j_t)
+        jb = -lo
+        if jb < 0.0:
+            jb = 0.0
+        tau = ds / vm if vm > 1e-9 else 1e9
+        nxt = aF[i + 1] + jb * tau
+        aF[i] = aE if aE < nxt else nxt
+    return aF
+
+
+@njit(cache=True)
+def _cone_state(cs, ct, cv, ca, nc, s):
+    """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
+    if s <= cs[0]:
+        return ct[0], cv[0], ca[0]
+    if s >= cs[nc - 1]:
+        return ct[nc - 1], cv[nc - 1], ca[nc - 1]
+    lo = 0
+    hi = nc - 1
+    while hi - lo > 1:
+        m = (lo + hi) // 2
+        if cs[m] <= s:
+            lo = m
+        else:
+            hi = m
+    h = ct[lo + 1] - ct[lo]
+    if h <= 0.0:
+        return ct[lo], cv[lo], ca[lo]
+    u = (ca[lo + 1] - ca[lo]) / h
+    tau = time_for_distance(cv[lo], ca[lo], u, s - cs[lo])
+    if tau < 0.0:
+        tau = h
+    if tau > h:
+        tau = h
+    _, v, a = _advance(cv[lo], ca[lo], u, tau)
+    return ct[lo] + tau, v, a
+
+
+@njit(cache=True)
+def _env_v(S, wE, i, s):
+    return math.sqrt(max(_interp(S, wE, i, s), 0.0))
+
+
+# ------------------------------------------------------------------ braking
+@njit(cache=True)
+def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+           lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
+    """The braking manoeuvre: smallest input until a reaches the threshold.
+
+    Returns (status, s, v, a, t, i, m) with status
+    0 = ended under the envelope, 1 = crossed it (unsafe),
+    2 = ended tangent to the cone (splice here), 3 = reached the path end.
+    With commit, the knots are appended to the output arrays.
+    """
+    a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
+    n = S.shape[0]
+    cap = ot.shape[0]
+    for _ in range(100000):
+        k = _interp(S, kappa, i, s)
+        dk = _interp(S, dkappa, i, s)
+        in_cone = nc > 0 and s >= cone_s0
+        if in_cone:
+            _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+            thr = acn
+        else:
+            thr = aF[i]
+        if a <= thr + 1e-12:
+            if in_cone:
+                if v > vc + tol * (1.0 + vc):
+                    return 1, s, v, a, t, i, m
+                if v >= vc - 1e-9 * (1.0 + vc):
+                    return 2, s, v, a, t, i, m
+                return 0, s, v, a, t, i, m
+            if v > _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12:
+                return 1, s, v, a, t, i, m
+            return 0, s, v, a, t, i, m
+        ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+        alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+        d = S[i + 1] - s
+        u = ulo
+        hold = a <= alo + 1e-12
+        if hold:
+            # on the deceleration ceiling: stay on it
+            tau = time_for_distance(v, a, 0.0, d)
+            if tau < 0.0:
+                return 1, s, v, a, t, i, m
+            for _it in range(2):
+                _, v1, _ = _advance(v, a, u, tau)
+                k1 = kappa[i + 1]
+                lo1, _ = accel_bounds(max(v1, 0.0), k1, dkappa[i + 1], a_t, a_r, j_r)
+                u = (lo1 - a) / tau
+                if u < ulo:
+                    u = ulo
+                if u > uhi:
+                    u = uhi
+                tau = time_for_distance(v, a, u, d)
+                if tau < 0.0:
+                    return 1, s, v, a, t, i, m
+        else:
+            # tighten the input with the bound at the end of the piece
+            tau = time_for_distance(v, a, u, d)
+            if tau < 0.0:
+                return 1, s, v, a, t, i, m
+            _, v1, a1 = _advance(v, a, u, tau)
+            lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+            if lo1 > u:
+                u = 0.5 * (u + lo1) if lo1 < uhi else uhi
+                tau = time_for_distance(v, a, u, d)
+                if tau < 0.0:
+                    return 1, s, v, a, t, i, m
+        reached = True
+        # events inside the piece: threshold or ceiling
+        if not in_cone and not hold and u < 0.0:
+            te = (thr - a) / u
+            if te < tau:
+                tau = te
+                reached = False
+            te2 = (alo - a) / u
+            if te2 > 0.0 and te2 < tau:
+                tau = te2
+                reached = False
+        elif in_cone and not hold:
+            # a - a_cone changes sign inside: bisect in time
+            dd, v1, a1 = _advance(v, a, u, tau)
+            _, _, ac1 = _cone_state(cs, ct, cv, ca, nc, min(s + dd, S[n - 1]))
+            if a1 <= ac1 + 1e-12:
+                tl = 0.0
+                th = tau
+                for _b in range(60):
+                    tm = 0.5 * (tl + th)
+                    dd, v1, a1 = _advance(v, a, u, tm)
+                    _, _, acm = _cone_state(cs, ct, cv, ca, nc, s + dd)
+                    if a1 <= acm + 1e-12:
+                        th = tm
+                    else:
+                        tl = tm
+                tau = th
+                reached = False
+            if u < 0.0:
+                te2 = (alo - a) / u
+                if te2 > 0.0 and te2 < tau:
+                    tau = te2
+                    reached = False
+        dd, v1, a1 = _advance(v, a, u, tau)
+        if reached:
+            s = S[i + 1]
+        else:
+            s = s + dd
+            if s > S[i + 1]:
+                s = S[i + 1]
+        v = v1
+        a = a1
+        t = t + tau
+        if v < 0.0:
+            v = 0.0
+        if commit:
+            if m >= cap:
+                return -1, s, v, a, t, i, m
+            ot[m] = t
+            os_[m] = s
+            ov[m] = v
+            oa[m] = a
+            m += 1
+        if reached:
+            i += 1
+            if i >= n - 1:
+                return 3, s, v, a, t, i, m
+            if v > math.sqrt(wE[i]) * (1.0 + tol) + 1e-12:
+                return 1, s, v, a, t, i, m
+    return 1, s, v, a, t, i, m
+
+
+@njit(cache=True)
+def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+          dummy):
+    st, _, _, _, _, _, _ = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                  lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    return st != 1
+
+
+# ------------------------------------------------------------------- greedy
+@njit(cache=True)
+def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
+           i0, v0, a0, stop_on_envelope, ot, os_, ov, oa, vs):
+    """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
+
+    Writes knots (t, s, v, a) and the speed at every sample reached into vs.
+    With stop_on_envelope it stops once the pass runs on the envelope (used
+    for cones).  A cone (nc > 0, knots in driving order) is spliced on when
+    reached tangentially.  Returns (status, number of knots, last sample).
+    """
+    a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
+    n = S.shape[0]
+    cap = ot.shape[0]
+    dummy = np.empty(0)
+    cone_s0 = cs[0] if nc > 0 else 1e300
+    s = S[i0]
+    v = v0
+    a = a0
+    t = 0.0
+    i = i0
+    m = 0
+    ot[0] = t
+    os_[0] = s
+    ov[0] = v
+    oa[0] = a
+    m = 1
+    vs[i0] = v
+    if not _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i, dummy):
+        return ERR_START, m, i
+    on_count = 0
+    while i < n - 1:
+        # splice when the state coincides with the cone
+        in_cone = nc > 0 and s >= cone_s0
+        if in_cone:
+            tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+            if (v >= vc - 1e-9 * (1.0 + vc) and v <= vc + tol * (1.0 + vc)
+                    and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
+                return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
+        k = _interp(S, kappa, i, s)
+        dk = _interp(S, dkappa, i, s)
+        ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+        alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+        d = S[i + 1] - s
+        # tracking input: land on the envelope two samples ahead
+        j = i + 2 if i + 2 < n else n - 1
+        D = S[j] - s
+        vt = math.sqrt(wE[j])
+        b = (2.0 * v + vt) / 3.0
+        disc = b * b + 2.0 * a * D / 3.0
+        if disc > 0.0:
+            tt = 2.0 * D / (b + math.sqrt(disc))
+            upd = 2.0 * (vt - v - a * tt) / (tt * tt)
+        else:
+            upd = uhi
+        # track only when already on the envelope; below it, accelerate
+        # fully and let the braking test find the tangent join
+        if not in_cone and v > 1e-9 and v >= _env_v(S, wE, i, s) * (1.0 - 1e-4):
+            u = uhi if uhi < upd else upd
+        else:
+            u = uhi
+        if u < ulo:
+            u = ulo
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            u = uhi
+            tau = time_for_distance(v, a, u, d)
+            if tau < 0.0:
+                return ERR_STALL, m, i
+        # tighten with the input bound at the end of the piece
+        _, v1, a1 = _advance(v, a, u, tau)
+        lo1, hi1 = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+        if hi1 < u:
+            u = hi1 if hi1 > ulo else ulo
+            tau = time_for_distance(v, a, u, d)
+            if tau < 0.0:
+                return ERR_STALL, m, i
+        reached = True
+        # acceleration ceiling
+        _, v1, a1 = _advance(v, a, u, tau)
+        _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        if a1 > ahi1:
+            if a < ahi - 1e-12 and u > 0.0:
+                te = (min(ahi, ahi1) - a) / u
+                if te < tau:
+                    tau = te
+                    reached = False
+            else:
+                for _it in range(2):
+                    u2 = (ahi1 - a) / tau
+                    if u2 < ulo:
+                        u2 = ulo
+                    if u2 < u:
+                        u = u2
+                    tau = time_for_distance(v, a, u, d)
+                    if tau < 0.0:
+                        return ERR_STALL, m, i
+                    _, v1, _ = _advance(v, a, u, tau)
+                    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                           a_t, a_r, j_r)
+        dd, v1, a1 = _advance(v, a, u, tau)
+        s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
+        i1 = i + 1 if reached else i
+        if i1 < n - 1:
+            ok = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                       s1, v1, a1, t + tau, i1, dummy)
+        else:
+            ok = True
+        if ok:
+            if m >= cap:
+                return ERR_CAPACITY, m, i
+            t += tau
+            s = s1
+            v = v1
+            a = a1
+            ot[m] = t
+            os_[m] = s
+            ov[m] = v
+            oa[m] = a
+            m += 1
+            if reached:
+                i += 1
+                vs[i] = v
+                if stop_on_envelope:
+                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-7):
+                        on_count += 1
+                        if on_count >= 3:
+                            return OK, m, i
+                    else:
+                        on_count = 0
+            continue
+        # switch to braking inside this piece: latest safe switch time
+        tl = 0.0
+        th = tau
+        for _b in range(_BISECT):
+            tm = 0.5 * (tl + th)
+            dd, vm, am = _advance(v, a, u, tm)
+            if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy):
+                tl = tm
+            else:
+                th = tm
+        if tl > 0.0:
+            dd, v, a = _advance(v, a, u, tl)
+            s = min(s + dd, S[i + 1])
+            t += tl
+            if m >= cap:
+                return ERR_CAPACITY, m, i
+            ot[m] = t
+            os_[m] = s
+            ov[m] = v
+            oa[m] = a
+            m += 1
+        i_before = i
+        st, s, v, a, t, i, m = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                      lim, s, v, a, t, i, True, ot, os_, ov, oa, m)
+        # record speeds at the samples passed while braking
+        _fill_samples(S, os_, ov, m, i_before, i, vs)
+        if st == -1:
+            return ERR_CAPACITY, m, i
+        if st == 2:
+            tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+            if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
+                continue
+            return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
+        if st == 3:
+            break
+        if stop_on_envelope and i < n - 1 and v >= math.sqrt(wE[i]) * (1.0 - 1e-7):
+            on_count += 1
+    if nc > 0:
+        return ERR_END, m, i
+    return OK, m, n - 1
+
+
+@njit(cache=True)
+def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
+    q = m - 1
+    for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
+        while q > 0 and os_[q] > S[idx] + 1e-12:
+            q -= 1
+        if abs(os_[q] - S[idx]) <= 1e-12 * (1.0 + S[idx]):
+            vs[idx] = ov[q]
+
+
+@njit(cache=True)
+def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
+    """Append the cone's knots after the point (s, tc) reached at time t."""
+    cap = ot.shape[0]
+    # first cone knot strictly after s
+    lo = 0
+    hi = nc - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if cs[mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    first = hi if cs[lo] <= s else lo
+    if m > 0 and os_[m - 1] < s:
+        if m >= cap:
+            return ERR_CAPACITY, m, i
+        ot[m] = t
+        os_[m] = s
+        ov[m] = v
+        oa[m] = a
+        m += 1
+    shift = t - tc
+    for q in range(first, nc):
+        if ct[q] + shift <= ot[m - 1] + 1e-13:
+            continue
+        if m >= cap:
+            return ERR_CAPACITY, m, i
+        ot[m] = ct[q] + shift
+        os_[m] = cs[q]
+        ov[m] = cv[q]
+        oa[m] = ca[q]
+        m += 1
+    return OK, m, n - 1

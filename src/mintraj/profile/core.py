@@ -1,0 +1,405 @@
+"""Minimum-time speed profile along a fixed path (the paper's section 6, Ref. [5]).
+
+Public entry points: :func:`min_time_profile` (the jerk-limited profile as a
+:class:`~mintraj.trajectory.Trajectory`), :func:`travel_time` (only its
+duration) and :func:`accel_limited_speed` (step 1 alone: speed and
+acceleration limits, no jerk).  The algorithm is described in
+:mod:`mintraj.profile._kernels`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import GeometryError, InfeasibleProfileError, LimitsError, MintrajError
+from ..limits import Limits
+from ..trajectory import Trajectory
+from . import _kernels as K
+
+__all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
+
+# Internal safety factors: the profile is planned a hair inside the limits so
+# that the exact motion between knots (where kappa and v vary along a piece of
+# constant input) stays inside them too.  On straight lines they cost < 0.1 %.
+_ACC_MARGIN = 1.0 - 1e-4
+_JERK_MARGIN = 1.0 - 2e-3
+_ENV_TOL = 1e-7
+
+# Default sampling: steps of at most 2 cm and at least 500 steps.
+_DEFAULT_MAX_DS = 0.02
+_DEFAULT_MIN_STEPS = 500
+
+
+def _default_ds(length: float) -> float:
+    return min(_DEFAULT_MAX_DS, length / _DEFAULT_MIN_STEPS)
+
+
+def sampled_arrays(path: Any, ds: float | None = None):
+    """Sample a path (or accept a SampledPath) and validate its arrays.
+
+    Returns
+    -------
+    sampled, s, kappa, dkappa
+        The SampledPath-like object and contiguous float64 copies of its
+        arc length (m), curvature (1/m) and dkappa/ds (1/m^2).
+
+    Raises
+    ------
+    GeometryError
+        Empty or zero-length path, non-finite samples, or a curvature jump
+        (the message names the arc length).
+    """
+    if hasattr(path, "sample") and not hasattr(path, "curvature"):
+        length = float(path.length)
+        if not math.isfinite(length) or length <= 0.0:
+            raise GeometryError(f"the path has zero length ({length!r} m)")
+        if ds is None:
+            ds = _default_ds(length)
+        sampled = path.sample(ds)
+    else:
+        sampled = path
+        if ds is not None:
+            raise GeometryError("ds cannot be given with an already sampled path")
+    try:
+        s = np.ascontiguousarray(sampled.s, dtype=float)
+        kappa = np.ascontiguousarray(sampled.curvature, dtype=float)
+        dkappa = np.ascontiguousarray(sampled.dcurvature, dtype=float)
+    except AttributeError:
+        raise GeometryError(
+            f"path must be a Path or a SampledPath, got {type(path).__name__}"
+        ) from None
+    n = s.shape[0]
+    if n < 2 or kappa.shape != (n,) or dkappa.shape != (n,):
+        raise GeometryError(f"a sampled path needs at least 2 samples, got {n}")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(kappa)) and np.all(np.isfinite(dkappa))):
+        raise GeometryError("the sampled path has non-finite arc length or curvature")
+    steps = np.diff(s)
+    if np.any(steps <= 0.0):
+        k = int(np.argmax(steps <= 0.0))
+        raise GeometryError(f"arc length must increase strictly; sample {k + 1} at s = {s[k + 1]!r} m")
+    if s[-1] - s[0] <= 0.0:
+        raise GeometryError("the path has zero length")
+    # A curvature change not explained by dkappa/ds is a jump: a jerk-limited
+    # motion would have to stop there.
+    dk_max = np.maximum(np.abs(dkappa[1:]), np.abs(dkappa[:-1]))
+    jump = np.abs(np.diff(kappa)) - 2.0 * dk_max * steps
+    allowed = 1e-4 * np.maximum(1.0, np.abs(kappa[1:])) + 1e-3 * steps
+    bad = jump > allowed
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise GeometryError(
+            f"the curvature jumps from {kappa[k]:.6g} to {kappa[k + 1]:.6g} 1/m at arc length "
+            f"s = {0.5 * (s[k] + s[k + 1]):.6g} m; jerk-limited motion would have to stop "
+            f"there (the path must be curvature-continuous)"
+        )
+    return sampled, s - s[0], kappa, dkappa
+
+
+def _check_limits(limits) -> Limits:
+    if not isinstance(limits, Limits):
+        raise LimitsError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
+    return limits
+
+
+def _finite(name: str, value, allow_none: bool = False) -> float | None:
+    if value is None and allow_none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InfeasibleProfileError(f"{name} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise InfeasibleProfileError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def _check_speed(name: str, v: float, kappa0: float, lim: Limits) -> None:
+    if v < 0.0:
+        raise InfeasibleProfileError(f"{name} = {v!r} m/s is negative (no reversing)")
+    if v > lim.v_max:
+        raise InfeasibleProfileError(f"{name} = {v!r} m/s is above v_max = {lim.v_max!r} m/s")
+    if kappa0 != 0.0:
+        vk = math.sqrt(lim.a_r_max / abs(kappa0))
+        if v > vk * (1.0 + 1e-12):
+            raise InfeasibleProfileError(
+                f"{name} = {v!r} m/s is above {vk:.6g} m/s, the most the curvature "
+                f"{kappa0:.6g} 1/m there allows with a_r_max = {lim.a_r_max!r} m/s^2"
+            )
+
+
+def _check_accel(name: str, a: float, v: float, kappa0: float, dkappa0: float, lim: Limits) -> None:
+    lo, hi = K.accel_bounds(v, kappa0, dkappa0, lim.a_t_max * (1 + 1e-9), lim.a_r_max,
+                            lim.j_r_max / 0.95)
+    if a < lo - 1e-12 or a > hi + 1e-12:
+        raise InfeasibleProfileError(
+            f"{name} = {a!r} m/s^2 is outside [{lo:.6g}, {hi:.6g}] m/s^2, the tangential "
+            f"acceleration the limits allow at that speed and curvature"
+        )
+
+
+def _internal(lim: Limits):
+    return (
+        lim.v_max * (1.0 - 2e-7),
+        lim.a_t_max * _ACC_MARGIN,
+        lim.a_r_max * _ACC_MARGIN,
+        lim.j_r_max * _JERK_MARGIN,
+        lim.j_t_max * _JERK_MARGIN,
+    )
+
+
+def _greedy(S, kap, dk, wE, cone, lim_arr, j_r, j_t, i0, v0, a0, stop, cap):
+    aF = K.follow_threshold(S, kap, dk, wE, j_r, j_t)
+    cs, ct, cv, ca = cone
+    nc = cs.shape[0]
+    n = S.shape[0]
+    while True:
+        ot = np.empty(cap)
+        os_ = np.empty(cap)
+        ov = np.empty(cap)
+        oa = np.empty(cap)
+        vs = np.full(n, np.inf)
+        st, m, last = K.greedy(S, kap, dk, wE, aF, cs, ct, cv, ca, nc, lim_arr,
+                               i0, v0, a0, stop, ot, os_, ov, oa, vs)
+        if st == K.ERR_CAPACITY and cap < 200 * n + 10000:
+            cap *= 4
+            continue
+        return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
+
+
+_NO_CONE = (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0))
+
+
+def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end):
+    """The jerk-limited profile as knot arrays (t, s, v, a)."""
+    n = s.shape[0]
+    L = float(s[-1])
+    v_max, a_t, a_r, j_r, j_t = _internal(lim)
+    lim_arr = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
+    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    # The boundary speeds passed the hard checks; the steady-jerk part of the
+    # limit curve must not reject them (the profile leaves them at once).
+    vlim[0] = max(vlim[0], v_start)
+    if v_end is not None:
+        vlim[-1] = max(vlim[-1], v_end)
+    w_end = -1.0 if v_end is None else v_end * v_end
+    U = K.step1(s, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
+    if U[0] < v_start * v_start * (1.0 - 1e-12):
+        raise InfeasibleProfileError(
+            f"v_start = {v_start!r} m/s cannot be braked down in time for the end condition "
+            f"or the curvature ahead on this {L:.6g} m path"
+        )
+    if v_end is not None and U[-1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
+        raise InfeasibleProfileError(
+            f"v_end = {v_end!r} m/s cannot be reached: the {L:.6g} m path allows at most "
+            f"{math.sqrt(max(U[-1], 0.0)):.6g} m/s there from v_start = {v_start!r} m/s"
+        )
+    cap = 4 * n + 64
+    # Reversed path: the same problem backwards (a -> -a, kappa -> -kappa).
+    Sr = np.ascontiguousarray(L - s[::-1])
+    Kr = np.ascontiguousarray(-kappa[::-1])
+    DKr = np.ascontiguousarray(dkappa[::-1])
+    wE = U.copy()
+    # Cones from the minima of U where it touches the limit curve.
+    inner = np.arange(1, n - 1)
+    touch = (
+        (U[inner] < U[inner - 1])
+        & (U[inner] <= U[inner + 1])
+        & (U[inner] >= vlim[inner] ** 2 * (1.0 - 1e-9))
+    )
+    for c in inner[touch][::-1]:
+        # backwards from the touching point (lowers the envelope before it) ...
+        wr = np.ascontiguousarray(wE[::-1])
+        st, _, _, _, _, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr, j_r, j_t,
+                                        n - 1 - int(c), math.sqrt(U[c]), 0.0, True, cap)
+        if st == K.OK or st == K.ERR_STALL:
+            vf = vs[::-1]
+            np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
+        # ... and forwards (after it), so a backward pass sees it too
+        st, _, _, _, _, vs, _ = _greedy(s, kappa, dkappa, wE, _NO_CONE, lim_arr, j_r, j_t,
+                                        int(c), math.sqrt(U[c]), 0.0, True, cap)
+        if st == K.OK or st == K.ERR_STALL:
+            np.minimum(wE, np.where(np.isfinite(vs), vs * vs, np.inf), out=wE)
+    cone = _NO_CONE
+    if v_end is not None:
+        wr = np.ascontiguousarray(wE[::-1])
+        if a_end is None:
+            lo, hi = K.accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
+            a_rev = hi
+        else:
+            a_rev = -a_end
+        st, ot, os_, ov, oa, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr, j_r, j_t,
+                                             0, v_end, a_rev, True, cap)
+        if st not in (K.OK,):
+            raise InfeasibleProfileError(
+                f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be "
+                f"met on this {L:.6g} m path within the limits"
+            )
+        T = ot[-1]
+        cone = (
+            np.ascontiguousarray(L - os_[::-1]),
+            np.ascontiguousarray(T - ot[::-1]),
+            np.ascontiguousarray(ov[::-1]),
+            np.ascontiguousarray(-oa[::-1]),
+        )
+        vf = vs[::-1]
+        np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
+    st, ot, os_, ov, oa, vs, last = _greedy(s, kappa, dkappa, wE, cone, lim_arr, j_r, j_t,
+                                            0, v_start, a_start, False, cap)
+    if st == K.ERR_START:
+        raise InfeasibleProfileError(
+            f"from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits cannot be "
+            f"kept: the path is too short to brake for the end condition or the curvature ahead"
+        )
+    if st == K.ERR_END:
+        raise InfeasibleProfileError(
+            f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be met "
+            f"on this {L:.6g} m path from v_start = {v_start!r} m/s (too short to brake or "
+            f"to reach it with the jerk limits)"
+        )
+    if st == K.ERR_STALL:
+        raise InfeasibleProfileError(
+            f"the speed falls to zero at s = {s[min(last, n - 1)]:.6g} m; the limits cannot "
+            f"be kept beyond it"
+        )
+    if st != K.OK:
+        raise MintrajError(f"internal error: speed profile status {st}")
+    # drop knots closer than rounding in time
+    keep = np.concatenate([[True], np.diff(ot) > 1e-12 * max(1.0, ot[-1])])
+    keep[-1] = True
+    if not keep[-2] and len(keep) > 2:
+        keep[-2] = False
+    ot, os_, ov, oa = ot[keep], os_[keep], ov[keep], oa[keep]
+    os_ = np.minimum(np.maximum.accumulate(os_), L)
+    os_[-1] = L
+    ov = np.maximum(ov, 0.0)
+    if v_end is not None:
+        ov[-1] = v_end
+        if a_end is not None:
+            oa[-1] = a_end
+    return ot, os_, ov, oa
+
+
+def min_time_profile(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = 0.0,
+    ds: float | None = None,
+    method: str = "fast",
+) -> Trajectory:
+    """Minimum-time, speed-, acceleration- and jerk-limited motion along a path.
+
+    Limits (paper eq. 2): ``0 <= v <= v_max``,
+    ``(a_R/a_r_max)^2 + (a_T/a_t_max)^2 <= 1`` and
+    ``(j_R/j_r_max)^2 + (j_T/j_t_max)^2 <= 1`` with ``a_R = v^2 kappa``,
+    ``j_T = d2v/dt2 - v^3 kappa^2``, ``j_R = 3 v a_T kappa + v^3 dkappa/ds``.
+    No reversing; speed and acceleration are continuous.
+
+    Parameters
+    ----------
+    path : Path or SampledPath
+        The geometry.  A Path is sampled with step `ds`.
+    limits : Limits
+        Kinematic limits (SI units).
+    v_start, a_start : float, optional
+        Speed (m/s) and tangential acceleration (m/s^2) at the start.
+    v_end, a_end : float or None, optional
+        Speed and acceleration at the end.  ``v_end=None`` leaves the end
+        free (then `a_end` must be None too); ``a_end=None`` with a given
+        `v_end` lets the final acceleration be anything down to the hardest
+        braking the limits allow.
+    ds : float, optional
+        Sampling step of a Path, m.  Default: ``min(0.02, length/500)``.
+    method : {"fast", "nlp"}
+        ``"fast"``: the compiled two-step algorithm (about a millisecond per
+        thousand samples).  ``"nlp"``: the CasADi/IPOPT reference solver
+        (extra ``mintraj[nlp]``), slow, for checks.
+
+    Returns
+    -------
+    Trajectory
+        Exact kinematics between its knots (see :mod:`mintraj.trajectory`).
+        Building it is cheap; for the travel time alone see :func:`travel_time`.
+
+    Raises
+    ------
+    LimitsError
+        `limits` is not a Limits.
+    GeometryError
+        Empty or zero-length path, or a curvature jump (named by arc length).
+    InfeasibleProfileError
+        A boundary condition outside the limits, or one that cannot be met on
+        this path (e.g. too short to brake).
+    """
+    lim = _check_limits(limits)
+    if method not in ("fast", "nlp"):
+        raise MintrajError(f"method must be 'fast' or 'nlp', got {method!r}")
+    v_start = _finite("v_start", v_start)
+    a_start = _finite("a_start", a_start)
+    v_end = _finite("v_end", v_end, allow_none=True)
+    a_end = _finite("a_end", a_end, allow_none=True)
+    if v_end is None and a_end is not None:
+        raise InfeasibleProfileError(
+            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
+        )
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds)
+    _check_speed("v_start", v_start, float(kappa[0]), lim)
+    _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
+    if v_start == 0.0 and a_start < 0.0:
+        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
+    if v_end is not None:
+        _check_speed("v_end", v_end, float(kappa[-1]), lim)
+        if a_end is not None:
+            _check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
+            if v_end == 0.0 and a_end > 0.0:
+                raise InfeasibleProfileError(
+                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
+                )
+    if method == "nlp":
+        from .nlp import solve_nlp_profile
+
+        return solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
+                                 v_end=v_end, a_end=a_end)
+    t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end)
+    return Trajectory(sampled, t, s_k, v, a, lim)
+
+
+def travel_time(path, limits: Limits, **kwargs) -> float:
+    """Duration (s) of :func:`min_time_profile` with the same arguments.
+
+    The cheap call for optimisers: no geometry is evaluated beyond the
+    sampling, and the Trajectory's arrays are never built.
+    """
+    return min_time_profile(path, limits, **kwargs).duration
+
+
+def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
+                        v_end: float | None = 0.0, ds: float | None = None):
+    """Step 1 alone: the speed- and acceleration-limited maximum speed.
+
+    Ignores the jerk limits except through the steady-state jerk speed limit
+    (set ``j_r_max``/``j_t_max`` very large to remove it).
+
+    Returns
+    -------
+    s, v : numpy.ndarray
+        Arc length (m) and speed (m/s) at the samples.
+    duration : float
+        Travel time with the trapezoid rule, s.
+    """
+    lim = _check_limits(limits)
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds)
+    v_max, a_t, a_r, j_r, j_t = _internal(lim)
+    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    vlim[0] = max(vlim[0], float(v_start))
+    w_end = -1.0 if v_end is None else float(v_end) ** 2
+    w = K.step1(s, kappa, dkappa, vlim, float(v_start) ** 2, w_end, a_t, a_r, j_r)
+    n = s.shape[0]
+    tt, vv, aa = np.empty(n), np.empty(n), np.empty(n)
+    T = K.step1_knots(s, w, tt, vv, aa)
+    return s, vv, float(T)

@@ -1,0 +1,347 @@
+"""The timed result of a speed profile: a motion along a path.
+
+A :class:`Trajectory` is built from knots (t, s, v, a_t).  Between two knots
+the arc length s(t) is the quintic Hermite polynomial that matches s, v and
+a_t at both ends, so speed and acceleration are continuous everywhere.  The
+profiles of :func:`mintraj.min_time_profile` have a constant
+``u = d2v/dt2`` between knots, i.e. s(t) is cubic there, and the quintic
+reproduces it exactly: evaluating between knots is exact kinematics, not an
+approximation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from os import PathLike
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import MintrajError
+from .io import atomic_write
+
+__all__ = ["Trajectory", "TrajectoryState"]
+
+CSV_HEADER = "t,s,x,y,heading,curvature,v,a_t,a_r,j_t,j_r"
+
+# A knot interval is "active" when the ellipse value is at least this.
+ACTIVE_LEVEL = 0.99
+
+
+@dataclass(frozen=True)
+class TrajectoryState:
+    """The motion at given times (floats, or arrays of the shape of the times).
+
+    Units: t s; s, x, y m; heading rad; curvature 1/m; v m/s; a_t, a_r m/s^2;
+    j_t, j_r m/s^3.
+    """
+
+    t: Any
+    s: Any
+    x: Any
+    y: Any
+    heading: Any
+    curvature: Any
+    v: Any
+    a_t: Any
+    a_r: Any
+    j_t: Any
+    j_r: Any
+
+
+def _geometry_of(path):
+    """An object with ``evaluate(s) -> (x, y, heading, curvature, dcurvature)``."""
+    if hasattr(path, "evaluate"):
+        return path
+    inner = getattr(path, "path", None)
+    if inner is not None and hasattr(inner, "evaluate"):
+        return inner
+    raise MintrajError(
+        f"path must be a Path or SampledPath (with .evaluate), got {type(path).__name__}"
+    )
+
+
+class Trajectory:
+    """A motion along a path: arc length as a function of time.
+
+    Parameters
+    ----------
+    path : Path or SampledPath
+        The geometry (a SampledPath is evaluated through its ``.path``).
+    t : array_like, shape (N,)
+        Knot times, s; ``t[0] == 0``, strictly increasing, N >= 2.
+    s : array_like, shape (N,)
+        Arc length at the knots, m; non-decreasing.
+    v : array_like, shape (N,)
+        Speed at the knots, m/s (>= 0).
+    a_t : array_like, shape (N,)
+        Tangential acceleration at the knots, m/s^2.
+    limits : Limits, optional
+        The limits the motion was planned for; used for ``accel_active``,
+        ``jerk_active`` and plots.
+
+    Notes
+    -----
+    Construction only validates and stores the arrays (O(N), no geometry is
+    evaluated), so optimisers can build many; ``duration`` is then free.
+    Geometry-dependent arrays are computed on first access.
+
+    Attributes
+    ----------
+    t, s, v, a_t : numpy.ndarray
+        The knots.
+    x, y, heading, curvature : numpy.ndarray
+        Geometry at the knots (m, m, rad, 1/m).
+    a_r : numpy.ndarray
+        Radial acceleration v^2 kappa, m/s^2.
+    j_t, j_r : numpy.ndarray
+        Tangential and radial jerk, m/s^3: j_t = d2v/dt2 - v^3 kappa^2,
+        j_r = 3 v a_t kappa + v^3 dkappa/ds, evaluated just after each knot
+        (just before the last one).
+    """
+
+    def __init__(
+        self,
+        path,
+        t: ArrayLike,
+        s: ArrayLike,
+        v: ArrayLike,
+        a_t: ArrayLike,
+        limits=None,
+        *,
+        _source: "Trajectory | None" = None,
+    ) -> None:
+        arrays = []
+        for name, arr in (("t", t), ("s", s), ("v", v), ("a_t", a_t)):
+            a = np.array(arr, dtype=float)
+            if a.ndim != 1:
+                raise MintrajError(f"trajectory array {name} must be 1-D, got shape {a.shape}")
+            if not np.all(np.isfinite(a)):
+                raise MintrajError(f"trajectory array {name} has a non-finite value")
+            a.setflags(write=False)
+            arrays.append(a)
+        t_, s_, v_, a_ = arrays
+        n = t_.shape[0]
+        if n < 2 or any(x.shape[0] != n for x in arrays):
+            raise MintrajError(
+                f"trajectory needs at least 2 knots and arrays of equal length, got "
+                f"{[x.shape[0] for x in arrays]}"
+            )
+        if t_[0] != 0.0:
+            raise MintrajError(f"trajectory must start at t = 0, got t[0] = {t_[0]!r}")
+        dt = np.diff(t_)
+        if np.any(dt <= 0.0):
+            k = int(np.argmax(dt <= 0.0))
+            raise MintrajError(f"knot times must increase strictly; t[{k + 1}] = {t_[k + 1]!r} s")
+        if np.any(np.diff(s_) < 0.0):
+            k = int(np.argmax(np.diff(s_) < 0.0))
+            raise MintrajError(f"arc length must not decrease; s[{k + 1}] = {s_[k + 1]!r} m")
+        if np.any(v_ < 0.0):
+            k = int(np.argmax(v_ < 0.0))
+            raise MintrajError(f"speed must be >= 0; v[{k}] = {v_[k]!r} m/s")
+        self._path = path
+        self._geom = _geometry_of(path)
+        self._t, self._s, self._v, self._a = t_, s_, v_, a_
+        self.limits = limits
+        self._source = _source
+        self._cache: dict[str, np.ndarray] = {}
+
+    # ----------------------------------------------------------- basics
+    @property
+    def path(self):
+        """The path the motion follows."""
+        return self._path
+
+    @property
+    def duration(self) -> float:
+        """Travel time, s."""
+        return float(self._t[-1])
+
+    @property
+    def length(self) -> float:
+        """Arc length travelled, m."""
+        return float(self._s[-1] - self._s[0])
+
+    def __len__(self) -> int:
+        return int(self._t.shape[0])
+
+    def __repr__(self) -> str:
+        return f"Trajectory(duration={self.duration:.6g} s, knots={len(self)})"
+
+    t = property(lambda self: self._t, doc="Knot times, s.")
+    s = property(lambda self: self._s, doc="Arc length at the knots, m.")
+    v = property(lambda self: self._v, doc="Speed at the knots, m/s.")
+    a_t = property(lambda self: self._a, doc="Tangential acceleration at the knots, m/s^2.")
+
+    # --------------------------------------------------- interpolation
+    def _coefficients(self):
+        c = self._cache.get("coef")
+        if c is None:
+            t, s, v, a = self._t, self._s, self._v, self._a
+            h = np.diff(t)
+            d = s[1:] - s[:-1] - v[:-1] * h - 0.5 * a[:-1] * h * h
+            dv = (v[1:] - v[:-1] - a[:-1] * h) * h
+            da = (a[1:] - a[:-1]) * h * h
+            c3 = 10.0 * d - 4.0 * dv + 0.5 * da
+            c4 = -15.0 * d + 7.0 * dv - da
+            c5 = 6.0 * d - 3.0 * dv + 0.5 * da
+            c = (h, c3, c4, c5)
+            self._cache["coef"] = c
+        return c
+
+    def _kinematics(self, tq: np.ndarray, right: bool = True):
+        """s, v, a, d2v/dt2 at times tq (clipped to [0, duration])."""
+        t, s, v, a = self._t, self._s, self._v, self._a
+        h, c3, c4, c5 = self._coefficients()
+        tq = np.clip(tq, 0.0, self.duration)
+        side = "right" if right else "left"
+        k = np.clip(np.searchsorted(t, tq, side=side) - 1, 0, len(t) - 2)
+        hk = h[k]
+        x = (tq - t[k]) / hk
+        C3, C4, C5 = c3[k], c4[k], c5[k]
+        sq = s[k] + (v[k] * hk + 0.5 * a[k] * hk * hk * x) * x + ((C5 * x + C4) * x + C3) * x**3
+        vq = v[k] + a[k] * hk * x + ((5.0 * C5 * x + 4.0 * C4) * x + 3.0 * C3) * x * x / hk
+        aq = a[k] + ((20.0 * C5 * x + 12.0 * C4) * x + 6.0 * C3) * x / (hk * hk)
+        uq = ((60.0 * C5 * x + 24.0 * C4) * x + 6.0 * C3) / (hk**3)
+        return sq, np.maximum(vq, 0.0), aq, uq
+
+    def at_time(self, t: ArrayLike) -> TrajectoryState:
+        """The motion at time(s) `t` (s), clipped to [0, duration].
+
+        Returns
+        -------
+        TrajectoryState
+            Floats for a scalar `t`, arrays otherwise.
+        """
+        tq = np.asarray(t, dtype=float)
+        scalar = tq.ndim == 0
+        tq1 = np.atleast_1d(tq)
+        if not np.all(np.isfinite(tq1)):
+            raise MintrajError("at_time: times must be finite")
+        if self._source is not None:
+            return self._source.at_time(t)
+        sq, vq, aq, uq = self._kinematics(tq1)
+        x, y, hd, k, dk = self._geom.evaluate(np.clip(sq, 0.0, None))
+        st = _state(np.clip(tq1, 0.0, self.duration), sq, x, y, hd, k, dk, vq, aq, uq)
+        if scalar:
+            return TrajectoryState(*(float(getattr(st, f)[0]) for f in st.__dataclass_fields__))
+        return st
+
+    def sample(self, dt: float) -> "Trajectory":
+        """The same motion with knots on a uniform time grid.
+
+        Parameters
+        ----------
+        dt : float
+            Time step, s (> 0).  The final knot is at `duration` (the last
+            step may be shorter).
+
+        Returns
+        -------
+        Trajectory
+            Its arrays are on the grid; evaluating it between grid points
+            still gives the original (exact) motion.
+        """
+        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)):
+            raise MintrajError(f"time step dt must be a number, got {dt!r}")
+        dt = float(dt)
+        if not math.isfinite(dt) or dt <= 0.0:
+            raise MintrajError(f"time step dt must be finite and > 0, got {dt!r} s")
+        T = self.duration
+        n = int(math.floor(T / dt + 1e-9))
+        if n > 50_000_000:
+            raise MintrajError(f"time step dt = {dt!r} s gives more than 50 million samples")
+        tg = np.arange(n + 1) * dt
+        if T - tg[-1] > 1e-9 * max(1.0, T):
+            tg = np.append(tg, T)
+        else:
+            tg[-1] = T
+        src = self._source if self._source is not None else self
+        sq, vq, aq, _ = src._kinematics(tg)
+        sq = np.maximum.accumulate(sq)
+        return Trajectory(self._path, tg, sq, vq, aq, self.limits, _source=src)
+
+    # ------------------------------------------------------ knot arrays
+    def _state_at_knots(self) -> TrajectoryState:
+        st = self._cache.get("state")
+        if st is None:
+            src = self._source if self._source is not None else self
+            t = self._t
+            if src is self:
+                _, _, _, u = self._kinematics(t, right=True)
+                if len(t) > 1:
+                    _, _, _, ul = self._kinematics(t[-1:], right=False)
+                    u = u.copy()
+                    u[-1] = ul[0]
+            else:
+                _, _, _, u = src._kinematics(t, right=True)
+            x, y, hd, k, dk = self._geom.evaluate(np.clip(self._s, 0.0, None))
+            st = _state(t, self._s, x, y, hd, k, dk, self._v, self._a, u)
+            self._cache["state"] = st
+        return st
+
+    x = property(lambda self: self._state_at_knots().x, doc="x at the knots, m.")
+    y = property(lambda self: self._state_at_knots().y, doc="y at the knots, m.")
+    heading = property(lambda self: self._state_at_knots().heading, doc="Heading, rad.")
+    curvature = property(lambda self: self._state_at_knots().curvature, doc="Curvature, 1/m.")
+    a_r = property(lambda self: self._state_at_knots().a_r, doc="Radial acceleration, m/s^2.")
+    j_t = property(lambda self: self._state_at_knots().j_t, doc="Tangential jerk, m/s^3.")
+    j_r = property(lambda self: self._state_at_knots().j_r, doc="Radial jerk, m/s^3.")
+
+    def _require_limits(self, limits):
+        lim = limits if limits is not None else self.limits
+        if lim is None:
+            raise MintrajError("this trajectory has no limits; pass limits=")
+        return lim
+
+    def accel_ellipse(self, limits=None) -> np.ndarray:
+        """(a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 at the knots."""
+        lim = self._require_limits(limits)
+        return (self.a_r / lim.a_r_max) ** 2 + (self._a / lim.a_t_max) ** 2
+
+    def jerk_ellipse(self, limits=None) -> np.ndarray:
+        """(j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the knots."""
+        lim = self._require_limits(limits)
+        return (self.j_r / lim.j_r_max) ** 2 + (self.j_t / lim.j_t_max) ** 2
+
+    @property
+    def accel_active(self) -> np.ndarray:
+        """True at knots where the acceleration ellipse is within 1 % of its limit."""
+        return self.accel_ellipse() >= ACTIVE_LEVEL
+
+    @property
+    def jerk_active(self) -> np.ndarray:
+        """True at knots where the jerk ellipse is within 1 % of its limit."""
+        return self.jerk_ellipse() >= ACTIVE_LEVEL
+
+    # ------------------------------------------------------------ export
+    def to_csv(self, file: str | PathLike[str], dt: float | None = None) -> None:
+        """Write the motion as CSV, atomically.
+
+        Parameters
+        ----------
+        file : path-like
+            Output file.  Header ``t,s,x,y,heading,curvature,v,a_t,a_r,j_t,j_r``
+            (SI units: s, m, m, m, rad, 1/m, m/s, m/s^2, m/s^2, m/s^3, m/s^3),
+            every value written with full precision (``repr``).
+        dt : float, optional
+            Resample on a uniform time grid first (s); default: the knots.
+        """
+        traj = self.sample(dt) if dt is not None else self
+        st = traj._state_at_knots()
+        cols = [st.t, st.s, st.x, st.y, st.heading, st.curvature, st.v, st.a_t, st.a_r,
+                st.j_t, st.j_r]
+        with atomic_write(file, "w", encoding="utf-8", newline="") as fh:
+            fh.write(CSV_HEADER + "\n")
+            for row in zip(*(c.tolist() for c in cols)):
+                fh.write(",".join(map(repr, row)) + "\n")
+
+
+def _state(t, s, x, y, hd, k, dk, v, a, u) -> TrajectoryState:
+    v3 = v * v * v
+    return TrajectoryState(
+        t=t, s=s, x=x, y=y, heading=hd, curvature=k, v=v, a_t=a,
+        a_r=v * v * k, j_t=u - v3 * k * k, j_r=3.0 * v * a * k + v3 * dk,
+    )
