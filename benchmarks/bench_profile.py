@@ -29,11 +29,17 @@ import traceback
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-if os.path.join(REPO, "src") not in sys.path:
+# This checkout's src/, unless PYTHONPATH already points at a mintraj (another worktree).
+import importlib.util  # noqa: E402
+
+if importlib.util.find_spec("mintraj") is None:
     sys.path.insert(1, os.path.join(REPO, "src"))
+import mintraj  # noqa: E402
+
+SRC = os.path.dirname(os.path.dirname(os.path.abspath(mintraj.__file__)))
 
 from peers import copp_peer, mintraj_peer, ruckig_peer, toppra_peer, tph_peer  # noqa: E402
-from peers.base import Outcome, Prepared, accel_ellipse_on_grid, jerk_ellipse_on_grid  # noqa: E402
+from peers.base import Outcome, Prepared, accel_ellipse_on_grid, knot_checks  # noqa: E402
 from peers.case import PAPER_LIMITS, BenchLimits, Case, curved_case, line_case  # noqa: E402
 
 
@@ -118,9 +124,10 @@ def run_row(make, case: Case, lim: BenchLimits, cfg, slow: bool = False,
         return row
     row.timing, row.outcome = timing, outcome
     if outcome.v is not None:
-        row.grid_check = accel_ellipse_on_grid(case, outcome.v, lim, outcome.a_t)
-        if outcome.a_t is not None and outcome.jerk_limited:
-            row.grid_jerk = jerk_ellipse_on_grid(case, outcome.v, outcome.a_t, lim)
+        if outcome.knots is not None:
+            row.grid_check, row.grid_jerk = knot_checks(case, outcome.knots, lim)
+        else:
+            row.grid_check = accel_ellipse_on_grid(case, outcome.v, lim)
     print(f"  measured {row.label}: median {timing.median_s * 1e3:.4g} ms over {timing.reps} calls, "
           f"travel time {outcome.duration:.5f} s", file=sys.stderr, flush=True)
     return row
@@ -137,7 +144,11 @@ def build_sections(cfg) -> list[Section]:
     step1_missing = mintraj_peer.missing_step1(curved)
 
     rows = [run_row(lambda: mintraj_peer.prepare_full(curved, paper), curved, paper, cfg,
-                    reference=True, missing=full_missing, label="mintraj min_time_profile")]
+                    reference=True, missing=full_missing, label="mintraj min_time_profile"),
+            run_row(lambda: mintraj_peer.prepare_travel_time(curved, paper), curved, paper, cfg,
+                    label="mintraj travel_time",
+                    missing=full_missing or (None if mintraj_peer.travel_time_function()
+                                             else "no mintraj.profile.travel_time"))]
     if not cfg.skip_copp3:
         rows.append(run_row(lambda: copp_peer.prepare_topp3(curved, paper), curved, paper, cfg,
                             slow=True, label="copp-py TOPP3-SOCP"))
@@ -145,7 +156,7 @@ def build_sections(cfg) -> list[Section]:
                             curved, paper, rows))
 
     rows = [
-        run_row(lambda: mintraj_peer.prepare_step1(curved, paper), curved, paper, cfg,
+        run_row(lambda: mintraj_peer.prepare_step1(curved, big), curved, big, cfg,
                 reference=True, missing=step1_missing, label="mintraj step 1 (speed + acceleration)"),
         run_row(lambda: toppra_peer.prepare(curved, paper), curved, paper, cfg, label="toppra"),
         run_row(lambda: tph_peer.prepare(curved, paper), curved, paper, cfg,
@@ -189,8 +200,7 @@ def coldstart(cfg) -> dict:
     result = {}
     with tempfile.TemporaryDirectory(prefix="mintraj-numba-cache-") as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache,
-                   PYTHONPATH=os.pathsep.join([os.path.join(REPO, "src"),
-                                               os.environ.get("PYTHONPATH", "")]))
+                   PYTHONPATH=os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")]))
         for key in ("cold", "warm"):
             t0 = time.perf_counter()
             proc = subprocess.run([sys.executable, script, cfg.path, str(cfg.samples)], env=env,
@@ -227,8 +237,7 @@ def cli_twice(cfg, cache_root) -> dict:
         cache = os.path.join(tmp, "numba-cache")
         os.mkdir(cache)
         env = dict(os.environ, NUMBA_CACHE_DIR=cache,
-                   PYTHONPATH=os.pathsep.join([os.path.join(REPO, "src"),
-                                               os.environ.get("PYTHONPATH", "")]))
+                   PYTHONPATH=os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")]))
         cmd = [sys.executable, "-c", "import sys; from mintraj.cli import main; sys.exit(main())",
                "profile", path_file, "--json"]
         for key in ("first", "second"):
@@ -351,6 +360,7 @@ def environment_lines(cfg) -> list[str]:
         pass
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     return [
+        f"mintraj from {SRC}",
         f"date {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; {cpu}; "
         f"{os.cpu_count()} cores; load average {load} (the machine is shared: other jobs inflate times)",
         f"Python {platform.python_version()}, numpy {v('numpy')}, numba {v('numba')}, "
@@ -360,13 +370,14 @@ def environment_lines(cfg) -> list[str]:
         f">= {cfg.budget:g} s per fast solver (copp TOPP3: {cfg.slow_reps} calls after 1 warm-up); "
         "'x mintraj time' = peer median / mintraj median in the same section "
         "(above 1: the peer is slower)",
-        "'max grid accel' = the same check for every solver: max over the samples of "
-        "(a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 and (v/v_max)^2, a_R = kappa v^2, a_T the solver's own at "
-        "the samples (mintraj, copp TOPP3) or, for piecewise-constant a_T (toppra, TPH, copp TOPP2), "
-        "each interval's a_T at both of its ends; above 1 means a limit is exceeded on the grid",
-        "'max grid jerk' = max of (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the samples for jerk-limited "
-        "solvers with a_T at the samples, j_T = v da_T/ds - kappa^2 v^3 (da_T/ds of each interval, "
-        "both ends), j_R = 3 kappa v a_T + kappa' v^3; a finite-difference estimate on the grid",
+        "'max grid accel' = one check for every solver: max of (a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 and "
+        "(v/v_max)^2 with a_R = kappa v^2; at the solver's own knots for mintraj and copp TOPP3 "
+        "(continuous a_T), and for toppra, TPH, copp TOPP2 (a_T constant on each interval, v^2 "
+        "linear in s) each interval's a_T at both of its ends; above 1 = a limit exceeded",
+        "'max grid jerk' = max of (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the knots of jerk-limited "
+        "solvers, dv'/dt from finite differences of a_T in time, j_T = dv'/dt - kappa^2 v^3, "
+        "j_R = 3 kappa v a_T + kappa' v^3 (an estimate; mintraj's own check in time is "
+        "mintraj.verify, quoted in the notes when present)",
     ]
 
 

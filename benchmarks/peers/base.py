@@ -24,7 +24,7 @@ class Outcome:
     v: np.ndarray | None
     jerk_limited: bool
     note: str = ""
-    a_t: np.ndarray | None = None  # tangential acceleration at the samples, if the solver has one
+    knots: tuple | None = None  # (t, s, v, a_T) of a solver with continuous acceleration
 
 
 @dataclasses.dataclass
@@ -43,22 +43,17 @@ class Prepared:
     quality: Callable[[], Outcome] | None = None  # untimed call adding checks to the note
 
 
-def accel_ellipse_on_grid(case: Case, v: np.ndarray, lim: BenchLimits,
-                          a_t: np.ndarray | None = None) -> float:
+def accel_ellipse_on_grid(case: Case, v: np.ndarray, lim: BenchLimits) -> float:
     """Largest (a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 at the samples, and the speed ratio.
 
-    The same check for every solver. For solvers whose acceleration is piecewise
-    constant in s (toppra, TPH, copp's TOPP2: v^2 linear between samples), a_T of
-    each interval is evaluated at both ends of the interval with a_R = kappa v^2
-    there. For solvers with continuous acceleration (mintraj, copp's TOPP3) their
-    own a_T at the samples is used. Returns max(ellipse, (v/v_max)^2), so one
-    number over 1 means some limit is exceeded on the grid.
+    For solvers whose acceleration is piecewise constant in s (toppra, TPH,
+    copp's TOPP2: v^2 linear between samples): a_T of each interval is evaluated
+    at both ends of the interval with a_R = kappa v^2 there. Returns
+    max(ellipse, (v/v_max)^2), so one number over 1 means some limit is exceeded
+    on the grid.
     """
     v = np.asarray(v, dtype=np.float64)
     w = v * v
-    if a_t is not None:
-        e = (case.kappa * w / lim.a_r_max) ** 2 + (np.asarray(a_t) / lim.a_t_max) ** 2
-        return float(max(e.max(), (v.max() / lim.v_max) ** 2))
     ds = np.diff(case.s)
     at = np.diff(w) / (2.0 * ds)
     ar0 = case.kappa[:-1] * w[:-1]
@@ -68,24 +63,34 @@ def accel_ellipse_on_grid(case: Case, v: np.ndarray, lim: BenchLimits,
     return float(max(e0.max(), e1.max(), (v.max() / lim.v_max) ** 2))
 
 
-def jerk_ellipse_on_grid(case: Case, v: np.ndarray, a_t: np.ndarray, lim: BenchLimits) -> float:
-    """Largest (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the samples, by finite differences in s.
+def knot_checks(case: Case, knots, lim: BenchLimits) -> tuple[float, float]:
+    """Largest acceleration-ellipse and jerk-ellipse values at a solver's own knots.
 
-    For solvers with a tangential acceleration a_T at the samples (mintraj,
-    copp's TOPP3): dv'/dt = v da_T/ds from each interval's slope of a_T (copp's
-    c = db/ds, constant on an interval), evaluated at both ends of the interval
-    with j_T = v (da_T/ds) - kappa^2 v^3 and j_R = 3 kappa v a_T + kappa' v^3.
+    knots = (t, s, v, a_T) arrays: the time law as the solver computed it
+    (mintraj's Trajectory knots, copp TOPP3's stations with their arrival times).
+    kappa and kappa' are interpolated at the knots' s. The acceleration ellipse
+    is evaluated at the knots; for the jerk, dv'/dt on each knot interval is the
+    finite difference (a_T,k+1 - a_T,k) / (t_k+1 - t_k), and
+    j_T = dv'/dt - kappa^2 v^3, j_R = 3 kappa v a_T + kappa' v^3 are evaluated
+    at both ends of the interval. A finite-difference estimate, in time, so a
+    jerk-limited start from rest is resolved as finely as the solver's knots.
+    Returns (max accel ellipse incl. (v/v_max)^2, max jerk ellipse).
     """
-    v = np.asarray(v, dtype=np.float64)
-    a_t = np.asarray(a_t, dtype=np.float64)
-    slope = np.diff(a_t) / np.diff(case.s)
-    worst = 0.0
+    t, s, v, a = (np.asarray(x, dtype=np.float64) for x in knots)
+    kap = np.interp(s, case.s, case.kappa)
+    dk = np.interp(s, case.s, case.dkappa)
+    acc = (kap * v * v / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2
+    acc_worst = float(max(acc.max(), (v.max() / lim.v_max) ** 2))
+    dt = np.diff(t)
+    keep = dt > 0.0
+    vdd = np.diff(a)[keep] / dt[keep]
+    jerk_worst = 0.0
     for idx in (slice(0, -1), slice(1, None)):
-        vv, aa, kk, dk = v[idx], a_t[idx], case.kappa[idx], case.dkappa[idx]
-        jt = vv * slope - kk * kk * vv ** 3
-        jr = 3.0 * kk * vv * aa + dk * vv ** 3
-        worst = max(worst, float(((jt / lim.j_t_max) ** 2 + (jr / lim.j_r_max) ** 2).max()))
-    return worst
+        vv, aa, kk, dd = v[idx][keep], a[idx][keep], kap[idx][keep], dk[idx][keep]
+        jt = vdd - kk * kk * vv ** 3
+        jr = 3.0 * kk * vv * aa + dd * vv ** 3
+        jerk_worst = max(jerk_worst, float(((jt / lim.j_t_max) ** 2 + (jr / lim.j_r_max) ** 2).max()))
+    return acc_worst, jerk_worst
 
 
 def trapezoid_time(s: np.ndarray, v: np.ndarray) -> float:

@@ -101,12 +101,13 @@ def prepare_topp3(case: Case, lim: BenchLimits, sides: int = SIDES, jerk_sides: 
                                      b_linearization=blin)
             profile = module.solve(problem, options)
             lin, blin = profile.a, profile.b
-        t_final, _ = copp.interpolation.s_to_t_topp3(s, profile)
+        t_final, t_s = copp.interpolation.s_to_t_topp3(s, profile)
         last["exceed"] = c.exceed_topp3(profile)
         ex = last["exceed"]
         note = f"copp's own check exceed (1st, 2nd, 3rd order) = ({ex[0]:.1e}, {ex[1]:.1e}, {ex[2]:.1e})"
-        return Outcome(float(t_final), np.sqrt(np.maximum(profile.a, 0.0)), jerk_limited=True,
-                       note=note, a_t=profile.b)
+        v = np.sqrt(np.maximum(profile.a, 0.0))
+        return Outcome(float(t_final), v, jerk_limited=True, note=note,
+                       knots=(t_s, s, v, profile.b))
 
     return Prepared(run, f"copp-py {version()} {solver.upper().replace('_', '-')}",
                     f"both ellipses as inscribed {sides}-gon / {jerk_sides}-gon raw rows "

@@ -24,13 +24,36 @@ def limits(lim: BenchLimits):
                           j_r_max=lim.j_r_max, j_t_max=lim.j_t_max)
 
 
+def full_function():
+    """mintraj.min_time_profile (or mintraj.profile.min_time_profile before it is exported)."""
+    try:
+        import mintraj
+    except ImportError:
+        return None
+    fn = getattr(mintraj, "min_time_profile", None)
+    if fn is None:
+        try:
+            from mintraj.profile import min_time_profile as fn
+        except ImportError:
+            return None
+    return fn
+
+
+def travel_time_function():
+    try:
+        from mintraj.profile import travel_time
+    except ImportError:
+        return None
+    return travel_time
+
+
 def missing_full(case: Case) -> str | None:
     """Why the full profile cannot run on this case, or None."""
     try:
-        import mintraj
+        import mintraj  # noqa: F401
     except ImportError as exc:  # pragma: no cover - src/ not on the path
         return f"mintraj not importable ({exc})"
-    if not hasattr(mintraj, "min_time_profile"):
+    if full_function() is None:
         return "mintraj.min_time_profile does not exist yet"
     if case.sampled is None:
         return "case has no mintraj SampledPath (mintraj.geometry missing)"
@@ -43,7 +66,7 @@ def step1_function():
         import mintraj.profile as mp
     except ImportError:
         return None
-    for name in ("speed_accel_profile", "step1_profile", "accel_limited_profile"):
+    for name in ("accel_limited_speed", "speed_accel_profile", "step1_profile"):
         fn = getattr(mp, name, None)
         if callable(fn):
             return fn
@@ -68,30 +91,31 @@ def _verify_note(traj, mlim) -> str:
         rep = check_trajectory(traj, mlim)
     except Exception as exc:  # a failing check is itself a finding worth printing
         return f"mintraj.verify failed: {exc}"
-    fields = []
-    for attr in ("max_speed", "max_accel", "max_jerk", "speed", "accel", "jerk"):
-        if hasattr(rep, attr):
-            fields.append(f"{attr}={float(getattr(rep, attr)):.4f}")
-    return "mintraj.verify: " + (", ".join(fields) if fields else repr(rep))
+    if hasattr(rep, "as_dict"):
+        d = rep.as_dict()
+        fields = [f"{k} {v:.4f}" for k, v in d.items() if k.startswith("max_")]
+    else:
+        fields = [repr(rep)]
+    return ("mintraj.verify.check_trajectory (finite differences of x(t), y(t), dt = 1 ms): "
+            + ", ".join(fields))
 
 
 def prepare_full(case: Case, lim: BenchLimits, verify: bool = True) -> Prepared:
-    import mintraj
-
+    min_time_profile = full_function()
     mlim = limits(lim)
     path = case.sampled
 
     def run() -> Outcome:
-        traj = mintraj.min_time_profile(path, mlim)
-        ts = np.asarray(traj.s)
-        v = np.interp(case.s, ts, np.asarray(traj.v))
-        a_t = np.interp(case.s, ts, np.asarray(traj.a_t))
-        return Outcome(float(traj.duration), v, jerk_limited=True, note="", a_t=a_t)
+        traj = min_time_profile(path, mlim)
+        ts, tv = np.asarray(traj.s), np.asarray(traj.v)
+        v = np.interp(case.s, ts, tv)
+        return Outcome(float(traj.duration), v, jerk_limited=True, note="",
+                       knots=(np.asarray(traj.t), ts, tv, np.asarray(traj.a_t)))
 
     def run_with_note() -> Outcome:
         out = run()
         if verify:
-            traj = mintraj.min_time_profile(path, mlim)
+            traj = min_time_profile(path, mlim)
             out.note = _verify_note(traj, mlim)
         return out
 
@@ -100,21 +124,35 @@ def prepare_full(case: Case, lim: BenchLimits, verify: bool = True) -> Prepared:
                     quality=run_with_note)
 
 
+def prepare_travel_time(case: Case, lim: BenchLimits) -> Prepared:
+    """mintraj.profile.travel_time: the same profile, duration only (what optimisers call)."""
+    fn = travel_time_function()
+    mlim = limits(lim)
+    path = case.sampled
+
+    def run() -> Outcome:
+        return Outcome(float(fn(path, mlim)), None, jerk_limited=True)
+
+    return Prepared(run, f"mintraj {version()} travel_time",
+                    "same problem as min_time_profile, returns only the duration")
+
+
 def prepare_step1(case: Case, lim: BenchLimits) -> Prepared:
+    """Step 1 alone. mintraj's step 1 also applies the steady-state jerk speed
+    limit, so pass very large jerk limits in `lim` to compare with jerk-free peers."""
     fn = step1_function()
     mlim = limits(lim)
     path = case.sampled
 
     def run() -> Outcome:
         res = fn(path, mlim)
-        # A Trajectory (duration, s, v) or arrays; accept both shapes of the API.
-        if hasattr(res, "duration"):
+        if hasattr(res, "duration"):  # a Trajectory
             v = np.interp(case.s, np.asarray(res.s), np.asarray(res.v))
             return Outcome(float(res.duration), v, jerk_limited=False)
-        v = np.asarray(res, dtype=np.float64)
-        from .base import trapezoid_time
-
-        return Outcome(trapezoid_time(case.s, v), v, jerk_limited=False)
+        s_out, v_out, duration = res  # (s, v, duration) at the samples
+        v = np.interp(case.s, np.asarray(s_out), np.asarray(v_out))
+        return Outcome(float(duration), v, jerk_limited=False)
 
     return Prepared(run, f"mintraj {version()} {fn.__name__} (step 1)",
-                    "exact limits: v_max, acceleration ellipse; no jerk limit")
+                    f"exact limits: v_max, acceleration ellipse; jerk limits set to "
+                    f"{lim.j_r_max:g} (step 1 applies only the steady-state jerk speed limit)")
