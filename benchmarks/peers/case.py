@@ -75,29 +75,73 @@ def _check_arrays(s, x, y, kappa, dkappa) -> None:
         raise ValueError("benchmark path arc lengths s are not strictly increasing")
 
 
+class AnalyticSCurve:
+    """Planar curve with kappa(s) = k sin(w s), heading(s) = k/w (1 - cos(w s)), from (0, 0).
+
+    evaluate(s) follows mintraj's Path.evaluate contract, with positions integrated
+    by 8-point Gauss-Legendre on a fine grid (error ~1e-15 m), so mintraj's
+    Trajectory and its finite-difference verification can use it.
+    """
+
+    _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+    def __init__(self, length: float, period: float, kappa_max: float) -> None:
+        self.length = float(length)
+        self.k = float(kappa_max)
+        self.w = 2.0 * math.pi / float(period)
+        self._grid = np.linspace(0.0, self.length, 4097)
+        gx, gy = self._integrate(self._grid[:-1], self._grid[1:])
+        self._X = np.concatenate(([0.0], np.cumsum(gx)))
+        self._Y = np.concatenate(([0.0], np.cumsum(gy)))
+        self.segments = [self]
+
+    def heading(self, s):
+        return self.k / self.w * (1.0 - np.cos(self.w * s))
+
+    def _integrate(self, a, b):
+        half = 0.5 * (b - a)
+        mid = 0.5 * (b + a)
+        nodes = mid[:, None] + half[:, None] * self._GL_X[None, :]
+        h = self.heading(nodes)
+        return ((np.cos(h) * self._GL_W).sum(axis=1) * half,
+                (np.sin(h) * self._GL_W).sum(axis=1) * half)
+
+    def evaluate(self, s):
+        s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+        k = np.clip(np.searchsorted(self._grid, s, side="right") - 1, 0, self._grid.size - 2)
+        dx, dy = self._integrate(self._grid[k], s)
+        x = self._X[k] + dx
+        y = self._Y[k] + dy
+        h = self.heading(s)
+        heading = np.arctan2(np.sin(h), np.cos(h))
+        kappa = self.k * np.sin(self.w * s)
+        dkappa = self.k * self.w * np.cos(self.w * s)
+        return x, y, heading, kappa, dkappa
+
+
 def analytic_s_curve(n: int = 1000, length: float = 10.0, period: float = 5.0,
                      kappa_max: float = 1.0) -> Case:
     """S-curve with kappa(s) = kappa_max sin(2 pi s / period): smooth (C-infinity) curvature.
 
-    Used before mintraj.geometry exists. Radius down to 1 m, so the radial
-    acceleration limit is active (v = sqrt(1.6) = 1.26 m/s < v_max), and
-    |dkappa/ds| up to 2 pi / period = 1.26 1/m^2.
+    Radius down to 1 m, so the radial acceleration limit is active
+    (v = sqrt(1.6) = 1.26 m/s < v_max), and |dkappa/ds| up to
+    2 pi / period = 1.26 1/m^2. When mintraj.geometry exists the case carries a
+    mintraj SampledPath built on AnalyticSCurve, so mintraj runs on it too.
     """
+    geo = AnalyticSCurve(length, period, kappa_max)
     s = np.linspace(0.0, length, n)
-    w = 2.0 * math.pi / period
-    kappa = kappa_max * np.sin(w * s)
-    dkappa = kappa_max * w * np.cos(w * s)
-    # heading in closed form; positions by trapezoidal integration on a finer grid
-    fine = 16
-    sf = np.linspace(0.0, length, (n - 1) * fine + 1)
-    hf = kappa_max / w * (1.0 - np.cos(w * sf))
-    dsf = np.diff(sf)
-    xf = np.concatenate(([0.0], np.cumsum(0.5 * dsf * (np.cos(hf[1:]) + np.cos(hf[:-1])))))
-    yf = np.concatenate(([0.0], np.cumsum(0.5 * dsf * (np.sin(hf[1:]) + np.sin(hf[:-1])))))
-    x, y = xf[::fine], yf[::fine]
+    x, y, heading, kappa, dkappa = geo.evaluate(s)
     _check_arrays(s, x, y, kappa, dkappa)
+    sampled = None
+    try:
+        from mintraj.geometry import SampledPath
+
+        sampled = SampledPath(s=s, x=x, y=y, heading=heading, curvature=kappa,
+                              dcurvature=dkappa, joint_indices=np.array([0, n - 1]), path=geo)
+    except ImportError:
+        pass
     return Case("analytic S-curve", f"analytic S-curve, kappa = {kappa_max:g} sin(2 pi s/{period:g}), "
-                f"L = {length:g} m, {n} uniform samples", s, x, y, kappa, dkappa, None)
+                f"L = {length:g} m, {n} uniform samples", s, x, y, kappa, dkappa, sampled)
 
 
 def sample_to_n(path, n: int):
