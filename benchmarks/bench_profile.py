@@ -150,8 +150,8 @@ def build_sections(cfg) -> list[Section]:
                     missing=full_missing or (None if mintraj_peer.travel_time_function()
                                              else "no mintraj.profile.travel_time"))]
     if not cfg.skip_copp3:
-        rows.append(run_row(lambda: copp_peer.prepare_topp3(curved, paper), curved, paper, cfg,
-                            slow=True, label="copp-py TOPP3-SOCP"))
+        rows.append(run_row(lambda: copp_peer.prepare_topp3(curved, paper, solver=cfg.copp3_solver),
+                            curved, paper, cfg, slow=True, label=f"copp-py {cfg.copp3_solver}"))
     sections.append(Section("A. Curved path, paper limits, jerk-limited (full profile)",
                             curved, paper, rows))
 
@@ -159,6 +159,8 @@ def build_sections(cfg) -> list[Section]:
         run_row(lambda: mintraj_peer.prepare_step1(curved, big), curved, big, cfg,
                 reference=True, missing=step1_missing, label="mintraj step 1 (speed + acceleration)"),
         run_row(lambda: toppra_peer.prepare(curved, paper), curved, paper, cfg, label="toppra"),
+        run_row(lambda: toppra_peer.prepare(curved, paper, interpolation=True), curved, paper, cfg,
+                label="toppra (interpolation)"),
         run_row(lambda: tph_peer.prepare(curved, paper), curved, paper, cfg,
                 label="trajectory-planning-helpers"),
         run_row(lambda: copp_peer.prepare_topp2(curved, paper), curved, paper, cfg,
@@ -423,6 +425,8 @@ def parse_args(argv=None):
     p.add_argument("--lines", type=float, nargs="*", default=[10.0, 1.0],
                    help="straight-line lengths for the Ruckig comparison (m)")
     p.add_argument("--skip-copp3", action="store_true", help="skip copp TOPP3 (several s per call)")
+    p.add_argument("--copp3-solver", default="topp3_socp", choices=["topp3_socp", "topp3_lp"],
+                   help="copp's third-order solver (default topp3_socp)")
     p.add_argument("--no-coldstart", action="store_true", help="skip the numba cold-start processes")
     p.add_argument("--quick", action="store_true",
                    help="smoke run: 0.2 s budgets, 1 copp TOPP3 call, no cold start")

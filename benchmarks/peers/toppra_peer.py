@@ -27,7 +27,11 @@ def version() -> str:
     return v("toppra")
 
 
-def prepare(case: Case, lim: BenchLimits, sides: int = SIDES) -> Prepared:
+def prepare(case: Case, lim: BenchLimits, sides: int = SIDES,
+            interpolation: bool = False) -> Prepared:
+    """interpolation=False: toppra's default collocation (constraints at each grid
+    point with that stage's u); True: its interpolation discretisation (each
+    stage's u also checked at the next grid point, feasible at both ends)."""
     import toppra
     import toppra.algorithm as algo
     import toppra.constraint as tc
@@ -38,6 +42,8 @@ def prepare(case: Case, lim: BenchLimits, sides: int = SIDES) -> Prepared:
         def __init__(self, kappa: np.ndarray) -> None:
             super().__init__()
             self.identical = True  # F and g are the same at every grid point
+            if interpolation:
+                self.discretization_type = tc.DiscretizationType.Interpolation
             cos_t, sin_t, g = polygon(sides)
             self._F = np.column_stack([cos_t / lim.a_t_max, sin_t / lim.a_r_max])
             self._g = np.full(sides, g)
@@ -52,6 +58,10 @@ def prepare(case: Case, lim: BenchLimits, sides: int = SIDES) -> Prepared:
             c = np.zeros((n, 2))
             xbound = np.zeros((n, 2))
             xbound[:, 1] = lim.v_max ** 2
+            if interpolation:
+                a, b, c, F, g, _, _ = tc.canlinear_colloc_to_interpolate(
+                    a, b, c, self._F, self._g, None, None, gridpoints, identical=True)
+                return a, b, c, F, g, None, xbound
             return a, b, c, self._F, self._g, None, xbound
 
     # toppra wants a geometric path object; the constraint above needs only kappa,
@@ -67,6 +77,7 @@ def prepare(case: Case, lim: BenchLimits, sides: int = SIDES) -> Prepared:
             raise RuntimeError("toppra found no parameterization")
         return Outcome(trapezoid_time(s, sd), sd, jerk_limited=False)
 
-    return Prepared(run, f"toppra {version()} (TOPP-RA, seidel)",
+    scheme = "interpolation" if interpolation else "collocation"
+    return Prepared(run, f"toppra {version()} (TOPP-RA, seidel, {scheme})",
                     f"acceleration ellipse as inscribed {sides}-gon linear constraint on "
-                    "(a_T, a_R = kappa v^2); v <= v_max; no jerk limit")
+                    f"(a_T, a_R = kappa v^2); v <= v_max; {scheme} discretisation; no jerk limit")
