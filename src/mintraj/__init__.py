@@ -19,6 +19,9 @@ from .errors import (
 )
 from .geometry import Line, Path, QuinticBezier, SampledPath, demo_path, dkappa0_for_zero_radial_jerk
 from .limits import Limits
+from .profile import min_time_profile, travel_time
+from .trajectory import Trajectory
+from .verify import check_trajectory
 
 __version__ = "0.1.0"
 
@@ -38,5 +41,9 @@ __all__ = [
     "MintrajError",
     "PathFileError",
     "TrackError",
+    "Trajectory",
+    "check_trajectory",
+    "min_time_profile",
+    "travel_time",
     "__version__",
 ]

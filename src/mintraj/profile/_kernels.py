@@ -43,8 +43,10 @@ ERR_CAPACITY = 1
 ERR_START = 2  # the start state cannot stay under the envelope
 ERR_END = 3  # the end condition was not met
 ERR_STALL = 4  # speed fell to zero in the interior
+ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
+_DEBUG = False
 
 
 @njit(cache=True)
@@ -265,23 +267,36 @@ def time_for_distance(v, a, u, d):
 # ----------------------------------------------------------------- envelope
 @njit(cache=True)
 def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
-    """Per interval: the largest acceleration from which a state on the
-    envelope can still bend down fast enough to stay under it later."""
+    """At every sample: the largest acceleration from which a state on the
+    envelope can still bend down fast enough to stay under it later
+    (linear between samples, so the threshold is continuous in s)."""
     n = S.shape[0]
     aF = np.empty(n)
-    aF[n - 1] = 1e300
+    aE = np.empty(n)
+    for i in range(n):
+        lo = i - 1 if i > 0 else 0
+        hi = i + 1 if i < n - 1 else n - 1
+        aE[i] = (wE[hi] - wE[lo]) / (2.0 * (S[hi] - S[lo]))
+    aF[n - 1] = aE[n - 1]
     for i in range(n - 2, -1, -1):
         ds = S[i + 1] - S[i]
-        aE = (wE[i + 1] - wE[i]) / (2.0 * ds)
         vm = 0.5 * (math.sqrt(wE[i]) + math.sqrt(wE[i + 1]))
-        lo, hi = input_bounds(vm, aE, kappa[i], dkappa[i], j_r, j_t)
+        lo, hi = input_bounds(vm, aE[i], kappa[i], dkappa[i], j_r, j_t)
         jb = -lo
         if jb < 0.0:
             jb = 0.0
         tau = ds / vm if vm > 1e-9 else 1e9
         nxt = aF[i + 1] + jb * tau
-        aF[i] = aE if aE < nxt else nxt
+        aF[i] = aE[i] if aE[i] < nxt else nxt
     return aF
+
+
+@njit(cache=True)
+def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
+    if nc > 0 and s >= cone_s0:
+        _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+        return acn
+    return _interp(S, aF, i, s)
 
 
 @njit(cache=True)
@@ -317,6 +332,63 @@ def _env_v(S, wE, i, s):
     return math.sqrt(max(_interp(S, wE, i, s), 0.0))
 
 
+@njit(cache=True)
+def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
+    """First time in (0, tau] where a(t) meets the acceleration ceiling
+    (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
+    n = S.shape[0]
+    dd, v1, a1 = _advance(v, a, u, tau)
+    s1 = min(s + dd, S[i + 1])
+    k1 = _interp(S, kappa, i, s1)
+    d1 = _interp(S, dkappa, i, s1)
+    lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
+    if upper:
+        if a1 <= hi1:
+            return -1.0
+    else:
+        if a1 >= lo1:
+            return -1.0
+    tl = 0.0
+    th = tau
+    for _b in range(50):
+        tm = 0.5 * (tl + th)
+        dd, vm, am = _advance(v, a, u, tm)
+        sm = min(s + dd, S[i + 1])
+        km = _interp(S, kappa, i, sm)
+        dm = _interp(S, dkappa, i, sm)
+        lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
+        hit = am >= him if upper else am <= lom
+        if hit:
+            th = tm
+        else:
+            tl = tm
+        if th - tl <= 1e-14 * th:
+            break
+    return th
+
+
+@njit(cache=True)
+def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
+    """Raise u (up to uhi) so that the piece to the next sample does not end
+    below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
+    tau = time_for_distance(v, a, u, d)
+    for _it in range(3):
+        if tau < 0.0:
+            return u, tau
+        _, v1, a1 = _advance(v, a, u, tau)
+        lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        if a1 >= lo1 - 1e-15:
+            return u, tau
+        u2 = (lo1 - a) / tau
+        if u2 > uhi:
+            u2 = uhi
+        if u2 <= u:
+            return u, tau
+        u = u2
+        tau = time_for_distance(v, a, u, d)
+    return u, tau
+
+
 # ------------------------------------------------------------------ braking
 @njit(cache=True)
 def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
@@ -335,11 +407,11 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         k = _interp(S, kappa, i, s)
         dk = _interp(S, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
+        vc = 0.0
         if in_cone:
-            _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
-            thr = acn
+            _, vc, thr = _cone_state(cs, ct, cv, ca, nc, s)
         else:
-            thr = aF[i]
+            thr = _interp(S, aF, i, s)
         if a <= thr + 1e-12:
             if in_cone:
                 if v > vc + tol * (1.0 + vc):
@@ -360,6 +432,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             tau = time_for_distance(v, a, 0.0, d)
             if tau < 0.0:
                 return 1, s, v, a, t, i, m
+            u = 0.0
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
                 k1 = kappa[i + 1]
@@ -372,51 +445,54 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
                     return 1, s, v, a, t, i, m
-        else:
+        stall = False
+        if not hold:
             # tighten the input with the bound at the end of the piece
             tau = time_for_distance(v, a, u, d)
+            if tau >= 0.0:
+                _, v1, a1 = _advance(v, a, u, tau)
+                lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+                if lo1 > u:
+                    u = 0.5 * (u + lo1) if lo1 < uhi else uhi
+                    tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
-                return 1, s, v, a, t, i, m
-            _, v1, a1 = _advance(v, a, u, tau)
-            lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
-            if lo1 > u:
-                u = 0.5 * (u + lo1) if lo1 < uhi else uhi
-                tau = time_for_distance(v, a, u, d)
-                if tau < 0.0:
+                # the speed would reach zero before the next sample: only an
+                # event before that can save the manoeuvre
+                tau = _stop_time(v, a, u)
+                stall = True
+                if tau <= 0.0:
                     return 1, s, v, a, t, i, m
-        reached = True
-        # events inside the piece: threshold or ceiling
-        if not in_cone and not hold and u < 0.0:
-            te = (thr - a) / u
-            if te < tau:
-                tau = te
-                reached = False
-            te2 = (alo - a) / u
-            if te2 > 0.0 and te2 < tau:
-                tau = te2
-                reached = False
-        elif in_cone and not hold:
-            # a - a_cone changes sign inside: bisect in time
+        reached = not stall
+        # events inside the piece: the threshold (continuous in s: bisect in
+        # time) or the deceleration ceiling
+        if not hold:
             dd, v1, a1 = _advance(v, a, u, tau)
-            _, _, ac1 = _cone_state(cs, ct, cv, ca, nc, min(s + dd, S[n - 1]))
-            if a1 <= ac1 + 1e-12:
+            s1 = s + dd if not reached else S[i + 1]
+            th1 = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s1, S[n - 1]))
+            if a1 <= th1 + 1e-12:
                 tl = 0.0
                 th = tau
                 for _b in range(60):
                     tm = 0.5 * (tl + th)
                     dd, v1, a1 = _advance(v, a, u, tm)
-                    _, _, acm = _cone_state(cs, ct, cv, ca, nc, s + dd)
-                    if a1 <= acm + 1e-12:
+                    thm = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s + dd, S[i + 1]))
+                    if a1 <= thm + 1e-12:
                         th = tm
                     else:
                         tl = tm
+                    if th - tl <= 1e-15 * th:
+                        break
                 tau = th
                 reached = False
+                stall = False
             if u < 0.0:
-                te2 = (alo - a) / u
+                te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, False)
                 if te2 > 0.0 and te2 < tau:
                     tau = te2
                     reached = False
+                    stall = False
+        if stall:
+            return 1, s, v, a, t, i, m
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
             s = S[i + 1]
@@ -432,6 +508,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if commit:
             if m >= cap:
                 return -1, s, v, a, t, i, m
+            if _DEBUG:
+                print("COMMIT489", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -485,7 +563,16 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     if not _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i, dummy):
         return ERR_START, m, i
     on_count = 0
+    s_prev = -1.0
+    stuck = 0
     while i < n - 1:
+        if s <= s_prev:
+            stuck += 1
+            if stuck > 200:
+                return ERR_STUCK, m, i
+        else:
+            stuck = 0
+            s_prev = s
         # splice when the state coincides with the cone
         in_cone = nc > 0 and s >= cone_s0
         if in_cone:
@@ -536,11 +623,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         _, v1, a1 = _advance(v, a, u, tau)
         _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         if a1 > ahi1:
-            if a < ahi - 1e-12 and u > 0.0:
-                te = (min(ahi, ahi1) - a) / u
-                if te < tau:
-                    tau = te
-                    reached = False
+            te = -1.0
+            if u > 0.0 and a < ahi - 1e-12:
+                te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, True)
+            if te > 1e-9 * tau and te < tau:
+                tau = te
+                reached = False
             else:
                 for _it in range(2):
                     u2 = (ahi1 - a) / tau
@@ -554,6 +642,22 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     _, v1, _ = _advance(v, a, u, tau)
                     _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                            a_t, a_r, j_r)
+        elif reached:
+            # the deceleration ceiling (tracking may ask for more braking)
+            alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+            if a1 < alo1:
+                for _it in range(2):
+                    u2 = (alo1 - a) / tau
+                    if u2 > uhi:
+                        u2 = uhi
+                    if u2 > u:
+                        u = u2
+                    tau = time_for_distance(v, a, u, d)
+                    if tau < 0.0:
+                        return ERR_STALL, m, i
+                    _, v1, _ = _advance(v, a, u, tau)
+                    alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                           a_t, a_r, j_r)
         dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
@@ -562,6 +666,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                        s1, v1, a1, t + tau, i1, dummy)
         else:
             ok = True
+        if _DEBUG:
+            print("G s", s, "v", v, "a", a, "i", i, "u", u, "tau", tau, "reached", reached, "ok", ok, "ulo", ulo, "uhi", uhi, "ahi", ahi, "vE", _env_v(S, wE, i, s))
         if ok:
             if m >= cap:
                 return ERR_CAPACITY, m, i
@@ -569,6 +675,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             s = s1
             v = v1
             a = a1
+            if _DEBUG:
+                print("COMMIT654", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -596,24 +704,91 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 tl = tm
             else:
                 th = tm
+        if tl <= 1e-9 * tau and reached:
+            # Running along the boundary of the safe set (a bang-bang switch
+            # would chatter): take the largest safe constant input instead.
+            ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
+            uh = u if u > ul else ul
+            if tau_l > 0.0:
+                _, vl, al = _advance(v, a, ul, tau_l)
+                if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                         S[i + 1], vl, al, t + tau_l, i + 1, dummy):
+                    for _b in range(30):
+                        um = 0.5 * (ul + uh)
+                        tm = time_for_distance(v, a, um, d)
+                        if tm < 0.0:
+                            ul = um
+                            continue
+                        _, vm, am = _advance(v, a, um, tm)
+                        if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                                 S[i + 1], vm, am, t + tm, i + 1, dummy):
+                            ul = um
+                        else:
+                            uh = um
+                    tau_l = time_for_distance(v, a, ul, d)
+                    if tau_l > 0.0:
+                        _, v, a = _advance(v, a, ul, tau_l)
+                        s = S[i + 1]
+                        t += tau_l
+                        if m >= cap:
+                            return ERR_CAPACITY, m, i
+                        if _DEBUG:
+                            print("COMMIT710", t, s, v, a)
+                        ot[m] = t
+                        os_[m] = s
+                        ov[m] = v
+                        oa[m] = a
+                        m += 1
+                        i += 1
+                        vs[i] = v
+                        continue
         if tl > 0.0:
             dd, v, a = _advance(v, a, u, tl)
             s = min(s + dd, S[i + 1])
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
+            if _DEBUG:
+                print("COMMIT724", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
             oa[m] = a
             m += 1
         i_before = i
+        s_before = s
         st, s, v, a, t, i, m = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                                       lim, s, v, a, t, i, True, ot, os_, ov, oa, m)
         # record speeds at the samples passed while braking
         _fill_samples(S, os_, ov, m, i_before, i, vs)
         if st == -1:
             return ERR_CAPACITY, m, i
+        if (st == 1 or (st == 0 and s <= s_before)) and i < n - 1:
+            # Already (slightly) above the envelope: brake as hard as the
+            # ceiling allows up to the next sample, and recover from there
+            # (the envelope was built with a little less authority).
+            d = S[i + 1] - s
+            k = _interp(S, kappa, i, s)
+            dk = _interp(S, dkappa, i, s)
+            ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+            u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
+            if tau < 0.0:
+                return ERR_STALL, m, i
+            _, v, a = _advance(v, a, u, tau)
+            s = S[i + 1]
+            t += tau
+            if m >= cap:
+                return ERR_CAPACITY, m, i
+            if _DEBUG:
+                print("COMMIT758", t, s, v, a)
+            ot[m] = t
+            os_[m] = s
+            ov[m] = v
+            oa[m] = a
+            m += 1
+            i += 1
+            vs[i] = v
+            continue
         if st == 2:
             tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
             if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):

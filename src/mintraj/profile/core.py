@@ -25,8 +25,10 @@ __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_ar
 # that the exact motion between knots (where kappa and v vary along a piece of
 # constant input) stays inside them too.  On straight lines they cost < 0.1 %.
 _ACC_MARGIN = 1.0 - 1e-4
-_JERK_MARGIN = 1.0 - 2e-3
-_ENV_TOL = 1e-7
+_JERK_MARGIN = 1.0 - 1e-3
+_ENV_TOL = 1e-6
+_ENV_ACC = 1.0 - 2e-4
+_ENV_JERK = 1.0 - 1e-3
 
 # Default sampling: steps of at most 2 cm and at least 500 steps.
 _DEFAULT_MAX_DS = 0.02
@@ -141,7 +143,7 @@ def _check_accel(name: str, a: float, v: float, kappa0: float, dkappa0: float, l
 
 def _internal(lim: Limits):
     return (
-        lim.v_max * (1.0 - 2e-7),
+        lim.v_max * (1.0 - 3e-6),
         lim.a_t_max * _ACC_MARGIN,
         lim.a_r_max * _ACC_MARGIN,
         lim.j_r_max * _JERK_MARGIN,
@@ -149,8 +151,8 @@ def _internal(lim: Limits):
     )
 
 
-def _greedy(S, kap, dk, wE, cone, lim_arr, j_r, j_t, i0, v0, a0, stop, cap):
-    aF = K.follow_threshold(S, kap, dk, wE, j_r, j_t)
+def _greedy(S, kap, dk, wE, cone, lim_arr, i0, v0, a0, stop, cap):
+    aF = K.follow_threshold(S, kap, dk, wE, lim_arr[2], lim_arr[3])
     cs, ct, cv, ca = cone
     nc = cs.shape[0]
     n = S.shape[0]
@@ -176,6 +178,12 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     n = s.shape[0]
     L = float(s[-1])
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
+    lim_fwd = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
+    # The envelope (step 1 and the cones) is built with a little less
+    # authority than the final pass has, so that the final pass can always
+    # get back under it after rounding.
+    a_t, a_r = a_t * _ENV_ACC, a_r * _ENV_ACC
+    j_r, j_t = j_r * _ENV_JERK, j_t * _ENV_JERK
     lim_arr = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
     vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
     # The boundary speeds passed the hard checks; the steady-jerk part of the
@@ -211,13 +219,13 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     for c in inner[touch][::-1]:
         # backwards from the touching point (lowers the envelope before it) ...
         wr = np.ascontiguousarray(wE[::-1])
-        st, _, _, _, _, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr, j_r, j_t,
+        st, _, _, _, _, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr,
                                         n - 1 - int(c), math.sqrt(U[c]), 0.0, True, cap)
         if st == K.OK or st == K.ERR_STALL:
             vf = vs[::-1]
             np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
         # ... and forwards (after it), so a backward pass sees it too
-        st, _, _, _, _, vs, _ = _greedy(s, kappa, dkappa, wE, _NO_CONE, lim_arr, j_r, j_t,
+        st, _, _, _, _, vs, _ = _greedy(s, kappa, dkappa, wE, _NO_CONE, lim_arr,
                                         int(c), math.sqrt(U[c]), 0.0, True, cap)
         if st == K.OK or st == K.ERR_STALL:
             np.minimum(wE, np.where(np.isfinite(vs), vs * vs, np.inf), out=wE)
@@ -229,7 +237,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             a_rev = hi
         else:
             a_rev = -a_end
-        st, ot, os_, ov, oa, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr, j_r, j_t,
+        st, ot, os_, ov, oa, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr,
                                              0, v_end, a_rev, True, cap)
         if st not in (K.OK,):
             raise InfeasibleProfileError(
@@ -245,7 +253,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         )
         vf = vs[::-1]
         np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
-    st, ot, os_, ov, oa, vs, last = _greedy(s, kappa, dkappa, wE, cone, lim_arr, j_r, j_t,
+    st, ot, os_, ov, oa, vs, last = _greedy(s, kappa, dkappa, wE, cone, lim_fwd,
                                             0, v_start, a_start, False, cap)
     if st == K.ERR_START:
         raise InfeasibleProfileError(
