@@ -361,8 +361,14 @@ def environment_lines(cfg) -> list[str]:
     except OSError:
         pass
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    try:
+        head = subprocess.run(["git", "-C", SRC, "describe", "--always", "--dirty"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        head = ""
+    where = os.path.relpath(SRC, REPO) if SRC.startswith(REPO) else SRC
     return [
-        f"mintraj from {SRC}",
+        f"mintraj from {where}" + (f" at commit {head}" if head else ""),
         f"date {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC; {cpu}; "
         f"{os.cpu_count()} cores; load average {load} (the machine is shared: other jobs inflate times)",
         f"Python {platform.python_version()}, numpy {v('numpy')}, numba {v('numba')}, "
