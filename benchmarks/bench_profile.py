@@ -50,6 +50,7 @@ class Timing:
     median_s: float
     p90_s: float
     reps: int
+    cpu_median_s: float  # thread CPU time: what the call costs without preemption by other jobs
 
 
 def measure(fn, budget_s: float, min_reps: int, max_reps: int, warmup: int) -> Timing:
@@ -60,18 +61,20 @@ def measure(fn, budget_s: float, min_reps: int, max_reps: int, warmup: int) -> T
     for _ in range(warmup):
         fn()
     gc.collect()
-    times = []
+    times, cpu = [], []
     start = time.perf_counter()
     while True:
+        c0 = time.thread_time_ns()
         t0 = time.perf_counter_ns()
         fn()
         times.append((time.perf_counter_ns() - t0) * 1e-9)
+        cpu.append((time.thread_time_ns() - c0) * 1e-9)
         n = len(times)
         if n >= max_reps or (n >= min_reps and time.perf_counter() - start >= budget_s):
             break
     times.sort()
     p90 = times[min(len(times) - 1, int(round(0.9 * (len(times) - 1))))]
-    return Timing(statistics.median(times), p90, len(times))
+    return Timing(statistics.median(times), p90, len(times), statistics.median(cpu))
 
 
 # ----------------------------------------------------------------------------- rows
@@ -263,7 +266,7 @@ def fmt_ms(x: float | None) -> str:
 
 
 def section_table(sec: Section) -> tuple[list[str], list[list[str]], list[str]]:
-    headers = ["solver", "median ms", "p90 ms", "calls", "x mintraj time", "travel time s",
+    headers = ["solver", "median ms", "p90 ms", "cpu ms", "calls", "x mintraj time", "travel time s",
                "vs mintraj", "max grid accel", "max grid jerk", "jerk-limited"]
     ref = next((r for r in sec.rows if r.reference and r.timing), None)
     body, notes = [], []
@@ -280,7 +283,8 @@ def section_table(sec: Section) -> tuple[list[str], list[list[str]], list[str]]:
             dtime = f"{100.0 * (o.duration / ref.outcome.duration - 1.0):+.3f} %"
         else:
             ratio, dtime = "n/a", "n/a"
-        body.append([r.label, fmt_ms(t.median_s), fmt_ms(t.p90_s), str(t.reps), ratio,
+        body.append([r.label, fmt_ms(t.median_s), fmt_ms(t.p90_s), fmt_ms(t.cpu_median_s),
+                     str(t.reps), ratio,
                      f"{o.duration:.5f}", dtime,
                      "-" if r.grid_check is None else f"{r.grid_check:.4f}",
                      "-" if r.grid_jerk is None else f"{r.grid_jerk:.4f}",
@@ -366,6 +370,10 @@ def environment_lines(cfg) -> list[str]:
                               capture_output=True, text=True, timeout=10).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         head = ""
+    marker = os.path.join(os.path.dirname(SRC), "COMMIT")  # a `git archive` snapshot's note
+    if not head and os.path.exists(marker):
+        with open(marker) as fh:
+            head = fh.read().strip()
     where = os.path.relpath(SRC, REPO) if SRC.startswith(REPO) else SRC
     return [
         f"mintraj from {where}" + (f" at commit {head}" if head else ""),
@@ -377,7 +385,8 @@ def environment_lines(cfg) -> list[str]:
         f"timing: wall time per call after {cfg.warmup} warm-up calls, >= {cfg.min_reps} calls and "
         f">= {cfg.budget:g} s per fast solver (copp TOPP3: {cfg.slow_reps} calls after 1 warm-up); "
         "'x mintraj time' = peer median / mintraj median in the same section "
-        "(above 1: the peer is slower)",
+        "(above 1: the peer is slower); 'cpu ms' = median thread CPU time per call (immune to "
+        "preemption: on a loaded machine p90 wall times of ~10 ms are scheduler time slices)",
         "'max grid accel' = one check for every solver: max of (a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 and "
         "(v/v_max)^2 with a_R = kappa v^2; at the solver's own knots for mintraj and copp TOPP3 "
         "(continuous a_T), and for toppra, TPH, copp TOPP2 (a_T constant on each interval, v^2 "
@@ -402,8 +411,10 @@ def target_lines(sections) -> list[str]:
             out.append(f"target: {name} <= {target * 1e3:g} ms median: NOT MEASURED ({why})")
             continue
         med = row.timing.median_s
+        cpu = row.timing.cpu_median_s
         out.append(f"target: {name} <= {target * 1e3:g} ms median on {sec.case.n} samples: "
-                   f"{med * 1e3:.3g} ms -> {'met' if med <= target else 'NOT met'}")
+                   f"{med * 1e3:.3g} ms wall, {cpu * 1e3:.3g} ms CPU -> "
+                   f"{'met' if med <= target else 'NOT met'}")
     return out
 
 
