@@ -49,7 +49,7 @@ _BISECT = 48
 _DEBUG = False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interp(S, X, i, s):
     h = S[i + 1] - S[i]
     if h <= 0.0:
@@ -62,7 +62,7 @@ def _interp(S, X, i, s):
     return X[i] + f * (X[i + 1] - X[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accel_bounds(v, k, dk, a_t, a_r, j_r):
     """Interval [lo, hi] of tangential acceleration allowed at speed v.
 
@@ -91,7 +91,7 @@ def accel_bounds(v, k, dk, a_t, a_r, j_r):
     return lo, hi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def input_bounds(v, a, k, dk, j_r, j_t):
     """Interval [lo, hi] of u = d2v/dt2 allowed by the jerk ellipse."""
     v3 = v * v * v
@@ -105,7 +105,7 @@ def input_bounds(v, a, k, dk, j_r, j_t):
     return c - JT, c + JT
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
     """Speed limit from v_max, the radial acceleration and steady-state jerk."""
     n = kappa.shape[0]
@@ -128,7 +128,7 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
 
@@ -169,7 +169,7 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     return w
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step1_knots(S, w, out_t, out_v, out_a):
     """Time knots of a step-1 profile (constant acceleration per interval)."""
     n = S.shape[0]
@@ -191,13 +191,13 @@ def step1_knots(S, w, out_t, out_v, out_a):
 
 
 # --------------------------------------------------------------- kinematics
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _advance(v, a, u, tau):
     ds = tau * (v + tau * (0.5 * a + tau * u / 6.0))
     return ds, v + tau * (a + 0.5 * u * tau), a + u * tau
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stop_time(v, a, u):
     """Smallest tau > 0 with v + a tau + u tau^2 / 2 = 0, or -1."""
     if u == 0.0:
@@ -219,7 +219,7 @@ def _stop_time(v, a, u):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def time_for_distance(v, a, u, d):
     """Time to cover distance d from (v, a) under constant u, or -1 if the
     speed reaches zero first."""
@@ -265,7 +265,7 @@ def time_for_distance(v, a, u, d):
 
 
 # ----------------------------------------------------------------- envelope
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
     """At every sample: the largest acceleration from which a state on the
     envelope can still bend down fast enough to stay under it later
@@ -291,7 +291,7 @@ def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
     return aF
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
     if nc > 0 and s >= cone_s0:
         _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
@@ -299,7 +299,7 @@ def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
     return _interp(S, aF, i, s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cone_state(cs, ct, cv, ca, nc, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
     if s <= cs[0]:
@@ -327,12 +327,12 @@ def _cone_state(cs, ct, cv, ca, nc, s):
     return ct[lo] + tau, v, a
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _env_v(S, wE, i, s):
     return math.sqrt(max(_interp(S, wE, i, s), 0.0))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
     (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
@@ -367,7 +367,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     return th
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
     below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
@@ -390,13 +390,14 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 
 
 # ------------------------------------------------------------------ braking
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
            lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
     Returns (status, s, v, a, t, i, m) with status
-    0 = ended under the envelope, 1 = crossed it (unsafe),
+    0 = ended under the envelope, 1 = crossed it (unsafe), 4 = the speed
+    reaches zero first (braking far too early: under the envelope),
     2 = ended tangent to the cone (splice here), 3 = reached the path end.
     With commit, the knots are appended to the output arrays.
     """
@@ -414,9 +415,9 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             thr = _interp(S, aF, i, s)
         if a <= thr + 1e-12:
             if in_cone:
-                if v > vc + tol * (1.0 + vc):
+                if v > vc + 1e-12 * (1.0 + vc):
                     return 1, s, v, a, t, i, m
-                if v >= vc - 1e-9 * (1.0 + vc):
+                if v >= vc - 1e-12 * (1.0 + vc):
                     return 2, s, v, a, t, i, m
                 return 0, s, v, a, t, i, m
             if v > _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12:
@@ -431,7 +432,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             # on the deceleration ceiling: stay on it
             tau = time_for_distance(v, a, 0.0, d)
             if tau < 0.0:
-                return 1, s, v, a, t, i, m
+                return 4, s, v, a, t, i, m
             u = 0.0
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
@@ -444,7 +445,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     u = uhi
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
-                    return 1, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m
         stall = False
         if not hold:
             # tighten the input with the bound at the end of the piece
@@ -461,7 +462,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = _stop_time(v, a, u)
                 stall = True
                 if tau <= 0.0:
-                    return 1, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m
         reached = not stall
         # events inside the piece: the threshold (continuous in s: bisect in
         # time) or the deceleration ceiling
@@ -492,7 +493,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     reached = False
                     stall = False
         if stall:
-            return 1, s, v, a, t, i, m
+            return 4, s, v, a, t, i, m
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
             s = S[i + 1]
@@ -518,13 +519,16 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if reached:
             i += 1
             if i >= n - 1:
+                if nc > 0 and v > cv[nc - 1] + 1e-12 * (1.0 + cv[nc - 1]):
+                    # overshooting the end condition
+                    return 1, s, v, a, t, i, m
                 return 3, s, v, a, t, i, m
             if v > math.sqrt(wE[i]) * (1.0 + tol) + 1e-12:
                 return 1, s, v, a, t, i, m
     return 1, s, v, a, t, i, m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
     st, _, _, _, _, _, _ = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
@@ -533,7 +537,7 @@ def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t
 
 
 # ------------------------------------------------------------------- greedy
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
            i0, v0, a0, stop_on_envelope, ot, os_, ov, oa, vs):
     """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
@@ -577,7 +581,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         in_cone = nc > 0 and s >= cone_s0
         if in_cone:
             tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
-            if (v >= vc - 1e-9 * (1.0 + vc) and v <= vc + tol * (1.0 + vc)
+            if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
                 return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
         k = _interp(S, kappa, i, s)
@@ -763,7 +767,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         _fill_samples(S, os_, ov, m, i_before, i, vs)
         if st == -1:
             return ERR_CAPACITY, m, i
-        if (st == 1 or (st == 0 and s <= s_before)) and i < n - 1:
+        if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
             # Already (slightly) above the envelope: brake as hard as the
             # ceiling allows up to the next sample, and recover from there
             # (the envelope was built with a little less authority).
@@ -803,7 +807,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     return OK, m, n - 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
     q = m - 1
     for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
@@ -813,7 +817,7 @@ def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
             vs[idx] = ov[q]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
     cap = ot.shape[0]

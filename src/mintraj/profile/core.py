@@ -26,7 +26,7 @@ __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_ar
 # constant input) stays inside them too.  On straight lines they cost < 0.1 %.
 _ACC_MARGIN = 1.0 - 1e-4
 _JERK_MARGIN = 1.0 - 1e-3
-_ENV_TOL = 1e-6
+_ENV_TOL = 1e-9
 _ENV_ACC = 1.0 - 2e-4
 _ENV_JERK = 1.0 - 1e-3
 
@@ -143,7 +143,7 @@ def _check_accel(name: str, a: float, v: float, kappa0: float, dkappa0: float, l
 
 def _internal(lim: Limits):
     return (
-        lim.v_max * (1.0 - 3e-6),
+        lim.v_max * (1.0 - 1e-6),
         lim.a_t_max * _ACC_MARGIN,
         lim.a_r_max * _ACC_MARGIN,
         lim.j_r_max * _JERK_MARGIN,
@@ -203,6 +203,9 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             f"v_end = {v_end!r} m/s cannot be reached: the {L:.6g} m path allows at most "
             f"{math.sqrt(max(U[-1], 0.0)):.6g} m/s there from v_start = {v_start!r} m/s"
         )
+    # The envelope for the jerk step leaves both ends free: the start enters
+    # only through the final forward pass, the end only through its cone.
+    U = K.step1(s, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
     cap = 4 * n + 64
     # Reversed path: the same problem backwards (a -> -a, kappa -> -kappa).
     Sr = np.ascontiguousarray(L - s[::-1])
