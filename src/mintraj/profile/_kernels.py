@@ -225,6 +225,32 @@ def time_for_distance(v, a, u, d):
     speed reaches zero first."""
     if d <= 0.0:
         return 0.0
+    # Fast path: Newton from the constant-acceleration estimate; the robust
+    # bracketed search below handles what it cannot prove.
+    disc = v * v + 2.0 * a * d
+    if disc > 0.0 and v > 0.0:
+        x = 2.0 * d / (v + math.sqrt(disc))
+        for _it in range(12):
+            dd, vv, _ = _advance(v, a, u, x)
+            f = dd - d
+            if abs(f) <= 1e-14 * d:
+                if u >= 0.0 and a >= 0.0:
+                    return x
+                ts = _stop_time(v, a, u)
+                if ts < 0.0 or ts >= x:
+                    return x
+                break
+            if vv <= 0.0:
+                break
+            xn = x - f / vv
+            if xn <= 0.0:
+                break
+            x = xn
+    return _time_for_distance_robust(v, a, u, d)
+
+
+@njit(cache=True, error_model="numpy")
+def _time_for_distance_robust(v, a, u, d):
     ts = _stop_time(v, a, u)
     if ts > 0.0:
         dd, _, _ = _advance(v, a, u, ts)
@@ -416,13 +442,14 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if a <= thr + 1e-12:
             if in_cone:
                 if v > vc + 1e-12 * (1.0 + vc):
-                    return 1, s, v, a, t, i, m
+                    return 1, s, v, a, t, i, m, v - vc
                 if v >= vc - 1e-12 * (1.0 + vc):
-                    return 2, s, v, a, t, i, m
-                return 0, s, v, a, t, i, m
-            if v > _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12:
-                return 1, s, v, a, t, i, m
-            return 0, s, v, a, t, i, m
+                    return 2, s, v, a, t, i, m, v - vc
+                return 0, s, v, a, t, i, m, v - vc
+            ve = _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12
+            if v > ve:
+                return 1, s, v, a, t, i, m, v - ve
+            return 0, s, v, a, t, i, m, v - ve
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
         d = S[i + 1] - s
@@ -432,7 +459,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             # on the deceleration ceiling: stay on it
             tau = time_for_distance(v, a, 0.0, d)
             if tau < 0.0:
-                return 4, s, v, a, t, i, m
+                return 4, s, v, a, t, i, m, -1e3
             u = 0.0
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
@@ -445,7 +472,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     u = uhi
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
-                    return 4, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m, -1e3
         stall = False
         if not hold:
             # tighten the input with the bound at the end of the piece
@@ -462,7 +489,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = _stop_time(v, a, u)
                 stall = True
                 if tau <= 0.0:
-                    return 4, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m, -1e3
         reached = not stall
         # events inside the piece: the threshold (continuous in s: bisect in
         # time) or the deceleration ceiling
@@ -471,16 +498,34 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             s1 = s + dd if not reached else S[i + 1]
             th1 = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s1, S[n - 1]))
             if a1 <= th1 + 1e-12:
+                # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
                 tl = 0.0
                 th = tau
+                gl = a - thr
+                gh = a1 - th1
+                side = 0
                 for _b in range(60):
-                    tm = 0.5 * (tl + th)
-                    dd, v1, a1 = _advance(v, a, u, tm)
-                    thm = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s + dd, S[i + 1]))
-                    if a1 <= thm + 1e-12:
+                    tm = (tl * gh - th * gl) / (gh - gl) if gh != gl else 0.5 * (tl + th)
+                    if not (tm > tl and tm < th):
+                        tm = 0.5 * (tl + th)
+                    dd, vm_, am_ = _advance(v, a, u, tm)
+                    gm = am_ - _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i,
+                                          min(s + dd, S[i + 1]))
+                    if gm <= 0.0:
                         th = tm
+                        gh = gm
+                        if side == -1:
+                            gl *= 0.5
+                        side = -1
                     else:
                         tl = tm
+                        gl = gm
+                        if side == 1:
+                            gh *= 0.5
+                        side = 1
+                    if abs(gm) <= 1e-15:
+                        th = tm
+                        break
                     if th - tl <= 1e-15 * th:
                         break
                 tau = th
@@ -493,7 +538,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     reached = False
                     stall = False
         if stall:
-            return 4, s, v, a, t, i, m
+            return 4, s, v, a, t, i, m, -1e3
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
             s = S[i + 1]
@@ -508,7 +553,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             v = 0.0
         if commit:
             if m >= cap:
-                return -1, s, v, a, t, i, m
+                return -1, s, v, a, t, i, m, 0.0
             if _DEBUG:
                 print("COMMIT489", t, s, v, a)
             ot[m] = t
@@ -521,19 +566,31 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             if i >= n - 1:
                 if nc > 0 and v > cv[nc - 1] + 1e-12 * (1.0 + cv[nc - 1]):
                     # overshooting the end condition
-                    return 1, s, v, a, t, i, m
-                return 3, s, v, a, t, i, m
-            if v > math.sqrt(wE[i]) * (1.0 + tol) + 1e-12:
-                return 1, s, v, a, t, i, m
-    return 1, s, v, a, t, i, m
+                    return 1, s, v, a, t, i, m, v - cv[nc - 1]
+                return 3, s, v, a, t, i, m, -1e3
+            ve = math.sqrt(wE[i]) * (1.0 + tol) + 1e-12
+            if v > ve:
+                return 1, s, v, a, t, i, m, v - ve
+    return 1, s, v, a, t, i, m, 1.0
 
 
 @njit(cache=True, error_model="numpy")
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
-    st, _, _, _, _, _, _ = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                  lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
     return st != 1
+
+
+@njit(cache=True, error_model="numpy")
+def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+            dummy):
+    """Signed margin of the braking test (> 0: unsafe), for root finding."""
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    if st == 1:
+        return mg if mg > 1e-300 else 1e-300
+    return mg if mg <= 0.0 else 0.0
 
 
 # ------------------------------------------------------------------- greedy
@@ -592,7 +649,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # tracking input: land on the envelope two samples ahead
         j = i + 2 if i + 2 < n else n - 1
         D = S[j] - s
-        vt = math.sqrt(wE[j])
+        vt = math.sqrt(wE[j]) * (1.0 - 2e-6)
         b = (2.0 * v + vt) / 3.0
         disc = b * b + 2.0 * a * D / 3.0
         if disc > 0.0:
@@ -690,7 +747,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 i += 1
                 vs[i] = v
                 if stop_on_envelope:
-                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-7):
+                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-5):
                         on_count += 1
                         if on_count >= 3:
                             return OK, m, i
@@ -700,14 +757,36 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # switch to braking inside this piece: latest safe switch time
         tl = 0.0
         th = tau
+        fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s, v, a, t, i, dummy)
+        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
+        if fl > 0.0:
+            th = 0.0
+        side = 0
         for _b in range(_BISECT):
-            tm = 0.5 * (tl + th)
+            if th <= tl:
+                break
+            tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
+            if not (tm > tl and tm < th) or fl < -1e2:
+                tm = 0.5 * (tl + th)
             dd, vm, am = _advance(v, a, u, tm)
-            if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                     min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy):
+            fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                         min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
+            if fm <= 0.0:
                 tl = tm
+                fl = fm
+                if side == -1:
+                    fh *= 0.5
+                side = -1
             else:
                 th = tm
+                fh = fm
+                if side == 1:
+                    fl *= 0.5
+                side = 1
+            if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
+                break
         if tl <= 1e-9 * tau and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
@@ -761,8 +840,9 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             m += 1
         i_before = i
         s_before = s
-        st, s, v, a, t, i, m = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                      lim, s, v, a, t, i, True, ot, os_, ov, oa, m)
+        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
+                                           cone_s0, lim, s, v, a, t, i, True, ot, os_, ov,
+                                           oa, m)
         # record speeds at the samples passed while braking
         _fill_samples(S, os_, ov, m, i_before, i, vs)
         if st == -1:
