@@ -398,21 +398,29 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
     below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
     tau = time_for_distance(v, a, u, d)
-    for _it in range(3):
-        if tau < 0.0:
-            return u, tau
+    if tau >= 0.0:
         _, v1, a1 = _advance(v, a, u, tau)
         lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         if a1 >= lo1 - 1e-15:
             return u, tau
+    # hold the ceiling: iterate from the constant-acceleration piece
+    uu = 0.0 if u < 0.0 else u
+    if uu > uhi:
+        uu = uhi
+    tau = time_for_distance(v, a, uu, d)
+    for _it in range(3):
+        if tau < 0.0:
+            return uu, tau
+        _, v1, _ = _advance(v, a, uu, tau)
+        lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         u2 = (lo1 - a) / tau
         if u2 > uhi:
             u2 = uhi
-        if u2 <= u:
-            return u, tau
-        u = u2
-        tau = time_for_distance(v, a, u, d)
-    return u, tau
+        if u2 < u:
+            u2 = u
+        uu = u2
+        tau = time_for_distance(v, a, uu, d)
+    return uu, tau
 
 
 # ------------------------------------------------------------------ braking
@@ -661,6 +669,17 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # fully and let the braking test find the tangent join
         if not in_cone and v > 1e-9 and v >= _env_v(S, wE, i, s) * (1.0 - 1e-4):
             u = uhi if uhi < upd else upd
+            if u < 0.0 and a > 0.0:
+                # the speed peaks inside the piece (at a = 0): keep the peak
+                # under the envelope there, not only at the samples
+                vcap = min(math.sqrt(wE[i]), math.sqrt(wE[i + 1])) * (1.0 + tol)
+                if vcap > v:
+                    ucap = -a * a / (2.0 * (vcap - v))
+                    if ucap < u:
+                        tp = -a / ucap
+                        dp, _, _ = _advance(v, a, ucap, tp)
+                        if dp < d:
+                            u = ucap
         else:
             u = uhi
         if u < ulo:
@@ -670,6 +689,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = uhi
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL672', s, v, a, u)
                 return ERR_STALL, m, i
         # tighten with the input bound at the end of the piece
         _, v1, a1 = _advance(v, a, u, tau)
@@ -678,6 +699,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = hi1 if hi1 > ulo else ulo
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL680', s, v, a, u)
                 return ERR_STALL, m, i
         reached = True
         # acceleration ceiling
@@ -691,6 +714,13 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 tau = te
                 reached = False
             else:
+                # on the ceiling: hold it (start from the constant-a piece)
+                tau0 = time_for_distance(v, a, 0.0, d)
+                if tau0 > 0.0:
+                    tau = tau0
+                    _, v1, _ = _advance(v, a, 0.0, tau)
+                    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                           a_t, a_r, j_r)
                 for _it in range(2):
                     u2 = (ahi1 - a) / tau
                     if u2 < ulo:
@@ -699,12 +729,15 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
+                        if _DEBUG:
+                            print('STALL708', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                            a_t, a_r, j_r)
-        elif reached:
+        if reached:
             # the deceleration ceiling (tracking may ask for more braking)
+            _, v1, a1 = _advance(v, a, u, tau)
             alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
             if a1 < alo1:
                 for _it in range(2):
@@ -715,6 +748,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
+                        if _DEBUG:
+                            print('STALL725', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -855,8 +890,28 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             k = _interp(S, kappa, i, s)
             dk = _interp(S, dkappa, i, s)
             ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+            alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+            if a > alo + 1e-12 and ulo < 0.0:
+                # brake down to the deceleration ceiling first
+                te = (alo - a) / ulo
+                dd, v1, a1 = _advance(v, a, ulo, te)
+                if s + dd < S[i + 1] and v1 > 0.0:
+                    s += dd
+                    v = v1
+                    a = a1
+                    t += te
+                    if m >= cap:
+                        return ERR_CAPACITY, m, i
+                    ot[m] = t
+                    os_[m] = s
+                    ov[m] = v
+                    oa[m] = a
+                    m += 1
+                    continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL885', s, v, a, u)
                 return ERR_STALL, m, i
             _, v, a = _advance(v, a, u, tau)
             s = S[i + 1]
