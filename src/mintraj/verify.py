@@ -114,7 +114,7 @@ def check_trajectory(traj, limits: Limits | None = None, dt: float = 1e-3) -> Tr
     # Continue beyond both ends with the end states, so that stencils exist.
     pad = 2
     end0 = traj.at_time(0.0)
-    end1 = traj.at_time(T)
+    end1 = traj.at_time(float(tg[-1]))
     tau = np.arange(1, pad + 1) * dt
 
     def extend(state, sign):

@@ -1,3 +1,5 @@
 """Imports every subcommand module so that each registers itself on `main`."""
 
 from __future__ import annotations
+
+from . import profile_cmd  # noqa: E402,F401
