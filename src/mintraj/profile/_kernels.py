@@ -63,6 +63,24 @@ def _interp(S, X, i, s):
 
 
 @njit(cache=True, error_model="numpy")
+def _kappa_at(S, kappa, dkappa, i, s):
+    """Curvature between samples: cubic Hermite with the known dkappa/ds
+    (linear interpolation would cut the peaks of kappa)."""
+    h = S[i + 1] - S[i]
+    if h <= 0.0:
+        return kappa[i]
+    x = (s - S[i]) / h
+    if x <= 0.0:
+        return kappa[i]
+    if x >= 1.0:
+        return kappa[i + 1]
+    x2 = x * x
+    x3 = x2 * x
+    return ((2.0 * x3 - 3.0 * x2 + 1.0) * kappa[i] + (x3 - 2.0 * x2 + x) * h * dkappa[i]
+            + (-2.0 * x3 + 3.0 * x2) * kappa[i + 1] + (x3 - x2) * h * dkappa[i + 1])
+
+
+@njit(cache=True, error_model="numpy")
 def accel_bounds(v, k, dk, a_t, a_r, j_r):
     """Interval [lo, hi] of tangential acceleration allowed at speed v.
 
@@ -365,7 +383,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     n = S.shape[0]
     dd, v1, a1 = _advance(v, a, u, tau)
     s1 = min(s + dd, S[i + 1])
-    k1 = _interp(S, kappa, i, s1)
+    k1 = _kappa_at(S, kappa, dkappa, i, s1)
     d1 = _interp(S, dkappa, i, s1)
     lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
     if upper:
@@ -380,7 +398,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         tm = 0.5 * (tl + th)
         dd, vm, am = _advance(v, a, u, tm)
         sm = min(s + dd, S[i + 1])
-        km = _interp(S, kappa, i, sm)
+        km = _kappa_at(S, kappa, dkappa, i, sm)
         dm = _interp(S, dkappa, i, sm)
         lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
         hit = am >= him if upper else am <= lom
@@ -439,7 +457,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     n = S.shape[0]
     cap = ot.shape[0]
     for _ in range(100000):
-        k = _interp(S, kappa, i, s)
+        k = _kappa_at(S, kappa, dkappa, i, s)
         dk = _interp(S, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
         vc = 0.0
@@ -649,7 +667,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
                 return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
-        k = _interp(S, kappa, i, s)
+        k = _kappa_at(S, kappa, dkappa, i, s)
         dk = _interp(S, dkappa, i, s)
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
@@ -887,7 +905,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # ceiling allows up to the next sample, and recover from there
             # (the envelope was built with a little less authority).
             d = S[i + 1] - s
-            k = _interp(S, kappa, i, s)
+            k = _kappa_at(S, kappa, dkappa, i, s)
             dk = _interp(S, dkappa, i, s)
             ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
             alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)

@@ -25,14 +25,14 @@ __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_ar
 # that the exact motion between knots (where kappa and v vary along a piece of
 # constant input) stays inside them too.  On straight lines they cost < 0.1 %.
 _ACC_MARGIN = 1.0 - 1e-4
-_JERK_MARGIN = 1.0 - 1e-3
+_JERK_MARGIN = 1.0 - 4e-3
 _ENV_TOL = 1e-9
 _ENV_ACC = 1.0 - 2e-4
 _ENV_JERK = 1.0 - 1e-3
 
-# Default sampling: steps of at most 2 cm and at least 500 steps.
-_DEFAULT_MAX_DS = 0.02
-_DEFAULT_MIN_STEPS = 500
+# Default sampling: steps of at most 5 mm and at least 1000 steps.
+_DEFAULT_MAX_DS = 0.005
+_DEFAULT_MIN_STEPS = 1000
 
 
 def _default_ds(length: float) -> float:
@@ -325,7 +325,7 @@ def min_time_profile(
         `v_end` lets the final acceleration be anything down to the hardest
         braking the limits allow.
     ds : float, optional
-        Sampling step of a Path, m.  Default: ``min(0.02, length/500)``.
+        Sampling step of a Path, m.  Default: ``min(0.005, length/1000)``.
     method : {"fast", "nlp"}
         ``"fast"``: the compiled two-step algorithm (about a millisecond per
         thousand samples).  ``"nlp"``: the CasADi/IPOPT reference solver

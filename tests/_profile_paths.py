@@ -1,0 +1,45 @@
+"""Curved test paths shared by the profile tests (lines + construction Béziers)."""
+
+from __future__ import annotations
+
+import math
+
+from mintraj.geometry import Line, Path, QuinticBezier, demo_path
+
+
+def quarter_turn(d: float = 0.8, radius: float = 2.0) -> Path:
+    """Line, a left quarter turn (kappa 0 at both ends), line."""
+    turn = QuinticBezier.from_construction(
+        p0=(2.0, 0.0), phi1=0.0, d1=d, kappa0=0.0,
+        p5=(2.0 + radius, radius), phi5=math.pi / 2, d5=d, kappa5=0.0,
+    )
+    return Path([Line((0.0, 0.0), (2.0, 0.0)), turn,
+                 Line((2.0 + radius, radius), (2.0 + radius, radius + 2.0))])
+
+
+def tight_s_curve() -> Path:
+    """A short, tight S-bend: large curvature and large dkappa/ds."""
+    left = QuinticBezier.from_construction(
+        p0=(1.0, 0.0), phi1=0.0, d1=0.25, kappa0=0.0,
+        p5=(1.8, 0.8), phi5=math.pi / 2, d5=0.25, kappa5=0.0,
+    )
+    right = QuinticBezier.from_construction(
+        p0=(1.8, 0.8), phi1=math.pi / 2, d1=0.25, kappa0=0.0,
+        p5=(2.6, 1.6), phi5=0.0, d5=0.25, kappa5=0.0,
+    )
+    return Path([Line((0.0, 0.0), (1.0, 0.0)), left, right, Line((2.6, 1.6), (4.0, 1.6))])
+
+
+def starts_in_curve() -> Path:
+    """A Bézier that starts with curvature 1/m."""
+    return Path([QuinticBezier.from_construction(
+        p0=(0.0, 0.0), phi1=0.0, d1=0.5, kappa0=1.0,
+        p5=(2.0, 2.0), phi5=math.pi / 2, d5=0.5, kappa5=0.0,
+    )])
+
+
+CURVED = {
+    "demo": demo_path,
+    "quarter_turn": quarter_turn,
+    "tight_s": tight_s_curve,
+}
