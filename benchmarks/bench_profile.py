@@ -279,7 +279,8 @@ def section_table(sec: Section) -> tuple[list[str], list[list[str]], list[str]]:
         if r.reference:
             ratio, dtime = "1 (ref)", "ref"
         elif ref:
-            ratio = f"{t.median_s / ref.timing.median_s:.3g}"
+            x = t.median_s / ref.timing.median_s
+            ratio = f"{x:.3g}" if x < 1000 else f"{x:.0f}"
             dtime = f"{100.0 * (o.duration / ref.outcome.duration - 1.0):+.3f} %"
         else:
             ratio, dtime = "n/a", "n/a"
