@@ -1,0 +1,431 @@
+"""The warehouse study of the paper's section 6.2: optimal turns and Table 3.
+
+1. Path F: the turn shape (:class:`~.turns.TurnShape`) that minimises the
+   travel time of the loaded AGV on the leg PUP -> symmetric DOP (A -> A'),
+   starting and stopping at rest.  Path N: the same for the empty AGV on the
+   way back, DOP -> PUP (A' -> A).  Because the AGV stops at every station,
+   each optimisation needs only one leg (half the circular route: four
+   segments instead of eight).
+2. Table 3: for each pair (PUP, DOP) the circular route PUP -> DOP (loaded)
+   -> PUP (empty), clockwise, with v = 0 and a = 0 at both stations, in three
+   cases: N loaded + N empty, F loaded + F empty, F loaded + N empty; ``mu``
+   is the increase in percent over the last case.
+
+The optimiser is a coarse grid over the free parameters followed by
+Nelder-Mead on their logarithms (they are all positive); a turn that comes
+closer than the margin to a rack or wall is penalised in proportion to the
+shortfall, and the final shape is checked without tolerance.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ...errors import GeometryError, InfeasibleProfileError, LayoutError
+from ...limits import Limits
+from .layout import CLEARANCE_TOL, Layout, LegPlan
+from .turns import TurnShape, check_leg_clear, leg_path, turn_curves
+
+__all__ = [
+    "TurnOptimum",
+    "Table3Row",
+    "StudyResult",
+    "CASES",
+    "leg_trajectory",
+    "optimise_turn",
+    "run_study",
+    "table3_markdown",
+    "table3_csv_rows",
+    "leg_file_name",
+]
+
+#: The three route cases of Table 3: (turn on PUP -> DOP, turn on DOP -> PUP).
+CASES: tuple[tuple[str, str], ...] = (("N", "N"), ("F", "F"), ("F", "N"))
+
+Progress = Callable[[str], None]
+
+
+def _min_time_profile(path, limits: Limits, ds: float):
+    # One indirection so that the study has a single call site of the profile.
+    from ...profile import min_time_profile
+
+    return min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=0.0, a_end=0.0, ds=ds)
+
+
+def _turn_clearance(layout: Layout, plan: LegPlan, shape: TurnShape, n: int = 400) -> float:
+    """Smallest distance of the turn's two curves to a rack or wall, m.
+
+    Sampled at `n` points per curve in the curve parameter: cheap enough for
+    every evaluation of the optimiser (the final path is checked by arc length).
+    """
+    c1, c2, _ = turn_curves(plan, shape)
+    lam = np.linspace(0.0, 1.0, n)
+    pts = np.vstack([c1.curve(lam), c2.curve(lam)])
+    return float(layout.clearance(pts).min())
+
+
+def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limits, ds: float = 0.02):
+    """Minimum-time trajectory of one leg, at rest at both stations.
+
+    Parameters
+    ----------
+    layout : Layout
+    plan : LegPlan
+        From :meth:`Layout.leg`.
+    shape : TurnShape
+    limits : Limits
+    ds : float
+        Arc-length step of the speed profile's grid, m.
+
+    Returns
+    -------
+    Trajectory
+    """
+    return _min_time_profile(leg_path(layout, plan, shape), limits, ds)
+
+
+@dataclass(frozen=True)
+class TurnOptimum:
+    """Result of :func:`optimise_turn`.
+
+    Attributes
+    ----------
+    name : str
+        "F" or "N".
+    shape : TurnShape
+    leg : tuple of str
+        The (start, end) stations of the leg it was optimised on.
+    leg_time : float
+        Travel time of that leg, s.
+    clearance : float
+        Smallest distance of the turn to a rack or wall, m.
+    free_joint_curvature : bool
+    n_evaluations : int
+        Speed profiles computed.
+    seconds : float
+        Wall time of the optimisation, s.
+    """
+
+    name: str
+    shape: TurnShape
+    leg: tuple[str, str]
+    leg_time: float
+    clearance: float
+    free_joint_curvature: bool
+    n_evaluations: int
+    seconds: float
+
+
+def _shape_from(z: np.ndarray, free_k: bool) -> TurnShape:
+    v = np.exp(np.clip(z, -8.0, 5.0))
+    return TurnShape(float(v[0]), float(v[1]), float(v[2]), float(v[3]) if free_k else None)
+
+
+def optimise_turn(
+    layout: Layout,
+    limits: Limits,
+    start: str,
+    end: str,
+    *,
+    name: str = "F",
+    free_joint_curvature: bool = False,
+    max_evaluations: int = 400,
+    grid: int = 4,
+    ds: float = 0.02,
+) -> TurnOptimum:
+    """Find the turn shape of least travel time on the leg `start` -> `end`.
+
+    Parameters
+    ----------
+    layout : Layout
+    limits : Limits
+        The AGV's limits on this leg (loaded or not).
+    start, end : str
+        Station names; the leg starts and ends at rest.
+    name : str
+        Label of the result ("F" or "N").
+    free_joint_curvature : bool
+        If False (default, as in the paper: three parameters d1, d5 and the
+        joint position), the joint curvature follows the arc rule of
+        :mod:`.turns`; if True it is a fourth free parameter.
+    max_evaluations : int
+        Budget of speed profiles for the Nelder-Mead stage (the grid stage
+        adds ``grid**3`` or ``grid**4``).
+    grid : int
+        Points per parameter of the initial coarse grid (>= 1).
+    ds : float
+        Arc-length step of the speed profile's grid, m.
+
+    Raises
+    ------
+    LayoutError
+        If no turn of this kind keeps the margin to every rack and wall.
+    """
+    if grid < 1 or max_evaluations < 0:
+        raise LayoutError(f"grid must be >= 1 and max_evaluations >= 0, got {grid}, {max_evaluations}")
+    t0 = time.perf_counter()
+    plan = layout.leg(start, end)
+    gap = abs(float((plan.line_out_start - plan.line_in_end) @ np.array([-math.sin(plan.heading_in), math.cos(plan.heading_in)])))
+    h = 0.5 * gap
+    n_eval = 0
+    cache: dict[tuple, float] = {}
+
+    def objective(z: np.ndarray) -> float:
+        nonlocal n_eval
+        key = tuple(np.round(z, 12))
+        if key in cache:
+            return cache[key]
+        try:
+            shape = _shape_from(z, free_joint_curvature)
+            short = layout.margin - _turn_clearance(layout, plan, shape)
+            t = leg_trajectory(layout, plan, shape, limits, ds).duration
+            n_eval += 1
+        except (GeometryError, InfeasibleProfileError):
+            val = 1e6
+        else:
+            # A turn that enters a rack costs 100 s per metre of intrusion:
+            # large against the ~1 % differences of interest, yet graded so
+            # that the simplex walks back to the feasible side.
+            val = float(t) + (100.0 * short if short > 0 else 0.0)
+        cache[key] = val
+        return val
+
+    # Coarse grid: relative to the half-gap h, which sets the scale of the turn.
+    fr = np.linspace(0.2, 1.0, grid) if grid > 1 else np.array([0.6])
+    axes = [np.log(fr * h), np.log(fr * h), np.log(np.linspace(0.3, 1.1, grid) * h if grid > 1 else np.array([0.7 * h]))]
+    if free_joint_curvature:
+        axes.append(np.log(np.linspace(0.5, 1.5, grid) / h if grid > 1 else np.array([1.0 / h])))
+    best_z, best_f = None, math.inf
+    for z in itertools.product(*axes):
+        f = objective(np.array(z))
+        if f < best_f:
+            best_z, best_f = np.array(z), f
+    if max_evaluations > 0:
+        res = minimize(
+            objective,
+            best_z,
+            method="Nelder-Mead",
+            options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(best_z, 0.15)},
+        )
+        if res.fun < best_f:
+            best_z, best_f = res.x, float(res.fun)
+    shape = _shape_from(best_z, free_joint_curvature)
+    try:
+        path = leg_path(layout, plan, shape)
+        clearance = check_leg_clear(layout, path, f"the best turn found on leg {start!r} -> {end!r}")
+    except GeometryError as exc:
+        raise LayoutError(f"no turn fits on leg {start!r} -> {end!r}: {exc}") from None
+    t = float(leg_trajectory(layout, plan, shape, limits, ds).duration)
+    return TurnOptimum(
+        name=name,
+        shape=shape,
+        leg=(start, end),
+        leg_time=t,
+        clearance=clearance,
+        free_joint_curvature=free_joint_curvature,
+        n_evaluations=n_eval + 1,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def _simplex(z0: np.ndarray, step: float) -> np.ndarray:
+    n = len(z0)
+    simplex = np.tile(z0, (n + 1, 1))
+    for i in range(n):
+        simplex[i + 1, i] += step
+    return simplex
+
+
+@dataclass(frozen=True)
+class Table3Row:
+    """One row of Table 3.
+
+    Attributes
+    ----------
+    pup, dop : str
+        Station names.
+    pup_to_dop_path, dop_to_pup_path : str
+        "F" or "N": the turn shape on each leg (the AGV is loaded on the
+        first leg and empty on the second).
+    travel_time_s : float
+        Time of the whole circular route, s.
+    mu_percent : float
+        Increase over the F + N case of the same pair, percent.
+    leg_times_s : tuple of float
+        The two legs' times, s.
+    """
+
+    pup: str
+    dop: str
+    pup_to_dop_path: str
+    dop_to_pup_path: str
+    travel_time_s: float
+    mu_percent: float
+    leg_times_s: tuple[float, float]
+
+
+@dataclass
+class StudyResult:
+    """Everything :func:`run_study` computed.
+
+    Attributes
+    ----------
+    layout : Layout
+    turns : dict
+        "F" and "N" -> TurnOptimum.
+    rows : list of Table3Row
+        In the paper's order: case N+N for every pair, then F+F, then F+N.
+    legs : dict
+        ``(from, to, turn, load)`` -> Trajectory, for every leg in the table
+        (load is "loaded" or "unloaded").
+    seconds : float
+        Wall time of the whole study, s.
+    """
+
+    layout: Layout
+    turns: dict[str, TurnOptimum]
+    rows: list[Table3Row]
+    legs: dict[tuple[str, str, str, str], object] = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def fastest_case(self, dop: str) -> Table3Row:
+        """The row of least travel time for the pair (PUP, `dop`)."""
+        rows = [r for r in self.rows if r.dop == dop]
+        return min(rows, key=lambda r: r.travel_time_s)
+
+
+def run_study(
+    layout: Layout,
+    *,
+    ds: float = 0.02,
+    max_evaluations: int = 400,
+    grid: int = 4,
+    free_joint_curvature: bool = False,
+    progress: Progress | None = None,
+) -> StudyResult:
+    """Optimise paths F and N and compute Table 3 for the layout's study.
+
+    Parameters
+    ----------
+    layout : Layout
+        Must have a ``[study]`` table (the default layout has one).
+    ds : float
+        Arc-length step of the speed profiles, m.
+    max_evaluations, grid, free_joint_curvature
+        Passed to :func:`optimise_turn` for both turns.
+    progress : callable, optional
+        Called with a one-line message at each stage.
+
+    Raises
+    ------
+    LayoutError
+        If the layout has no study, or a turn does not fit on some leg.
+    """
+    say = progress or (lambda msg: None)
+    if layout.study is None:
+        raise LayoutError(f"layout {layout.name!r} has no [study] table (pup, symmetric_dop, dops)")
+    t0 = time.perf_counter()
+    st = layout.study
+    turns: dict[str, TurnOptimum] = {}
+    for name, limits, leg in (
+        ("F", layout.loaded, (st.pup, st.symmetric_dop)),
+        ("N", layout.unloaded, (st.symmetric_dop, st.pup)),
+    ):
+        say(f"optimising path {name} on {leg[0]} -> {leg[1]} ({'loaded' if name == 'F' else 'unloaded'})")
+        opt = optimise_turn(
+            layout, limits, *leg, name=name, free_joint_curvature=free_joint_curvature,
+            max_evaluations=max_evaluations, grid=grid, ds=ds,
+        )
+        turns[name] = opt
+        say(
+            f"  path {name}: d1={opt.shape.d1:.4f} m, d5={opt.shape.d5:.4f} m, "
+            f"joint offset={opt.shape.joint_offset:.4f} m, leg time {opt.leg_time:.4f} s "
+            f"({opt.n_evaluations} profiles, {opt.seconds:.1f} s)"
+        )
+
+    legs: dict[tuple[str, str, str, str], object] = {}
+
+    def leg(a: str, b: str, turn: str, load: str):
+        key = (a, b, turn, load)
+        if key not in legs:
+            plan = layout.leg(a, b)
+            path = leg_path(layout, plan, turns[turn].shape)
+            check_leg_clear(layout, path, f"path {turn} on leg {a!r} -> {b!r}")
+            limits = layout.loaded if load == "loaded" else layout.unloaded
+            legs[key] = _min_time_profile(path, limits, ds)
+        return legs[key]
+
+    say(f"computing {len(CASES) * len(st.dops)} route times")
+    times: dict[tuple[str, tuple[str, str]], tuple[float, float]] = {}
+    for dop in st.dops:
+        for case in CASES:
+            t1 = float(leg(st.pup, dop, case[0], "loaded").duration)
+            t2 = float(leg(dop, st.pup, case[1], "unloaded").duration)
+            times[(dop, case)] = (t1, t2)
+    rows = []
+    for case in CASES:
+        for dop in st.dops:
+            t1, t2 = times[(dop, case)]
+            ref = sum(times[(dop, CASES[-1])])
+            total = t1 + t2
+            rows.append(
+                Table3Row(
+                    pup=st.pup, dop=dop, pup_to_dop_path=case[0], dop_to_pup_path=case[1],
+                    travel_time_s=total, mu_percent=100.0 * (total - ref) / ref, leg_times_s=(t1, t2),
+                )
+            )
+    elapsed = time.perf_counter() - t0
+    say(f"study done in {elapsed:.1f} s")
+    return StudyResult(layout=layout, turns=turns, rows=rows, legs=legs, seconds=elapsed)
+
+
+_CASE_LABEL = {"F": "𝓕", "N": "𝓝"}
+
+
+def table3_markdown(result: StudyResult) -> str:
+    """Table 3 as a Markdown table in the paper's layout."""
+    lines = [
+        "| PUP → DOP | DOP → PUP | Pick-up point (PUP) | Drop-off point (DOP) | Travel time [s] | μ [%] |",
+        "| :---: | :---: | :---: | :---: | :---: | :---: |",
+    ]
+    last = None
+    for r in result.rows:
+        case = (r.pup_to_dop_path, r.dop_to_pup_path)
+        first = case != last
+        last = case
+        c1 = f"{_CASE_LABEL[case[0]]}_F" if first else ""
+        c2 = f"{_CASE_LABEL[case[1]]}_N" if first else ""
+        lines.append(f"| {c1} | {c2} | {r.pup} | {r.dop} | {r.travel_time_s:.2f} | {r.mu_percent:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def table3_csv_rows(result: StudyResult) -> list[list[str]]:
+    """Table 3 as CSV rows (header first)."""
+    out = [["pup", "dop", "pup_to_dop_path", "dop_to_pup_path", "travel_time_s", "mu_percent"]]
+    for r in result.rows:
+        out.append(
+            [r.pup, r.dop, r.pup_to_dop_path, r.dop_to_pup_path, f"{r.travel_time_s:.6f}", f"{r.mu_percent:.6f}"]
+        )
+    return out
+
+
+def leg_file_name(start: str, end: str, turn: str, load: str) -> str:
+    """File name of a leg's trajectory: ``<from>-<to>_<F|N>_<loaded|unloaded>.csv``.
+
+    A prime in a station name becomes "prime" (``A'`` -> ``Aprime``) and any
+    other character outside ``[A-Za-z0-9._]`` becomes "_", so that names are
+    safe in every shell.
+    """
+
+    def clean(name: str) -> str:
+        name = name.replace("'", "prime")
+        return "".join(ch if (ch.isascii() and (ch.isalnum() or ch in "._")) else "_" for ch in name)
+
+    return f"{clean(start)}-{clean(end)}_{turn}_{load}.csv"
