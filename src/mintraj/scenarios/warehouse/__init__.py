@@ -1,0 +1,50 @@
+"""The warehouse scenario of the paper's section 6.2: an AGV between storage
+racks with load-dependent limits (Table 2), optimal turns F and N, Table 3."""
+
+from __future__ import annotations
+
+from .layout import (
+    LOADED_LIMITS,
+    UNLOADED_LIMITS,
+    Layout,
+    default_layout,
+    layout_from_mapping,
+    load_layout,
+)
+from .report import layout_json, write_study_outputs
+from .study import (
+    CASES,
+    StudyResult,
+    Table3Row,
+    TurnOptimum,
+    leg_trajectory,
+    optimise_turn,
+    run_study,
+    table3_csv_rows,
+    table3_markdown,
+)
+from .turns import TurnShape, leg_clearance, leg_path, turn_curves
+
+__all__ = [
+    "CASES",
+    "LOADED_LIMITS",
+    "UNLOADED_LIMITS",
+    "Layout",
+    "StudyResult",
+    "Table3Row",
+    "TurnOptimum",
+    "TurnShape",
+    "default_layout",
+    "layout_from_mapping",
+    "layout_json",
+    "leg_clearance",
+    "leg_path",
+    "leg_trajectory",
+    "load_layout",
+    "optimise_turn",
+    "run_study",
+    "table3_csv_rows",
+    "table3_markdown",
+    "turn_curves",
+    "write_study_outputs",
+]

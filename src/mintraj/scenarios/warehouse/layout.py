@@ -440,13 +440,19 @@ def _validate(lay: Layout) -> None:
                         f"rack {r.name!r} {r.rect.as_list()} reaches beyond the {side} ends of aisles "
                         f"{lo.name!r} and {hi.name!r} (x={x_line}): no turn between them can fit"
                     )
-            if lay.floor is not None:
-                room = (lay.floor.x_max - x_line) if side == "east" else (x_line - lay.floor.x_min)
-                if room < lay.margin:
+            between_racks = [r for r in lay.racks if r.rect.y_max > lo.y and r.rect.y_min < hi.y]
+            if lay.floor is not None and between_racks:
+                if side == "east":
+                    rack = max(between_racks, key=lambda r: r.rect.x_max)
+                    room = lay.floor.x_max - rack.rect.x_max
+                else:
+                    rack = min(between_racks, key=lambda r: r.rect.x_min)
+                    room = rack.rect.x_min - lay.floor.x_min
+                if room <= 2 * lay.margin:
                     raise LayoutError(
-                        f"the {side} wall (floor {lay.floor.as_list()}) leaves {room:.3f} m beyond the "
-                        f"line ends of aisles {lo.name!r} and {hi.name!r}, less than the margin "
-                        f"{lay.margin}: no turn can fit"
+                        f"the {side} wall (floor {lay.floor.as_list()}) is {room:.3f} m from rack "
+                        f"{rack.name!r}, not more than twice the margin {lay.margin}: no turn "
+                        f"between aisles {lo.name!r} and {hi.name!r} can fit"
                     )
     if lay.study is not None:
         st = lay.study

@@ -1,0 +1,28 @@
+"""``mintraj warehouse``: the paper's warehouse study (section 6.2, Table 3)."""
+
+from __future__ import annotations
+
+import click
+
+from . import main
+
+
+@main.command("warehouse")
+@click.option("--layout", "layout_file", type=click.Path(dir_okay=False), default=None,
+              help="Layout TOML file (default: the embedded figure-12-like layout).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="warehouse-out",
+              show_default=True, help="Directory for table3.csv/.md, layout.json, legs/, figures.")
+@click.option("--quiet", is_flag=True, help="No progress messages on stderr.")
+def warehouse(layout_file: str | None, out_dir: str, quiet: bool) -> None:
+    """Optimise the turns F and N and write Table 3 with its trajectories and figures."""
+    from ..scenarios.warehouse import (
+        default_layout, load_layout, run_study, table3_markdown, write_study_outputs,
+    )
+
+    layout = load_layout(layout_file) if layout_file else default_layout()
+    progress = None if quiet else (lambda msg: click.echo(msg, err=True))
+    result = run_study(layout, progress=progress)
+    files = write_study_outputs(result, out_dir)
+    if progress:
+        progress(f"wrote {len(files)} files into {out_dir}")
+    click.echo(table3_markdown(result), nl=False)
