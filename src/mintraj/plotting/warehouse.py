@@ -32,7 +32,7 @@ def plot_floorplan(layout, paths: Mapping[str, Sequence] | None = None, ax=None)
     matplotlib Axes
     """
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import FancyBboxPatch, Rectangle
 
     if ax is None:
         _, ax = plt.subplots(figsize=(9, 5.5))
@@ -44,9 +44,11 @@ def plot_floorplan(layout, paths: Mapping[str, Sequence] | None = None, ax=None)
         q = r.rect
         ax.add_patch(Rectangle((q.x_min, q.y_min), q.x_max - q.x_min, q.y_max - q.y_min,
                                fc="0.75", ec="0.3", hatch="//", lw=1.0))
-        ax.add_patch(Rectangle((q.x_min - layout.margin, q.y_min - layout.margin),
-                               q.x_max - q.x_min + 2 * layout.margin, q.y_max - q.y_min + 2 * layout.margin,
-                               fill=False, ec="0.55", ls=":", lw=0.8))
+        # The keep-out zone: the rack grown by the margin, with round corners
+        # (the set of points closer than the margin, as the clearance check uses).
+        ax.add_patch(FancyBboxPatch((q.x_min, q.y_min), q.x_max - q.x_min, q.y_max - q.y_min,
+                                    boxstyle=f"round,pad={layout.margin}", fill=False,
+                                    ec="0.55", ls=":", lw=0.8))
         ax.text(0.5 * (q.x_min + q.x_max), 0.5 * (q.y_min + q.y_max), r.name,
                 ha="center", va="center", fontsize=8)
     for a in layout.aisles:
@@ -68,7 +70,7 @@ def plot_floorplan(layout, paths: Mapping[str, Sequence] | None = None, ax=None)
     ax.set_ylabel("y [m]")
     ax.set_title(f"warehouse {layout.name!r}")
     if paths:
-        ax.legend(loc="upper center", fontsize=8, ncol=len(paths))
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     ax.autoscale_view()
     return ax
 
