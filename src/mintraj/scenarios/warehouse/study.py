@@ -139,6 +139,7 @@ def optimise_turn(
     max_evaluations: int = 400,
     grid: int = 4,
     ds: float = 0.02,
+    seeds: tuple[TurnShape, ...] = (),
 ) -> TurnOptimum:
     """Find the turn shape of least travel time on the leg `start` -> `end`.
 
@@ -162,6 +163,8 @@ def optimise_turn(
         Points per parameter of the initial coarse grid (>= 1).
     ds : float
         Arc-length step of the speed profile's grid, m.
+    seeds : tuple of TurnShape
+        Extra starting points besides the grid (e.g. the other load's optimum).
 
     Raises
     ------
@@ -184,7 +187,9 @@ def optimise_turn(
             return cache[key]
         try:
             shape = _shape_from(z, free_joint_curvature)
-            short = layout.margin - _turn_clearance(layout, plan, shape)
+            # 0.1 mm of safety covers what the coarse sampling of
+            # _turn_clearance can miss between its points (~3e-5 m).
+            short = layout.margin + 1e-4 - _turn_clearance(layout, plan, shape)
             t = leg_trajectory(layout, plan, shape, limits, ds).duration
             n_eval += 1
         except (GeometryError, InfeasibleProfileError):
@@ -203,10 +208,17 @@ def optimise_turn(
     if free_joint_curvature:
         axes.append(np.log(np.linspace(0.5, 1.5, grid) / h if grid > 1 else np.array([1.0 / h])))
     best_z, best_f = None, math.inf
-    for z in itertools.product(*axes):
-        f = objective(np.array(z))
+    starts = [np.array(z) for z in itertools.product(*axes)]
+    for seed in seeds:
+        k = seed.joint_curvature
+        if free_joint_curvature and k is None:
+            k = _arc_k(layout, plan, seed)
+        vals = [seed.d1, seed.d5, seed.joint_offset] + ([k] if free_joint_curvature else [])
+        starts.append(np.log(np.array(vals, dtype=float)))
+    for z in starts:
+        f = objective(z)
         if f < best_f:
-            best_z, best_f = np.array(z), f
+            best_z, best_f = z, f
     if max_evaluations > 0:
         res = minimize(
             objective,
@@ -233,6 +245,11 @@ def optimise_turn(
         n_evaluations=n_eval + 1,
         seconds=time.perf_counter() - t0,
     )
+
+
+def _arc_k(layout: Layout, plan: LegPlan, shape: TurnShape) -> float:
+    _, _, k = turn_curves(plan, TurnShape(shape.d1, shape.d5, shape.joint_offset))
+    return abs(k)
 
 
 def _simplex(z0: np.ndarray, step: float) -> np.ndarray:
@@ -349,6 +366,23 @@ def run_study(
             f"joint offset={opt.shape.joint_offset:.4f} m, leg time {opt.leg_time:.4f} s "
             f"({opt.n_evaluations} profiles, {opt.seconds:.1f} s)"
         )
+
+    # Multi-start across loads: if the other load's turn is faster on this
+    # leg than the turn optimised for it, the optimiser was caught in a local
+    # minimum; restart it from there.
+    for name, other in (("F", "N"), ("N", "F")):
+        opt = turns[name]
+        plan = layout.leg(*opt.leg)
+        limits = layout.loaded if name == "F" else layout.unloaded
+        t_other = float(leg_trajectory(layout, plan, turns[other].shape, limits, ds).duration)
+        if t_other < opt.leg_time:
+            say(f"  path {other} is faster than {name} on {opt.leg[0]} -> {opt.leg[1]}: re-optimising {name} from it")
+            opt = optimise_turn(
+                layout, limits, *opt.leg, name=name, free_joint_curvature=free_joint_curvature,
+                max_evaluations=max_evaluations, grid=1, ds=ds, seeds=(turns[other].shape,),
+            )
+            if opt.leg_time < turns[name].leg_time:
+                turns[name] = opt
 
     legs: dict[tuple[str, str, str, str], object] = {}
 
