@@ -155,7 +155,7 @@ def test_cli_writes_every_output(tmp_path):
     assert np.allclose(np.diff(t), np.diff(t)[0])  # uniform time grid
     for png in ("floorplan.png", "profiles.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (out / "table3.md").read_text().count("\n") == 11
+    assert (out / "table3.md").read_text().count("\n") == 12
 
 
 def test_cli_progress_and_bad_layout(tmp_path):

@@ -420,22 +420,24 @@ def run_study(
     return StudyResult(layout=layout, turns=turns, rows=rows, legs=legs, seconds=elapsed)
 
 
-_CASE_LABEL = {"F": "𝓕", "N": "𝓝"}
-
-
 def table3_markdown(result: StudyResult) -> str:
-    """Table 3 as a Markdown table in the paper's layout."""
+    """Table 3 as a Markdown table in the paper's layout.
+
+    ``F_N`` reads "path F driven by the unloaded AGV" (the paper's
+    subscripts give the load: F full, N none).
+    """
     lines = [
-        "| PUP → DOP | DOP → PUP | Pick-up point (PUP) | Drop-off point (DOP) | Travel time [s] | μ [%] |",
+        "| Circular route case | | Pick-up point (PUP) | Drop-off point (DOP) | Travel time [s] | μ [%] |",
         "| :---: | :---: | :---: | :---: | :---: | :---: |",
+        "| PUP → DOP | DOP → PUP | | | | |",
     ]
     last = None
     for r in result.rows:
         case = (r.pup_to_dop_path, r.dop_to_pup_path)
         first = case != last
         last = case
-        c1 = f"{_CASE_LABEL[case[0]]}_F" if first else ""
-        c2 = f"{_CASE_LABEL[case[1]]}_N" if first else ""
+        c1 = f"{case[0]}_F" if first else ""
+        c2 = f"{case[1]}_N" if first else ""
         lines.append(f"| {c1} | {c2} | {r.pup} | {r.dop} | {r.travel_time_s:.2f} | {r.mu_percent:.2f} |")
     return "\n".join(lines) + "\n"
 
