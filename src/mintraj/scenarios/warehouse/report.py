@@ -84,8 +84,7 @@ def write_study_outputs(
         json.dump(layout_json(result.layout, result), fh, indent=2, ensure_ascii=False)
         fh.write("\n")
     for (a, b, turn, load), traj in sorted(result.legs.items()):
-        with atomic_write(target(os.path.join("legs", leg_file_name(a, b, turn, load))), "w", newline="") as fh:
-            traj.to_csv(fh, dt=dt)
+        traj.to_csv(target(os.path.join("legs", leg_file_name(a, b, turn, load))), dt=dt)  # atomic
     if figures:
         written += _write_figures(result, out)
     return written

@@ -28,7 +28,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import minimize
 
-from ...errors import GeometryError, InfeasibleProfileError, LayoutError
+from ...errors import GeometryError, LayoutError, MintrajError
 from ...limits import Limits
 from .layout import CLEARANCE_TOL, Layout, LegPlan
 from .turns import TurnShape, check_leg_clear, leg_path, turn_curves
@@ -109,6 +109,8 @@ class TurnOptimum:
     free_joint_curvature : bool
     n_evaluations : int
         Speed profiles computed.
+    n_failures : int
+        Candidate shapes whose construction or speed profile failed (skipped).
     seconds : float
         Wall time of the optimisation, s.
     """
@@ -121,11 +123,58 @@ class TurnOptimum:
     free_joint_curvature: bool
     n_evaluations: int
     seconds: float
+    n_failures: int = 0
 
 
-def _shape_from(z: np.ndarray, free_k: bool) -> TurnShape:
-    v = np.exp(np.clip(z, -8.0, 5.0))
-    return TurnShape(float(v[0]), float(v[1]), float(v[2]), float(v[3]) if free_k else None)
+def _sigmoid(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-max(-40.0, min(40.0, x))))
+
+
+def _logit(u: float) -> float:
+    u = min(max(u, 1e-3), 1.0 - 1e-3)
+    return math.log(u / (1.0 - u))
+
+
+class _ShapeMap:
+    """Unconstrained optimiser variables <-> a sane TurnShape.
+
+    With zero curvature and zero curvature derivative at the aisle line, the
+    construction puts P0, P1, P2 and P3 of each curve on that line, so the
+    control polygon is convex only if P3 lies beyond P2 and P4 lies between
+    the two aisle lines.  Outside that region the curve folds back (cusps,
+    curvature sign changes), never a candidate for a fast turn, so the
+    optimiser works inside it: ``z = (log e, logit u5, logit u1[, logit uk])``
+    with ``e`` the joint offset, ``d5 = u5 * d5_max``, ``kappa_j = uk * 0.8 e /
+    d5**2`` (free curvature) and ``d1 = u1 * (e - 1.25 d5**2 kappa_j) / 1.5``.
+    """
+
+    def __init__(self, half_gap: float, free_k: bool) -> None:
+        self.h = half_gap
+        self.free_k = free_k
+
+    def shape(self, z: np.ndarray) -> TurnShape:
+        h = self.h
+        e = math.exp(max(-8.0, min(5.0, float(z[0]))))
+        if self.free_k:
+            d5 = _sigmoid(z[1]) * h
+            k = _sigmoid(z[3]) * 0.8 * e / (d5 * d5)
+        else:
+            k = 2.0 * e / (e * e + h * h)
+            d5 = _sigmoid(z[1]) * min(h, math.sqrt(0.8 * e / k))
+        d1 = _sigmoid(z[2]) * (e - 1.25 * d5 * d5 * k) / 1.5
+        return TurnShape(d1, d5, e, k if self.free_k else None)
+
+    def z(self, shape: TurnShape) -> np.ndarray:
+        h, e = self.h, shape.joint_offset
+        k = shape.joint_curvature if shape.joint_curvature is not None else 2.0 * e / (e * e + h * h)
+        d5_max = h if self.free_k else min(h, math.sqrt(0.8 * e / k))
+        u5 = shape.d5 / d5_max
+        d5 = min(u5, 0.999) * d5_max
+        u1 = 1.5 * shape.d1 / max(e - 1.25 * d5 * d5 * k, 1e-9)
+        z = [math.log(e), _logit(u5), _logit(u1)]
+        if self.free_k:
+            z.append(_logit(k * d5 * d5 / (0.8 * e)))
+        return np.array(z)
 
 
 def optimise_turn(
@@ -177,7 +226,9 @@ def optimise_turn(
     plan = layout.leg(start, end)
     gap = abs(float((plan.line_out_start - plan.line_in_end) @ np.array([-math.sin(plan.heading_in), math.cos(plan.heading_in)])))
     h = 0.5 * gap
+    smap = _ShapeMap(h, free_joint_curvature)
     n_eval = 0
+    n_fail = 0
     cache: dict[tuple, float] = {}
 
     def objective(z: np.ndarray) -> float:
@@ -186,14 +237,18 @@ def optimise_turn(
         if key in cache:
             return cache[key]
         try:
-            shape = _shape_from(z, free_joint_curvature)
+            shape = smap.shape(z)
             # 0.1 mm of safety covers what the coarse sampling of
             # _turn_clearance can miss between its points (~3e-5 m).
             short = layout.margin + 1e-4 - _turn_clearance(layout, plan, shape)
             t = leg_trajectory(layout, plan, shape, limits, ds).duration
             n_eval += 1
-        except (GeometryError, InfeasibleProfileError):
+        except MintrajError:
+            # A shape the construction or the speed profile rejects (or, for
+            # an internal profile error, cannot handle) is skipped, counted
+            # and reported, never fatal to the search.
             val = 1e6
+            n_fail += 1
         else:
             # A turn that enters a rack costs 100 s per metre of intrusion:
             # large against the ~1 % differences of interest, yet graded so
@@ -202,19 +257,17 @@ def optimise_turn(
         cache[key] = val
         return val
 
-    # Coarse grid: relative to the half-gap h, which sets the scale of the turn.
-    fr = np.linspace(0.2, 1.0, grid) if grid > 1 else np.array([0.6])
-    axes = [np.log(fr * h), np.log(fr * h), np.log(np.linspace(0.3, 1.1, grid) * h if grid > 1 else np.array([0.7 * h]))]
+    # Coarse grid: the joint offset relative to the half-gap h, which sets
+    # the scale of the turn; the other variables across their sane ranges.
+    def lin(a, b):
+        return np.linspace(a, b, grid) if grid > 1 else np.array([0.5 * (a + b)])
+
+    axes = [np.log(lin(0.3, 1.1) * h), [_logit(u) for u in lin(0.25, 0.85)], [_logit(u) for u in lin(0.25, 0.85)]]
     if free_joint_curvature:
-        axes.append(np.log(np.linspace(0.5, 1.5, grid) / h if grid > 1 else np.array([1.0 / h])))
+        axes.append([_logit(u) for u in lin(0.25, 0.85)])
     best_z, best_f = None, math.inf
-    starts = [np.array(z) for z in itertools.product(*axes)]
-    for seed in seeds:
-        k = seed.joint_curvature
-        if free_joint_curvature and k is None:
-            k = _arc_k(layout, plan, seed)
-        vals = [seed.d1, seed.d5, seed.joint_offset] + ([k] if free_joint_curvature else [])
-        starts.append(np.log(np.array(vals, dtype=float)))
+    starts = [np.array(z, dtype=float) for z in itertools.product(*axes)]
+    starts += [smap.z(seed) for seed in seeds]
     for z in starts:
         f = objective(z)
         if f < best_f:
@@ -224,11 +277,15 @@ def optimise_turn(
             objective,
             best_z,
             method="Nelder-Mead",
-            options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(best_z, 0.15)},
+            options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(best_z, 0.3)},
         )
         if res.fun < best_f:
             best_z, best_f = res.x, float(res.fun)
-    shape = _shape_from(best_z, free_joint_curvature)
+    if best_f >= 1e6:
+        raise LayoutError(
+            f"no turn could be built on leg {start!r} -> {end!r} ({n_fail} speed profiles failed)"
+        )
+    shape = smap.shape(best_z)
     try:
         path = leg_path(layout, plan, shape)
         clearance = check_leg_clear(layout, path, f"the best turn found on leg {start!r} -> {end!r}")
@@ -243,13 +300,9 @@ def optimise_turn(
         clearance=clearance,
         free_joint_curvature=free_joint_curvature,
         n_evaluations=n_eval + 1,
+        n_failures=n_fail,
         seconds=time.perf_counter() - t0,
     )
-
-
-def _arc_k(layout: Layout, plan: LegPlan, shape: TurnShape) -> float:
-    _, _, k = turn_curves(plan, TurnShape(shape.d1, shape.d5, shape.joint_offset))
-    return abs(k)
 
 
 def _simplex(z0: np.ndarray, step: float) -> np.ndarray:
@@ -364,7 +417,7 @@ def run_study(
         say(
             f"  path {name}: d1={opt.shape.d1:.4f} m, d5={opt.shape.d5:.4f} m, "
             f"joint offset={opt.shape.joint_offset:.4f} m, leg time {opt.leg_time:.4f} s "
-            f"({opt.n_evaluations} profiles, {opt.seconds:.1f} s)"
+            f"({opt.n_evaluations} profiles, {opt.n_failures} failed, {opt.seconds:.1f} s)"
         )
 
     # Multi-start across loads: if the other load's turn is faster on this
