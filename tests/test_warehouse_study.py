@@ -33,7 +33,7 @@ def study():
 
 
 def _report_values(report):
-    return [report.max_speed_ratio, report.max_accel_ellipse, report.max_jerk_ellipse]
+    return [report.speed, report.accel, report.jerk]
 
 
 def test_legs_satisfy_their_load_limits(study):

@@ -232,7 +232,7 @@ def optimise_turn(
     cache: dict[tuple, float] = {}
 
     def objective(z: np.ndarray) -> float:
-        nonlocal n_eval
+        nonlocal n_eval, n_fail
         key = tuple(np.round(z, 12))
         if key in cache:
             return cache[key]
