@@ -375,6 +375,7 @@ def run_study(
     layout: Layout,
     *,
     ds: float = 0.02,
+    leg_ds: float = 0.005,
     max_evaluations: int = 400,
     grid: int = 4,
     free_joint_curvature: bool = False,
@@ -387,7 +388,10 @@ def run_study(
     layout : Layout
         Must have a ``[study]`` table (the default layout has one).
     ds : float
-        Arc-length step of the speed profiles, m.
+        Arc-length step of the speed profiles inside the optimisations, m.
+    leg_ds : float
+        Arc-length step of the final legs (Table 3, the CSV files), m: finer,
+        since these are the reported and verified trajectories.
     max_evaluations, grid, free_joint_curvature
         Passed to :func:`optimise_turn` for both turns.
     progress : callable, optional
@@ -446,7 +450,7 @@ def run_study(
             path = leg_path(layout, plan, turns[turn].shape)
             check_leg_clear(layout, path, f"path {turn} on leg {a!r} -> {b!r}")
             limits = layout.loaded if load == "loaded" else layout.unloaded
-            legs[key] = _min_time_profile(path, limits, ds)
+            legs[key] = _min_time_profile(path, limits, leg_ds)
         return legs[key]
 
     say(f"computing {len(CASES) * len(st.dops)} route times")
