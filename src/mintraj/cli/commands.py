@@ -1,4 +1,6 @@
 """Imports every subcommand module so that each registers itself on `main`."""
 
 from __future__ import annotations
+
+from . import profile_cmd  # noqa: E402,F401
 from . import warehouse_cmd  # noqa: F401

@@ -49,7 +49,7 @@ _BISECT = 48
 _DEBUG = False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interp(S, X, i, s):
     h = S[i + 1] - S[i]
     if h <= 0.0:
@@ -62,7 +62,25 @@ def _interp(S, X, i, s):
     return X[i] + f * (X[i + 1] - X[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _kappa_at(S, kappa, dkappa, i, s):
+    """Curvature between samples: cubic Hermite with the known dkappa/ds
+    (linear interpolation would cut the peaks of kappa)."""
+    h = S[i + 1] - S[i]
+    if h <= 0.0:
+        return kappa[i]
+    x = (s - S[i]) / h
+    if x <= 0.0:
+        return kappa[i]
+    if x >= 1.0:
+        return kappa[i + 1]
+    x2 = x * x
+    x3 = x2 * x
+    return ((2.0 * x3 - 3.0 * x2 + 1.0) * kappa[i] + (x3 - 2.0 * x2 + x) * h * dkappa[i]
+            + (-2.0 * x3 + 3.0 * x2) * kappa[i + 1] + (x3 - x2) * h * dkappa[i + 1])
+
+
+@njit(cache=True, error_model="numpy")
 def accel_bounds(v, k, dk, a_t, a_r, j_r):
     """Interval [lo, hi] of tangential acceleration allowed at speed v.
 
@@ -91,7 +109,7 @@ def accel_bounds(v, k, dk, a_t, a_r, j_r):
     return lo, hi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def input_bounds(v, a, k, dk, j_r, j_t):
     """Interval [lo, hi] of u = d2v/dt2 allowed by the jerk ellipse."""
     v3 = v * v * v
@@ -105,7 +123,7 @@ def input_bounds(v, a, k, dk, j_r, j_t):
     return c - JT, c + JT
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
     """Speed limit from v_max, the radial acceleration and steady-state jerk."""
     n = kappa.shape[0]
@@ -128,7 +146,7 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
 
@@ -169,7 +187,7 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     return w
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step1_knots(S, w, out_t, out_v, out_a):
     """Time knots of a step-1 profile (constant acceleration per interval)."""
     n = S.shape[0]
@@ -191,13 +209,13 @@ def step1_knots(S, w, out_t, out_v, out_a):
 
 
 # --------------------------------------------------------------- kinematics
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _advance(v, a, u, tau):
     ds = tau * (v + tau * (0.5 * a + tau * u / 6.0))
     return ds, v + tau * (a + 0.5 * u * tau), a + u * tau
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stop_time(v, a, u):
     """Smallest tau > 0 with v + a tau + u tau^2 / 2 = 0, or -1."""
     if u == 0.0:
@@ -219,12 +237,38 @@ def _stop_time(v, a, u):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def time_for_distance(v, a, u, d):
     """Time to cover distance d from (v, a) under constant u, or -1 if the
     speed reaches zero first."""
     if d <= 0.0:
         return 0.0
+    # Fast path: Newton from the constant-acceleration estimate; the robust
+    # bracketed search below handles what it cannot prove.
+    disc = v * v + 2.0 * a * d
+    if disc > 0.0 and v > 0.0:
+        x = 2.0 * d / (v + math.sqrt(disc))
+        for _it in range(12):
+            dd, vv, _ = _advance(v, a, u, x)
+            f = dd - d
+            if abs(f) <= 1e-14 * d:
+                if u >= 0.0 and a >= 0.0:
+                    return x
+                ts = _stop_time(v, a, u)
+                if ts < 0.0 or ts >= x:
+                    return x
+                break
+            if vv <= 0.0:
+                break
+            xn = x - f / vv
+            if xn <= 0.0:
+                break
+            x = xn
+    return _time_for_distance_robust(v, a, u, d)
+
+
+@njit(cache=True, error_model="numpy")
+def _time_for_distance_robust(v, a, u, d):
     ts = _stop_time(v, a, u)
     if ts > 0.0:
         dd, _, _ = _advance(v, a, u, ts)
@@ -265,7 +309,7 @@ def time_for_distance(v, a, u, d):
 
 
 # ----------------------------------------------------------------- envelope
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
     """At every sample: the largest acceleration from which a state on the
     envelope can still bend down fast enough to stay under it later
@@ -291,7 +335,7 @@ def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
     return aF
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
     if nc > 0 and s >= cone_s0:
         _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
@@ -299,7 +343,7 @@ def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
     return _interp(S, aF, i, s)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _cone_state(cs, ct, cv, ca, nc, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
     if s <= cs[0]:
@@ -327,19 +371,19 @@ def _cone_state(cs, ct, cv, ca, nc, s):
     return ct[lo] + tau, v, a
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _env_v(S, wE, i, s):
     return math.sqrt(max(_interp(S, wE, i, s), 0.0))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
     (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
     n = S.shape[0]
     dd, v1, a1 = _advance(v, a, u, tau)
     s1 = min(s + dd, S[i + 1])
-    k1 = _interp(S, kappa, i, s1)
+    k1 = _kappa_at(S, kappa, dkappa, i, s1)
     d1 = _interp(S, dkappa, i, s1)
     lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
     if upper:
@@ -354,7 +398,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         tm = 0.5 * (tl + th)
         dd, vm, am = _advance(v, a, u, tm)
         sm = min(s + dd, S[i + 1])
-        km = _interp(S, kappa, i, sm)
+        km = _kappa_at(S, kappa, dkappa, i, sm)
         dm = _interp(S, dkappa, i, sm)
         lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
         hit = am >= him if upper else am <= lom
@@ -367,36 +411,45 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     return th
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
     below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
     tau = time_for_distance(v, a, u, d)
-    for _it in range(3):
-        if tau < 0.0:
-            return u, tau
+    if tau >= 0.0:
         _, v1, a1 = _advance(v, a, u, tau)
         lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         if a1 >= lo1 - 1e-15:
             return u, tau
+    # hold the ceiling: iterate from the constant-acceleration piece
+    uu = 0.0 if u < 0.0 else u
+    if uu > uhi:
+        uu = uhi
+    tau = time_for_distance(v, a, uu, d)
+    for _it in range(3):
+        if tau < 0.0:
+            return uu, tau
+        _, v1, _ = _advance(v, a, uu, tau)
+        lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         u2 = (lo1 - a) / tau
         if u2 > uhi:
             u2 = uhi
-        if u2 <= u:
-            return u, tau
-        u = u2
-        tau = time_for_distance(v, a, u, d)
-    return u, tau
+        if u2 < u:
+            u2 = u
+        uu = u2
+        tau = time_for_distance(v, a, uu, d)
+    return uu, tau
 
 
 # ------------------------------------------------------------------ braking
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
            lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
     Returns (status, s, v, a, t, i, m) with status
-    0 = ended under the envelope, 1 = crossed it (unsafe),
+    0 = ended under the envelope, 1 = crossed it (unsafe), 4 = the speed
+    reaches zero first (braking far too early: under the envelope),
     2 = ended tangent to the cone (splice here), 3 = reached the path end.
     With commit, the knots are appended to the output arrays.
     """
@@ -404,7 +457,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     n = S.shape[0]
     cap = ot.shape[0]
     for _ in range(100000):
-        k = _interp(S, kappa, i, s)
+        k = _kappa_at(S, kappa, dkappa, i, s)
         dk = _interp(S, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
         vc = 0.0
@@ -414,14 +467,15 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             thr = _interp(S, aF, i, s)
         if a <= thr + 1e-12:
             if in_cone:
-                if v > vc + tol * (1.0 + vc):
-                    return 1, s, v, a, t, i, m
-                if v >= vc - 1e-9 * (1.0 + vc):
-                    return 2, s, v, a, t, i, m
-                return 0, s, v, a, t, i, m
-            if v > _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12:
-                return 1, s, v, a, t, i, m
-            return 0, s, v, a, t, i, m
+                if v > vc + 1e-12 * (1.0 + vc):
+                    return 1, s, v, a, t, i, m, v - vc
+                if v >= vc - 1e-12 * (1.0 + vc):
+                    return 2, s, v, a, t, i, m, v - vc
+                return 0, s, v, a, t, i, m, v - vc
+            ve = _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12
+            if v > ve:
+                return 1, s, v, a, t, i, m, v - ve
+            return 0, s, v, a, t, i, m, v - ve
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
         d = S[i + 1] - s
@@ -431,7 +485,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             # on the deceleration ceiling: stay on it
             tau = time_for_distance(v, a, 0.0, d)
             if tau < 0.0:
-                return 1, s, v, a, t, i, m
+                return 4, s, v, a, t, i, m, -1e3
             u = 0.0
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
@@ -444,7 +498,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     u = uhi
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
-                    return 1, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m, -1e3
         stall = False
         if not hold:
             # tighten the input with the bound at the end of the piece
@@ -461,7 +515,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = _stop_time(v, a, u)
                 stall = True
                 if tau <= 0.0:
-                    return 1, s, v, a, t, i, m
+                    return 4, s, v, a, t, i, m, -1e3
         reached = not stall
         # events inside the piece: the threshold (continuous in s: bisect in
         # time) or the deceleration ceiling
@@ -470,16 +524,34 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             s1 = s + dd if not reached else S[i + 1]
             th1 = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s1, S[n - 1]))
             if a1 <= th1 + 1e-12:
+                # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
                 tl = 0.0
                 th = tau
+                gl = a - thr
+                gh = a1 - th1
+                side = 0
                 for _b in range(60):
-                    tm = 0.5 * (tl + th)
-                    dd, v1, a1 = _advance(v, a, u, tm)
-                    thm = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s + dd, S[i + 1]))
-                    if a1 <= thm + 1e-12:
+                    tm = (tl * gh - th * gl) / (gh - gl) if gh != gl else 0.5 * (tl + th)
+                    if not (tm > tl and tm < th):
+                        tm = 0.5 * (tl + th)
+                    dd, vm_, am_ = _advance(v, a, u, tm)
+                    gm = am_ - _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i,
+                                          min(s + dd, S[i + 1]))
+                    if gm <= 0.0:
                         th = tm
+                        gh = gm
+                        if side == -1:
+                            gl *= 0.5
+                        side = -1
                     else:
                         tl = tm
+                        gl = gm
+                        if side == 1:
+                            gh *= 0.5
+                        side = 1
+                    if abs(gm) <= 1e-15:
+                        th = tm
+                        break
                     if th - tl <= 1e-15 * th:
                         break
                 tau = th
@@ -492,7 +564,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     reached = False
                     stall = False
         if stall:
-            return 1, s, v, a, t, i, m
+            return 4, s, v, a, t, i, m, -1e3
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
             s = S[i + 1]
@@ -507,7 +579,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             v = 0.0
         if commit:
             if m >= cap:
-                return -1, s, v, a, t, i, m
+                return -1, s, v, a, t, i, m, 0.0
             if _DEBUG:
                 print("COMMIT489", t, s, v, a)
             ot[m] = t
@@ -518,22 +590,37 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if reached:
             i += 1
             if i >= n - 1:
-                return 3, s, v, a, t, i, m
-            if v > math.sqrt(wE[i]) * (1.0 + tol) + 1e-12:
-                return 1, s, v, a, t, i, m
-    return 1, s, v, a, t, i, m
+                if nc > 0 and v > cv[nc - 1] + 1e-12 * (1.0 + cv[nc - 1]):
+                    # overshooting the end condition
+                    return 1, s, v, a, t, i, m, v - cv[nc - 1]
+                return 3, s, v, a, t, i, m, -1e3
+            ve = math.sqrt(wE[i]) * (1.0 + tol) + 1e-12
+            if v > ve:
+                return 1, s, v, a, t, i, m, v - ve
+    return 1, s, v, a, t, i, m, 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
-    st, _, _, _, _, _, _ = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                  lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
     return st != 1
 
 
+@njit(cache=True, error_model="numpy")
+def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+            dummy):
+    """Signed margin of the braking test (> 0: unsafe), for root finding."""
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    if st == 1:
+        return mg if mg > 1e-300 else 1e-300
+    return mg if mg <= 0.0 else 0.0
+
+
 # ------------------------------------------------------------------- greedy
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
            i0, v0, a0, stop_on_envelope, ot, os_, ov, oa, vs):
     """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
@@ -577,10 +664,10 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         in_cone = nc > 0 and s >= cone_s0
         if in_cone:
             tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
-            if (v >= vc - 1e-9 * (1.0 + vc) and v <= vc + tol * (1.0 + vc)
+            if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
                 return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
-        k = _interp(S, kappa, i, s)
+        k = _kappa_at(S, kappa, dkappa, i, s)
         dk = _interp(S, dkappa, i, s)
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
@@ -588,7 +675,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # tracking input: land on the envelope two samples ahead
         j = i + 2 if i + 2 < n else n - 1
         D = S[j] - s
-        vt = math.sqrt(wE[j])
+        vt = math.sqrt(wE[j]) * (1.0 - 2e-6)
         b = (2.0 * v + vt) / 3.0
         disc = b * b + 2.0 * a * D / 3.0
         if disc > 0.0:
@@ -600,6 +687,17 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # fully and let the braking test find the tangent join
         if not in_cone and v > 1e-9 and v >= _env_v(S, wE, i, s) * (1.0 - 1e-4):
             u = uhi if uhi < upd else upd
+            if u < 0.0 and a > 0.0:
+                # the speed peaks inside the piece (at a = 0): keep the peak
+                # under the envelope there, not only at the samples
+                vcap = min(math.sqrt(wE[i]), math.sqrt(wE[i + 1])) * (1.0 + tol)
+                if vcap > v:
+                    ucap = -a * a / (2.0 * (vcap - v))
+                    if ucap < u:
+                        tp = -a / ucap
+                        dp, _, _ = _advance(v, a, ucap, tp)
+                        if dp < d:
+                            u = ucap
         else:
             u = uhi
         if u < ulo:
@@ -609,6 +707,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = uhi
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL672', s, v, a, u)
                 return ERR_STALL, m, i
         # tighten with the input bound at the end of the piece
         _, v1, a1 = _advance(v, a, u, tau)
@@ -617,6 +717,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = hi1 if hi1 > ulo else ulo
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL680', s, v, a, u)
                 return ERR_STALL, m, i
         reached = True
         # acceleration ceiling
@@ -630,6 +732,13 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 tau = te
                 reached = False
             else:
+                # on the ceiling: hold it (start from the constant-a piece)
+                tau0 = time_for_distance(v, a, 0.0, d)
+                if tau0 > 0.0:
+                    tau = tau0
+                    _, v1, _ = _advance(v, a, 0.0, tau)
+                    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                           a_t, a_r, j_r)
                 for _it in range(2):
                     u2 = (ahi1 - a) / tau
                     if u2 < ulo:
@@ -638,12 +747,15 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
+                        if _DEBUG:
+                            print('STALL708', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                            a_t, a_r, j_r)
-        elif reached:
+        if reached:
             # the deceleration ceiling (tracking may ask for more braking)
+            _, v1, a1 = _advance(v, a, u, tau)
             alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
             if a1 < alo1:
                 for _it in range(2):
@@ -654,6 +766,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
+                        if _DEBUG:
+                            print('STALL725', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -686,7 +800,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 i += 1
                 vs[i] = v
                 if stop_on_envelope:
-                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-7):
+                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-5):
                         on_count += 1
                         if on_count >= 3:
                             return OK, m, i
@@ -696,14 +810,36 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # switch to braking inside this piece: latest safe switch time
         tl = 0.0
         th = tau
+        fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s, v, a, t, i, dummy)
+        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
+        if fl > 0.0:
+            th = 0.0
+        side = 0
         for _b in range(_BISECT):
-            tm = 0.5 * (tl + th)
+            if th <= tl:
+                break
+            tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
+            if not (tm > tl and tm < th) or fl < -1e2:
+                tm = 0.5 * (tl + th)
             dd, vm, am = _advance(v, a, u, tm)
-            if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                     min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy):
+            fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                         min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
+            if fm <= 0.0:
                 tl = tm
+                fl = fm
+                if side == -1:
+                    fh *= 0.5
+                side = -1
             else:
                 th = tm
+                fh = fm
+                if side == 1:
+                    fl *= 0.5
+                side = 1
+            if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
+                break
         if tl <= 1e-9 * tau and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
@@ -757,22 +893,43 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             m += 1
         i_before = i
         s_before = s
-        st, s, v, a, t, i, m = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                      lim, s, v, a, t, i, True, ot, os_, ov, oa, m)
+        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
+                                           cone_s0, lim, s, v, a, t, i, True, ot, os_, ov,
+                                           oa, m)
         # record speeds at the samples passed while braking
         _fill_samples(S, os_, ov, m, i_before, i, vs)
         if st == -1:
             return ERR_CAPACITY, m, i
-        if (st == 1 or (st == 0 and s <= s_before)) and i < n - 1:
+        if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
             # Already (slightly) above the envelope: brake as hard as the
             # ceiling allows up to the next sample, and recover from there
             # (the envelope was built with a little less authority).
             d = S[i + 1] - s
-            k = _interp(S, kappa, i, s)
+            k = _kappa_at(S, kappa, dkappa, i, s)
             dk = _interp(S, dkappa, i, s)
             ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+            alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+            if a > alo + 1e-12 and ulo < 0.0:
+                # brake down to the deceleration ceiling first
+                te = (alo - a) / ulo
+                dd, v1, a1 = _advance(v, a, ulo, te)
+                if s + dd < S[i + 1] and v1 > 0.0:
+                    s += dd
+                    v = v1
+                    a = a1
+                    t += te
+                    if m >= cap:
+                        return ERR_CAPACITY, m, i
+                    ot[m] = t
+                    os_[m] = s
+                    ov[m] = v
+                    oa[m] = a
+                    m += 1
+                    continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
+                if _DEBUG:
+                    print('STALL885', s, v, a, u)
                 return ERR_STALL, m, i
             _, v, a = _advance(v, a, u, tau)
             s = S[i + 1]
@@ -803,7 +960,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     return OK, m, n - 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
     q = m - 1
     for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
@@ -813,7 +970,7 @@ def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
             vs[idx] = ov[q]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
     cap = ot.shape[0]
