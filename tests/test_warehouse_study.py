@@ -1,7 +1,7 @@
 """The warehouse study: optimal turns F and N, Table 3, the output files.
 
-CI runs the study with a reduced optimisation budget (a 3-point grid and 40
-Nelder-Mead evaluations per turn); the full study is marked slow.
+The full study takes a few seconds, so CI runs it whole; the CLI test uses a
+tiny optimisation budget.
 """
 
 from __future__ import annotations
@@ -18,8 +18,6 @@ from mintraj.cli import main
 from mintraj.scenarios.warehouse import CASES, default_layout, leg_path, run_study
 from mintraj.verify import check_trajectory
 
-REDUCED = dict(max_evaluations=40, grid=3)
-
 # Finite-difference check tolerance on the ellipse values (squared ratios).
 # The speed profile promises 0.5 % (TrajectoryCheck.ok); on the tight turns of
 # this study it currently overshoots by up to ~5 % (acceleration ellipse 1.046
@@ -32,7 +30,7 @@ LIMIT_TOL = 1.06
 
 @pytest.fixture(scope="module")
 def study():
-    return run_study(default_layout(), **REDUCED)
+    return run_study(default_layout())
 
 
 def _report_values(report):
@@ -191,11 +189,10 @@ def default_layout_text() -> str:
     return resources.files("mintraj").joinpath("data", "warehouse_default.toml").read_text("utf-8")
 
 
-@pytest.mark.slow
-def test_full_study_reproduces_the_papers_pattern():
-    res = run_study(default_layout())
-    st = res.layout.study
+def test_full_study_reproduces_the_papers_pattern(study):
+    """Paper, Table 3: F loaded + N empty is fastest for every pair, by ~1 %."""
+    st = study.layout.study
     for dop in st.dops:
-        rows = {(r.pup_to_dop_path, r.dop_to_pup_path): r for r in res.rows if r.dop == dop}
+        rows = {(r.pup_to_dop_path, r.dop_to_pup_path): r for r in study.rows if r.dop == dop}
         assert rows[("F", "N")].mu_percent == 0.0
-        assert rows[("N", "N")].mu_percent > 0.0 and rows[("F", "F")].mu_percent > 0.0
+        assert 0.0 < rows[("F", "F")].mu_percent < rows[("N", "N")].mu_percent < 5.0
