@@ -15,7 +15,7 @@ from click.testing import CliRunner
 from scipy.spatial import cKDTree
 
 from mintraj.cli import main
-from mintraj.scenarios.warehouse import CASES, default_layout, leg_path, run_study
+from mintraj.scenarios.warehouse import CASES, default_layout, run_study
 from mintraj.verify import check_trajectory
 
 # Finite-difference check tolerance on the ellipse values (squared ratios).
@@ -153,6 +153,7 @@ def test_cli_writes_every_output(tmp_path):
     )
     assert res.exit_code == 0, res.output
     assert "| A | A' |" in res.output
+    assert "optimising" not in res.output  # --quiet
     with open(out / "table3.csv", newline="") as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == ["pup", "dop", "pup_to_dop_path", "dop_to_pup_path", "travel_time_s", "mu_percent"]
@@ -172,6 +173,15 @@ def test_cli_writes_every_output(tmp_path):
     for png in ("floorplan.png", "profiles.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "table3.md").read_text().count("\n") == 12
+
+
+def test_cli_reports_progress_unless_quiet(tmp_path):
+    res = CliRunner().invoke(
+        main, ["warehouse", "--out", str(tmp_path / "o"), "--max-evaluations", "0", "--grid", "1"]
+    )
+    assert res.exit_code == 0, res.output
+    assert "optimising path F on A -> A' (loaded)" in res.output
+    assert "study done in" in res.output
 
 
 def test_cli_progress_and_bad_layout(tmp_path):

@@ -30,7 +30,7 @@ from scipy.optimize import minimize
 
 from ...errors import GeometryError, LayoutError, MintrajError
 from ...limits import Limits
-from .layout import CLEARANCE_TOL, Layout, LegPlan
+from .layout import Layout, LegPlan
 from .turns import TurnShape, check_leg_clear, leg_path, turn_curves
 
 __all__ = [
