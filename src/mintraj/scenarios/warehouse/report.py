@@ -21,7 +21,7 @@ from os import PathLike
 from ...io import atomic_write
 from .layout import Layout
 from .study import StudyResult, leg_file_name, table3_csv_rows, table3_markdown
-from .turns import leg_path
+from .turns import leg_path, turn_curves
 
 __all__ = ["write_study_outputs", "layout_json"]
 
@@ -33,6 +33,8 @@ def layout_json(layout: Layout, result: StudyResult | None = None) -> dict:
         doc["turns"] = {
             name: {
                 **opt.shape.as_dict(),
+                # The curvature the arc rule gave when joint_curvature is None.
+                "joint_curvature_used": abs(turn_curves(layout.leg(*opt.leg), opt.shape)[2]),
                 "optimised_on": list(opt.leg),
                 "leg_time_s": opt.leg_time,
                 "clearance_m": opt.clearance,
