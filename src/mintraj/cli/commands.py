@@ -3,3 +3,4 @@
 from __future__ import annotations
 
 from . import profile_cmd  # noqa: E402,F401
+from . import warehouse_cmd  # noqa: F401
