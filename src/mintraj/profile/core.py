@@ -92,10 +92,15 @@ def sampled_arrays(path: Any, ds: float | None = None):
     bad = jump > allowed
     if np.any(bad):
         k = int(np.argmax(bad))
+        if k + 1 < bad.shape[0] and bad[k + 1]:
+            # a joint sample holding the mean curvature splits the jump in two
+            k0, k1, where = k, k + 2, s[k + 1]
+        else:
+            k0, k1, where = k, k + 1, 0.5 * (s[k] + s[k + 1])
         raise GeometryError(
-            f"the curvature jumps from {kappa[k]:.6g} to {kappa[k + 1]:.6g} 1/m at arc length "
-            f"s = {0.5 * (s[k] + s[k + 1]):.6g} m; jerk-limited motion would have to stop "
-            f"there (the path must be curvature-continuous)"
+            f"the curvature jumps from {kappa[k0]:.6g} to {kappa[k1]:.6g} 1/m at arc length "
+            f"s = {where:.6g} m; jerk-limited motion would have to stop there (the path must "
+            f"be curvature-continuous)"
         )
     return sampled, s - s[0], kappa, dkappa
 
