@@ -324,3 +324,21 @@ def test_tight_curve_is_slow_but_feasible():
     traj = min_time_profile(tight_s_curve(), lim)
     rep = assert_within_limits(traj, lim)
     assert rep.speed < 0.6  # the tight bend keeps it well under v_max
+
+
+# ------------------------------------------------------- property (lines)
+from hypothesis import given, strategies as st  # noqa: E402
+
+
+@given(
+    length=st.floats(0.002, 40.0),
+    v_max=st.floats(0.05, 5.0),
+    a_max=st.floats(0.05, 5.0),
+    j_max=st.floats(0.2, 200.0),
+)
+def test_line_property_ruckig(length, v_max, a_max, j_max):
+    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
+    ref = ruckig_duration(length, v_max, a_max, j_max)
+    assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3
+    assert traj.v.max() <= v_max
