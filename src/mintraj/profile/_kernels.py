@@ -1004,3 +1004,124 @@ def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
         oa[m] = ca[q]
         m += 1
     return OK, m, n - 1
+
+
+# ------------------------------------------------------------------- driver
+ERR_V_START = 6  # v_start cannot be braked for the curvature/end ahead (step 1)
+ERR_V_END = 7  # v_end cannot be reached (step 1)
+ERR_END_CONE = 8  # the end state cannot be reached backwards
+
+
+@njit(cache=True, error_model="numpy")
+def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop):
+    n = S.shape[0]
+    aF = follow_threshold(S, kappa, dkappa, wE, lim[2], lim[3])
+    cap = 4 * n + 64
+    while True:
+        ot = np.empty(cap)
+        os_ = np.empty(cap)
+        ov = np.empty(cap)
+        oa = np.empty(cap)
+        vs = np.full(n, np.inf)
+        st, m, last = greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
+                             i0, v0, a0, stop, ot, os_, ov, oa, vs)
+        if st == ERR_CAPACITY and cap < 200 * n + 10000:
+            cap *= 4
+            continue
+        return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
+
+
+@njit(cache=True, error_model="numpy")
+def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+                  has_end, v_end, has_a_end, a_end):
+    """The whole jerk-limited profile (steps 1 and 2) in one compiled call.
+
+    Returns (status, t, s, v, a, last sample index).
+    """
+    n = S.shape[0]
+    L = S[n - 1]
+    a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
+    empty = np.zeros(0)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    # The boundary speeds passed the hard checks; the steady-jerk part of the
+    # limit curve must not reject them (the profile leaves them at once).
+    if v_start > vlim[0]:
+        vlim[0] = v_start
+    if has_end and v_end > vlim[n - 1]:
+        vlim[n - 1] = v_end
+    w_end = v_end * v_end if has_end else -1.0
+    U = step1(S, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
+    if U[0] < v_start * v_start * (1.0 - 1e-12):
+        return ERR_V_START, empty, empty, empty, empty, 0
+    if has_end and U[n - 1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
+        return ERR_V_END, empty, empty, empty, empty, n - 1
+    # The envelope for the jerk step leaves both ends free: the start enters
+    # only through the final forward pass, the end only through its cone.
+    U = step1(S, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
+    Sr = np.empty(n)
+    Kr = np.empty(n)
+    DKr = np.empty(n)
+    for q in range(n):
+        Sr[q] = L - S[n - 1 - q]
+        Kr[q] = -kappa[n - 1 - q]
+        DKr[q] = dkappa[n - 1 - q]
+    wE = U.copy()
+    wr = np.empty(n)
+    # cones from the minima of U where it touches the limit curve, last first
+    for c in range(n - 2, 0, -1):
+        if not (U[c] < U[c - 1] and U[c] <= U[c + 1]
+                and U[c] >= vlim[c] * vlim[c] * (1.0 - 1e-9)):
+            continue
+        vc = math.sqrt(U[c])
+        for q in range(n):
+            wr[q] = wE[n - 1 - q]
+        st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
+                                            lim_env, n - 1 - c, vc, 0.0, True)
+        if st == OK or st == ERR_STALL:
+            for q in range(n):
+                x = vs[n - 1 - q]
+                if x < math.inf and x * x < wE[q]:
+                    wE[q] = x * x
+        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, wE, empty, empty, empty, empty,
+                                            0, lim_env, c, vc, 0.0, True)
+        if st == OK or st == ERR_STALL:
+            for q in range(n):
+                x = vs[q]
+                if x < math.inf and x * x < wE[q]:
+                    wE[q] = x * x
+    cs = empty
+    ct = empty
+    cv = empty
+    ca = empty
+    nc = 0
+    if has_end:
+        for q in range(n):
+            wr[q] = wE[n - 1 - q]
+        if has_a_end:
+            a_rev = -a_end
+        else:
+            lo, hi = accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
+            a_rev = hi
+        st, ot, os_, ov, oa, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty,
+                                                 0, lim_env, 0, v_end, a_rev, True)
+        if st != OK:
+            return ERR_END_CONE, empty, empty, empty, empty, n - 1
+        nc = ot.shape[0]
+        T = ot[nc - 1]
+        cs = np.empty(nc)
+        ct = np.empty(nc)
+        cv = np.empty(nc)
+        ca = np.empty(nc)
+        for q in range(nc):
+            r = nc - 1 - q
+            cs[q] = L - os_[r]
+            ct[q] = T - ot[r]
+            cv[q] = ov[r]
+            ca[q] = -oa[r]
+        for q in range(n):
+            x = vs[n - 1 - q]
+            if x < math.inf and x * x < wE[q]:
+                wE[q] = x * x
+    st, ot, os_, ov, oa, vs, last = _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc,
+                                                lim_fwd, 0, v_start, a_start, False)
+    return st, ot, os_, ov, oa, last

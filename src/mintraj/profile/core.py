@@ -156,28 +156,6 @@ def _internal(lim: Limits):
     )
 
 
-def _greedy(S, kap, dk, wE, cone, lim_arr, i0, v0, a0, stop, cap):
-    aF = K.follow_threshold(S, kap, dk, wE, lim_arr[2], lim_arr[3])
-    cs, ct, cv, ca = cone
-    nc = cs.shape[0]
-    n = S.shape[0]
-    while True:
-        ot = np.empty(cap)
-        os_ = np.empty(cap)
-        ov = np.empty(cap)
-        oa = np.empty(cap)
-        vs = np.full(n, np.inf)
-        st, m, last = K.greedy(S, kap, dk, wE, aF, cs, ct, cv, ca, nc, lim_arr,
-                               i0, v0, a0, stop, ot, os_, ov, oa, vs)
-        if st == K.ERR_CAPACITY and cap < 200 * n + 10000:
-            cap *= 4
-            continue
-        return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
-
-
-_NO_CONE = (np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0))
-
-
 def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end):
     """The jerk-limited profile as knot arrays (t, s, v, a)."""
     n = s.shape[0]
@@ -187,82 +165,28 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     # The envelope (step 1 and the cones) is built with a little less
     # authority than the final pass has, so that the final pass can always
     # get back under it after rounding.
-    a_t, a_r = a_t * _ENV_ACC, a_r * _ENV_ACC
-    j_r, j_t = j_r * _ENV_JERK, j_t * _ENV_JERK
-    lim_arr = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
-    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
-    # The boundary speeds passed the hard checks; the steady-jerk part of the
-    # limit curve must not reject them (the profile leaves them at once).
-    vlim[0] = max(vlim[0], v_start)
-    if v_end is not None:
-        vlim[-1] = max(vlim[-1], v_end)
-    w_end = -1.0 if v_end is None else v_end * v_end
-    U = K.step1(s, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
-    if U[0] < v_start * v_start * (1.0 - 1e-12):
+    lim_env = np.array([a_t * _ENV_ACC, a_r * _ENV_ACC, j_r * _ENV_JERK, j_t * _ENV_JERK,
+                        _ENV_TOL])
+    st, ot, os_, ov, oa, last = K.profile_knots(
+        s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+        v_end is not None, 0.0 if v_end is None else v_end,
+        a_end is not None, 0.0 if a_end is None else a_end,
+    )
+    if st == K.ERR_V_START:
         raise InfeasibleProfileError(
             f"v_start = {v_start!r} m/s cannot be braked down in time for the end condition "
             f"or the curvature ahead on this {L:.6g} m path"
         )
-    if v_end is not None and U[-1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
+    if st == K.ERR_V_END:
         raise InfeasibleProfileError(
-            f"v_end = {v_end!r} m/s cannot be reached: the {L:.6g} m path allows at most "
-            f"{math.sqrt(max(U[-1], 0.0)):.6g} m/s there from v_start = {v_start!r} m/s"
+            f"v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
+            f"v_start = {v_start!r} m/s within the limits"
         )
-    # The envelope for the jerk step leaves both ends free: the start enters
-    # only through the final forward pass, the end only through its cone.
-    U = K.step1(s, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
-    cap = 4 * n + 64
-    # Reversed path: the same problem backwards (a -> -a, kappa -> -kappa).
-    Sr = np.ascontiguousarray(L - s[::-1])
-    Kr = np.ascontiguousarray(-kappa[::-1])
-    DKr = np.ascontiguousarray(dkappa[::-1])
-    wE = U.copy()
-    # Cones from the minima of U where it touches the limit curve.
-    inner = np.arange(1, n - 1)
-    touch = (
-        (U[inner] < U[inner - 1])
-        & (U[inner] <= U[inner + 1])
-        & (U[inner] >= vlim[inner] ** 2 * (1.0 - 1e-9))
-    )
-    for c in inner[touch][::-1]:
-        # backwards from the touching point (lowers the envelope before it) ...
-        wr = np.ascontiguousarray(wE[::-1])
-        st, _, _, _, _, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr,
-                                        n - 1 - int(c), math.sqrt(U[c]), 0.0, True, cap)
-        if st == K.OK or st == K.ERR_STALL:
-            vf = vs[::-1]
-            np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
-        # ... and forwards (after it), so a backward pass sees it too
-        st, _, _, _, _, vs, _ = _greedy(s, kappa, dkappa, wE, _NO_CONE, lim_arr,
-                                        int(c), math.sqrt(U[c]), 0.0, True, cap)
-        if st == K.OK or st == K.ERR_STALL:
-            np.minimum(wE, np.where(np.isfinite(vs), vs * vs, np.inf), out=wE)
-    cone = _NO_CONE
-    if v_end is not None:
-        wr = np.ascontiguousarray(wE[::-1])
-        if a_end is None:
-            lo, hi = K.accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
-            a_rev = hi
-        else:
-            a_rev = -a_end
-        st, ot, os_, ov, oa, vs, _ = _greedy(Sr, Kr, DKr, wr, _NO_CONE, lim_arr,
-                                             0, v_end, a_rev, True, cap)
-        if st not in (K.OK,):
-            raise InfeasibleProfileError(
-                f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be "
-                f"met on this {L:.6g} m path within the limits"
-            )
-        T = ot[-1]
-        cone = (
-            np.ascontiguousarray(L - os_[::-1]),
-            np.ascontiguousarray(T - ot[::-1]),
-            np.ascontiguousarray(ov[::-1]),
-            np.ascontiguousarray(-oa[::-1]),
+    if st == K.ERR_END_CONE:
+        raise InfeasibleProfileError(
+            f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be "
+            f"met on this {L:.6g} m path within the limits"
         )
-        vf = vs[::-1]
-        np.minimum(wE, np.where(np.isfinite(vf), vf * vf, np.inf), out=wE)
-    st, ot, os_, ov, oa, vs, last = _greedy(s, kappa, dkappa, wE, cone, lim_fwd,
-                                            0, v_start, a_start, False, cap)
     if st == K.ERR_START:
         raise InfeasibleProfileError(
             f"from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits cannot be "
@@ -282,14 +206,17 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     if st != K.OK:
         raise MintrajError(f"internal error: speed profile status {st}")
     # drop knots closer than rounding in time
-    keep = np.concatenate([[True], np.diff(ot) > 1e-12 * max(1.0, ot[-1])])
-    keep[-1] = True
-    if not keep[-2] and len(keep) > 2:
-        keep[-2] = False
+    keep = np.empty(ot.shape[0], dtype=bool)
+    keep[0] = True
+    np.greater(np.diff(ot), 1e-12 * max(1.0, ot[-1]), out=keep[1:])
+    if not keep[-1]:
+        keep[-1] = True
+        if len(keep) > 2:
+            keep[-2] = False
     ot, os_, ov, oa = ot[keep], os_[keep], ov[keep], oa[keep]
     os_ = np.minimum(np.maximum.accumulate(os_), L)
     os_[-1] = L
-    ov = np.maximum(ov, 0.0)
+    np.maximum(ov, 0.0, out=ov)
     if v_end is not None:
         ov[-1] = v_end
         if a_end is not None:
