@@ -845,22 +845,48 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # would chatter): take the largest safe constant input instead.
             ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             uh = u if u > ul else ul
+            ie = i + 1 if i + 1 < n - 1 else n - 2
             if tau_l > 0.0:
                 _, vl, al = _advance(v, a, ul, tau_l)
-                if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                         S[i + 1], vl, al, t + tau_l, i + 1, dummy):
-                    for _b in range(30):
-                        um = 0.5 * (ul + uh)
+                fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                             S[i + 1], vl, al, t + tau_l, ie, dummy)
+                if fl <= 0.0:
+                    th_ = time_for_distance(v, a, uh, d)
+                    fh = 1.0
+                    if th_ > 0.0:
+                        _, vh, ah = _advance(v, a, uh, th_)
+                        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vh, ah, t + th_, ie, dummy)
+                    if fh <= 0.0:
+                        ul = uh
+                    side = 0
+                    for _b in range(40):
+                        if uh - ul <= 1e-12 * (1.0 + abs(uh)):
+                            break
+                        um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
+                        if not (um > ul and um < uh) or fl < -1e2:
+                            um = 0.5 * (ul + uh)
                         tm = time_for_distance(v, a, um, d)
                         if tm < 0.0:
                             ul = um
                             continue
                         _, vm, am = _advance(v, a, um, tm)
-                        if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                                 S[i + 1], vm, am, t + tm, i + 1, dummy):
+                        fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vm, am, t + tm, ie, dummy)
+                        if fm <= 0.0:
                             ul = um
+                            fl = fm
+                            if side == -1:
+                                fh *= 0.5
+                            side = -1
+                            if fm > -1e-13:
+                                break
                         else:
                             uh = um
+                            fh = fm
+                            if side == 1:
+                                fl *= 0.5
+                            side = 1
                     tau_l = time_for_distance(v, a, ul, d)
                     if tau_l > 0.0:
                         _, v, a = _advance(v, a, ul, tau_l)
