@@ -46,7 +46,6 @@ ERR_STALL = 4  # speed fell to zero in the interior
 ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
-_DEBUG = False
 
 
 @njit(cache=True, error_model="numpy")
@@ -580,8 +579,6 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if commit:
             if m >= cap:
                 return -1, s, v, a, t, i, m, 0.0
-            if _DEBUG:
-                print("COMMIT489", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -707,8 +704,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = uhi
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL672', s, v, a, u)
                 return ERR_STALL, m, i
         # tighten with the input bound at the end of the piece
         _, v1, a1 = _advance(v, a, u, tau)
@@ -717,8 +712,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = hi1 if hi1 > ulo else ulo
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL680', s, v, a, u)
                 return ERR_STALL, m, i
         reached = True
         # acceleration ceiling
@@ -747,8 +740,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
-                        if _DEBUG:
-                            print('STALL708', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -766,8 +757,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
-                        if _DEBUG:
-                            print('STALL725', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -780,8 +769,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                        s1, v1, a1, t + tau, i1, dummy)
         else:
             ok = True
-        if _DEBUG:
-            print("G s", s, "v", v, "a", a, "i", i, "u", u, "tau", tau, "reached", reached, "ok", ok, "ulo", ulo, "uhi", uhi, "ahi", ahi, "vE", _env_v(S, wE, i, s))
         if ok:
             if m >= cap:
                 return ERR_CAPACITY, m, i
@@ -789,8 +776,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             s = s1
             v = v1
             a = a1
-            if _DEBUG:
-                print("COMMIT654", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -894,8 +879,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         t += tau_l
                         if m >= cap:
                             return ERR_CAPACITY, m, i
-                        if _DEBUG:
-                            print("COMMIT710", t, s, v, a)
                         ot[m] = t
                         os_[m] = s
                         ov[m] = v
@@ -910,8 +893,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            if _DEBUG:
-                print("COMMIT724", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -954,16 +935,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL885', s, v, a, u)
                 return ERR_STALL, m, i
             _, v, a = _advance(v, a, u, tau)
             s = S[i + 1]
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            if _DEBUG:
-                print("COMMIT758", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
