@@ -46,7 +46,6 @@ ERR_STALL = 4  # speed fell to zero in the interior
 ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
-_DEBUG = False
 
 
 @njit(cache=True, error_model="numpy")
@@ -580,8 +579,6 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if commit:
             if m >= cap:
                 return -1, s, v, a, t, i, m, 0.0
-            if _DEBUG:
-                print("COMMIT489", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -707,8 +704,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = uhi
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL672', s, v, a, u)
                 return ERR_STALL, m, i
         # tighten with the input bound at the end of the piece
         _, v1, a1 = _advance(v, a, u, tau)
@@ -717,8 +712,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u = hi1 if hi1 > ulo else ulo
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL680', s, v, a, u)
                 return ERR_STALL, m, i
         reached = True
         # acceleration ceiling
@@ -747,8 +740,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
-                        if _DEBUG:
-                            print('STALL708', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -766,8 +757,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         u = u2
                     tau = time_for_distance(v, a, u, d)
                     if tau < 0.0:
-                        if _DEBUG:
-                            print('STALL725', s, v, a, u)
                         return ERR_STALL, m, i
                     _, v1, _ = _advance(v, a, u, tau)
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
@@ -780,8 +769,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                        s1, v1, a1, t + tau, i1, dummy)
         else:
             ok = True
-        if _DEBUG:
-            print("G s", s, "v", v, "a", a, "i", i, "u", u, "tau", tau, "reached", reached, "ok", ok, "ulo", ulo, "uhi", uhi, "ahi", ahi, "vE", _env_v(S, wE, i, s))
         if ok:
             if m >= cap:
                 return ERR_CAPACITY, m, i
@@ -789,8 +776,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             s = s1
             v = v1
             a = a1
-            if _DEBUG:
-                print("COMMIT654", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -845,22 +830,48 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # would chatter): take the largest safe constant input instead.
             ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             uh = u if u > ul else ul
+            ie = i + 1 if i + 1 < n - 1 else n - 2
             if tau_l > 0.0:
                 _, vl, al = _advance(v, a, ul, tau_l)
-                if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                         S[i + 1], vl, al, t + tau_l, i + 1, dummy):
-                    for _b in range(30):
-                        um = 0.5 * (ul + uh)
+                fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                             S[i + 1], vl, al, t + tau_l, ie, dummy)
+                if fl <= 0.0:
+                    th_ = time_for_distance(v, a, uh, d)
+                    fh = 1.0
+                    if th_ > 0.0:
+                        _, vh, ah = _advance(v, a, uh, th_)
+                        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vh, ah, t + th_, ie, dummy)
+                    if fh <= 0.0:
+                        ul = uh
+                    side = 0
+                    for _b in range(40):
+                        if uh - ul <= 1e-12 * (1.0 + abs(uh)):
+                            break
+                        um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
+                        if not (um > ul and um < uh) or fl < -1e2:
+                            um = 0.5 * (ul + uh)
                         tm = time_for_distance(v, a, um, d)
                         if tm < 0.0:
                             ul = um
                             continue
                         _, vm, am = _advance(v, a, um, tm)
-                        if _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                                 S[i + 1], vm, am, t + tm, i + 1, dummy):
+                        fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vm, am, t + tm, ie, dummy)
+                        if fm <= 0.0:
                             ul = um
+                            fl = fm
+                            if side == -1:
+                                fh *= 0.5
+                            side = -1
+                            if fm > -1e-13:
+                                break
                         else:
                             uh = um
+                            fh = fm
+                            if side == 1:
+                                fl *= 0.5
+                            side = 1
                     tau_l = time_for_distance(v, a, ul, d)
                     if tau_l > 0.0:
                         _, v, a = _advance(v, a, ul, tau_l)
@@ -868,8 +879,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         t += tau_l
                         if m >= cap:
                             return ERR_CAPACITY, m, i
-                        if _DEBUG:
-                            print("COMMIT710", t, s, v, a)
                         ot[m] = t
                         os_[m] = s
                         ov[m] = v
@@ -884,8 +893,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            if _DEBUG:
-                print("COMMIT724", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -928,16 +935,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
-                if _DEBUG:
-                    print('STALL885', s, v, a, u)
                 return ERR_STALL, m, i
             _, v, a = _advance(v, a, u, tau)
             s = S[i + 1]
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            if _DEBUG:
-                print("COMMIT758", t, s, v, a)
             ot[m] = t
             os_[m] = s
             ov[m] = v
@@ -1004,3 +1007,124 @@ def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
         oa[m] = ca[q]
         m += 1
     return OK, m, n - 1
+
+
+# ------------------------------------------------------------------- driver
+ERR_V_START = 6  # v_start cannot be braked for the curvature/end ahead (step 1)
+ERR_V_END = 7  # v_end cannot be reached (step 1)
+ERR_END_CONE = 8  # the end state cannot be reached backwards
+
+
+@njit(cache=True, error_model="numpy")
+def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop):
+    n = S.shape[0]
+    aF = follow_threshold(S, kappa, dkappa, wE, lim[2], lim[3])
+    cap = 4 * n + 64
+    while True:
+        ot = np.empty(cap)
+        os_ = np.empty(cap)
+        ov = np.empty(cap)
+        oa = np.empty(cap)
+        vs = np.full(n, np.inf)
+        st, m, last = greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
+                             i0, v0, a0, stop, ot, os_, ov, oa, vs)
+        if st == ERR_CAPACITY and cap < 200 * n + 10000:
+            cap *= 4
+            continue
+        return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
+
+
+@njit(cache=True, error_model="numpy")
+def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+                  has_end, v_end, has_a_end, a_end):
+    """The whole jerk-limited profile (steps 1 and 2) in one compiled call.
+
+    Returns (status, t, s, v, a, last sample index).
+    """
+    n = S.shape[0]
+    L = S[n - 1]
+    a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
+    empty = np.zeros(0)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    # The boundary speeds passed the hard checks; the steady-jerk part of the
+    # limit curve must not reject them (the profile leaves them at once).
+    if v_start > vlim[0]:
+        vlim[0] = v_start
+    if has_end and v_end > vlim[n - 1]:
+        vlim[n - 1] = v_end
+    w_end = v_end * v_end if has_end else -1.0
+    U = step1(S, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
+    if U[0] < v_start * v_start * (1.0 - 1e-12):
+        return ERR_V_START, empty, empty, empty, empty, 0
+    if has_end and U[n - 1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
+        return ERR_V_END, empty, empty, empty, empty, n - 1
+    # The envelope for the jerk step leaves both ends free: the start enters
+    # only through the final forward pass, the end only through its cone.
+    U = step1(S, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
+    Sr = np.empty(n)
+    Kr = np.empty(n)
+    DKr = np.empty(n)
+    for q in range(n):
+        Sr[q] = L - S[n - 1 - q]
+        Kr[q] = -kappa[n - 1 - q]
+        DKr[q] = dkappa[n - 1 - q]
+    wE = U.copy()
+    wr = np.empty(n)
+    # cones from the minima of U where it touches the limit curve, last first
+    for c in range(n - 2, 0, -1):
+        if not (U[c] < U[c - 1] and U[c] <= U[c + 1]
+                and U[c] >= vlim[c] * vlim[c] * (1.0 - 1e-9)):
+            continue
+        vc = math.sqrt(U[c])
+        for q in range(n):
+            wr[q] = wE[n - 1 - q]
+        st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
+                                            lim_env, n - 1 - c, vc, 0.0, True)
+        if st == OK or st == ERR_STALL:
+            for q in range(n):
+                x = vs[n - 1 - q]
+                if x < math.inf and x * x < wE[q]:
+                    wE[q] = x * x
+        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, wE, empty, empty, empty, empty,
+                                            0, lim_env, c, vc, 0.0, True)
+        if st == OK or st == ERR_STALL:
+            for q in range(n):
+                x = vs[q]
+                if x < math.inf and x * x < wE[q]:
+                    wE[q] = x * x
+    cs = empty
+    ct = empty
+    cv = empty
+    ca = empty
+    nc = 0
+    if has_end:
+        for q in range(n):
+            wr[q] = wE[n - 1 - q]
+        if has_a_end:
+            a_rev = -a_end
+        else:
+            lo, hi = accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
+            a_rev = hi
+        st, ot, os_, ov, oa, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty,
+                                                 0, lim_env, 0, v_end, a_rev, True)
+        if st != OK:
+            return ERR_END_CONE, empty, empty, empty, empty, n - 1
+        nc = ot.shape[0]
+        T = ot[nc - 1]
+        cs = np.empty(nc)
+        ct = np.empty(nc)
+        cv = np.empty(nc)
+        ca = np.empty(nc)
+        for q in range(nc):
+            r = nc - 1 - q
+            cs[q] = L - os_[r]
+            ct[q] = T - ot[r]
+            cv[q] = ov[r]
+            ca[q] = -oa[r]
+        for q in range(n):
+            x = vs[n - 1 - q]
+            if x < math.inf and x * x < wE[q]:
+                wE[q] = x * x
+    st, ot, os_, ov, oa, vs, last = _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc,
+                                                lim_fwd, 0, v_start, a_start, False)
+    return st, ot, os_, ov, oa, last
