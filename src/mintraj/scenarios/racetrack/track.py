@@ -1,0 +1,584 @@
+"""The racetrack model: a centerline with a right and a left width.
+
+A :class:`Track` is read from (and written to) the TUM racetrack-database CSV
+format: four columns ``x, y, w_tr_right, w_tr_left`` in metres, one point a
+row, with or without a ``#`` header line, closed implicitly (the first point
+is not repeated) or open.  The corridor is the region between the right edge
+``c + w_right * n_right`` and the left edge ``c - w_left * n_right``, where
+``n_right`` is the unit normal pointing to the right of the direction of
+travel at each centerline vertex.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from os import PathLike
+from typing import IO
+
+import numpy as np
+from numba import njit
+
+from ...errors import TrackError
+from ...io import atomic_write
+
+__all__ = [
+    "Track",
+    "default_track",
+    "load_track",
+    "polyline_distance",
+    "points_in_polygon",
+]
+
+#: Header line written by :meth:`Track.to_csv` (the TUM racetrack-database header).
+TUM_HEADER = "# x_m,y_m,w_tr_right_m,w_tr_left_m"
+
+_MIN_POINTS = 4
+
+
+# --------------------------------------------------------------------------
+# numba kernels: polyline geometry used for validation and containment
+# --------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@njit(cache=True)
+def _proper_cross(p1, p2, q1, q2):
+    # Strict crossing (endpoints touching count as crossing only if collinear
+    # overlap or touching strictly inside): robust enough for track validation.
+    d1 = _orient(q1[0], q1[1], q2[0], q2[1], p1[0], p1[1])
+    d2 = _orient(q1[0], q1[1], q2[0], q2[1], p2[0], p2[1])
+    d3 = _orient(p1[0], p1[1], p2[0], p2[1], q1[0], q1[1])
+    d4 = _orient(p1[0], p1[1], p2[0], p2[1], q2[0], q2[1])
+    return ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and (
+        (d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)
+    )
+
+
+@njit(cache=True)
+def _first_self_crossing(pts, closed):
+    """Return (i, j) of the first pair of non-adjacent crossing edges, or (-1, -1)."""
+    n = pts.shape[0]
+    m = n if closed else n - 1
+    for i in range(m):
+        a1 = pts[i]
+        a2 = pts[(i + 1) % n]
+        for j in range(i + 2, m):
+            if closed and i == 0 and j == m - 1:
+                continue  # adjacent through the closing edge
+            if _proper_cross(a1, a2, pts[j], pts[(j + 1) % n]):
+                return i, j
+    return -1, -1
+
+
+@njit(cache=True)
+def _first_mutual_crossing(a, b, closed):
+    """Return (i, j) of the first edge of `a` crossing an edge of `b`, or (-1, -1)."""
+    n = a.shape[0]
+    m = n if closed else n - 1
+    for i in range(m):
+        for j in range(m):
+            if _proper_cross(a[i], a[(i + 1) % n], b[j], b[(j + 1) % n]):
+                return i, j
+    return -1, -1
+
+
+@njit(cache=True)
+def _remove_local_loops(pts, s, reach):
+    """Cut the small loops an edge forms where the width exceeds the turn radius.
+
+    Returns the cleaned vertices and, for each, the index of the centerline
+    vertex it came from.  Only crossings between edges less than `reach`
+    apart along the centerline (arc length `s`) are treated as local folds.
+    """
+    n = pts.shape[0]
+    out = np.empty((n, 2))
+    src = np.empty(n, dtype=np.int64)
+    m = 0
+    i = 0
+    while i < n - 1:
+        out[m] = pts[i]
+        src[m] = i
+        m += 1
+        jbest = -1
+        j = i + 2
+        while j < n - 1 and s[j] - s[i + 1] <= reach:
+            if _proper_cross(pts[i], pts[i + 1], pts[j], pts[j + 1]):
+                jbest = j
+            j += 1
+        if jbest >= 0:
+            # intersection point of edges i and jbest replaces the loop
+            ax = pts[i, 0]
+            ay = pts[i, 1]
+            rx = pts[i + 1, 0] - ax
+            ry = pts[i + 1, 1] - ay
+            bx = pts[jbest, 0]
+            by = pts[jbest, 1]
+            qx = pts[jbest + 1, 0] - bx
+            qy = pts[jbest + 1, 1] - by
+            den = rx * qy - ry * qx
+            t = ((bx - ax) * qy - (by - ay) * qx) / den
+            out[m, 0] = ax + t * rx
+            out[m, 1] = ay + t * ry
+            src[m] = i
+            m += 1
+            i = jbest + 1
+        else:
+            i += 1
+    out[m] = pts[n - 1]
+    src[m] = n - 1
+    m += 1
+    return out[:m].copy(), src[:m].copy()
+
+
+@njit(cache=True)
+def _polyline_distance(points, poly, closed):
+    n = poly.shape[0]
+    m = n if closed else n - 1
+    out = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        px = points[k, 0]
+        py = points[k, 1]
+        best = np.inf
+        for i in range(m):
+            ax = poly[i, 0]
+            ay = poly[i, 1]
+            bx = poly[(i + 1) % n, 0]
+            by = poly[(i + 1) % n, 1]
+            dx = bx - ax
+            dy = by - ay
+            l2 = dx * dx + dy * dy
+            t = 0.0
+            if l2 > 0.0:
+                t = ((px - ax) * dx + (py - ay) * dy) / l2
+                if t < 0.0:
+                    t = 0.0
+                elif t > 1.0:
+                    t = 1.0
+            ex = ax + t * dx - px
+            ey = ay + t * dy - py
+            d = ex * ex + ey * ey
+            if d < best:
+                best = d
+        out[k] = math.sqrt(best)
+    return out
+
+
+@njit(cache=True)
+def _points_in_polygon(points, poly):
+    n = poly.shape[0]
+    out = np.zeros(points.shape[0], dtype=np.bool_)
+    for k in range(points.shape[0]):
+        px = points[k, 0]
+        py = points[k, 1]
+        inside = False
+        j = n - 1
+        for i in range(n):
+            xi = poly[i, 0]
+            yi = poly[i, 1]
+            xj = poly[j, 0]
+            yj = poly[j, 1]
+            if (yi > py) != (yj > py):
+                xc = xi + (py - yi) * (xj - xi) / (yj - yi)
+                if px < xc:
+                    inside = not inside
+            j = i
+        out[k] = inside
+    return out
+
+
+def polyline_distance(points: np.ndarray, polyline: np.ndarray, closed: bool = False) -> np.ndarray:
+    """Euclidean distance from each point to a polyline.
+
+    Parameters
+    ----------
+    points : (N, 2) array
+        Query points, m.
+    polyline : (M, 2) array
+        Polyline vertices, m.
+    closed : bool
+        Whether an edge joins the last vertex back to the first.
+
+    Returns
+    -------
+    (N,) array
+        Distance of each point to the nearest point of the polyline, m.
+    """
+    pts = np.ascontiguousarray(np.atleast_2d(points), dtype=np.float64)
+    poly = np.ascontiguousarray(polyline, dtype=np.float64)
+    return _polyline_distance(pts, poly, bool(closed))
+
+
+def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Even-odd test of points against a closed polygon, (N,) bool."""
+    pts = np.ascontiguousarray(np.atleast_2d(points), dtype=np.float64)
+    poly = np.ascontiguousarray(polygon, dtype=np.float64)
+    return _points_in_polygon(pts, poly)
+
+
+# --------------------------------------------------------------------------
+# The track
+# --------------------------------------------------------------------------
+
+
+def _vertex_tangents(c: np.ndarray, closed: bool) -> np.ndarray:
+    if closed:
+        d = np.roll(c, -1, axis=0) - np.roll(c, 1, axis=0)
+    else:
+        d = np.empty_like(c)
+        d[1:-1] = c[2:] - c[:-2]
+        d[0] = c[1] - c[0]
+        d[-1] = c[-1] - c[-2]
+    norm = np.hypot(d[:, 0], d[:, 1])
+    return d / norm[:, None]
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """A corridor given by a centerline and the widths to its right and left edges.
+
+    Parameters
+    ----------
+    centerline : (N, 2) array
+        Centerline vertices, m, in the direction of travel.
+    w_right, w_left : (N,) arrays
+        Distance from each vertex to the right and to the left edge, m (>= 0).
+    closed : bool
+        True for a loop: an edge joins the last vertex back to the first
+        (which is not repeated).
+    name : str
+        A label used in figures and reports.
+
+    Raises
+    ------
+    TrackError
+        Too few points, non-finite values, negative widths, repeated
+        consecutive points, or edges that cross themselves or each other.
+    """
+
+    centerline: np.ndarray
+    w_right: np.ndarray
+    w_left: np.ndarray
+    closed: bool = False
+    name: str = "track"
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        c = np.array(self.centerline, dtype=np.float64)
+        wr = np.array(self.w_right, dtype=np.float64).reshape(-1)
+        wl = np.array(self.w_left, dtype=np.float64).reshape(-1)
+        if c.ndim != 2 or c.shape[1] != 2:
+            raise TrackError(f"track {self.name!r}: centerline must have shape (N, 2), got {c.shape}")
+        n = c.shape[0]
+        if n < _MIN_POINTS:
+            raise TrackError(
+                f"track {self.name!r} has {n} point(s); at least {_MIN_POINTS} are needed"
+            )
+        if wr.shape != (n,) or wl.shape != (n,):
+            raise TrackError(
+                f"track {self.name!r}: widths must have {n} values each, got "
+                f"{wr.shape[0]} right and {wl.shape[0]} left"
+            )
+        for label, arr in (("x/y", c), ("w_right", wr), ("w_left", wl)):
+            bad = np.flatnonzero(~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1))
+            if bad.size:
+                raise TrackError(
+                    f"track {self.name!r}: non-finite {label} value at point {int(bad[0])}"
+                )
+        for label, arr in (("w_right", wr), ("w_left", wl)):
+            bad = np.flatnonzero(arr < 0.0)
+            if bad.size:
+                raise TrackError(
+                    f"track {self.name!r}: negative {label} {arr[bad[0]]!r} at point {int(bad[0])}"
+                )
+        if np.all(wr + wl <= 0.0):
+            raise TrackError(f"track {self.name!r} has zero width everywhere")
+        step = np.hypot(*np.diff(c, axis=0).T)
+        if np.any(step <= 0.0):
+            i = int(np.flatnonzero(step <= 0.0)[0])
+            raise TrackError(f"track {self.name!r}: points {i} and {i + 1} coincide")
+        if self.closed and np.hypot(*(c[0] - c[-1])) <= 0.0:
+            raise TrackError(
+                f"track {self.name!r} is closed but repeats its first point at the end"
+            )
+        for arr in (c, wr, wl):
+            arr.setflags(write=False)
+        object.__setattr__(self, "centerline", c)
+        object.__setattr__(self, "w_right", wr)
+        object.__setattr__(self, "w_left", wl)
+        object.__setattr__(self, "closed", bool(self.closed))
+        self._check_edges()
+
+    # ---------------------------------------------------------------- edges
+    def _check_edges(self) -> None:
+        for label, edge in (("right", self.right_boundary), ("left", self.left_boundary)):
+            i, j = _first_self_crossing(np.ascontiguousarray(edge), self.closed)
+            if i >= 0:
+                src = self._cache[f"{label}_src"]
+                raise TrackError(
+                    f"track {self.name!r}: the {label} edge crosses itself near centerline "
+                    f"points {int(src[i])} and {int(src[j])} (the centerline loops back "
+                    "onto itself, or the width is far larger than the turn radius)"
+                )
+        i, j = _first_mutual_crossing(
+            np.ascontiguousarray(self.right_edge), np.ascontiguousarray(self.left_edge), self.closed
+        )
+        if i >= 0:
+            raise TrackError(
+                f"track {self.name!r}: the right edge (near point {i}) crosses the left "
+                f"edge (near point {j})"
+            )
+
+    def _clean(self, label: str) -> np.ndarray:
+        key = f"{label}_boundary"
+        if key not in self._cache:
+            edge = self.right_edge if label == "right" else self.left_edge
+            s = self.s
+            reach = 4.0 * float(max(self.w_right.max(), self.w_left.max()))
+            if self.closed:
+                pts = np.vstack([edge, edge[:1]])
+                s = np.concatenate([s, [self.length]])
+            else:
+                pts = np.array(edge)
+            src = np.arange(len(pts))
+            # Folds can overlap; cut until no local crossing is left.
+            for _ in range(8):
+                new, sub = _remove_local_loops(np.ascontiguousarray(pts), s[src], reach)
+                if len(new) == len(pts):
+                    break
+                pts, src = new, src[sub]
+            if self.closed and src[-1] == len(edge):
+                pts, src = pts[:-1], src[:-1]
+            pts.setflags(write=False)
+            self._cache[key] = pts
+            self._cache[f"{label}_src"] = src
+        return self._cache[key]
+
+    @property
+    def right_boundary(self) -> np.ndarray:
+        """The right edge as a simple polyline, (M, 2), m: :attr:`right_edge` with the
+        small loops cut out that form where the width exceeds the turn radius."""
+        return self._clean("right")
+
+    @property
+    def left_boundary(self) -> np.ndarray:
+        """The left edge as a simple polyline (see :attr:`right_boundary`), (M, 2), m."""
+        return self._clean("left")
+
+    @property
+    def n_points(self) -> int:
+        """Number of centerline vertices."""
+        return int(self.centerline.shape[0])
+
+    @property
+    def tangents(self) -> np.ndarray:
+        """Unit tangents of the centerline at its vertices, (N, 2)."""
+        if "tangents" not in self._cache:
+            self._cache["tangents"] = _vertex_tangents(self.centerline, self.closed)
+        return self._cache["tangents"]
+
+    @property
+    def right_normals(self) -> np.ndarray:
+        """Unit normals pointing to the right of the direction of travel, (N, 2)."""
+        t = self.tangents
+        return np.column_stack([t[:, 1], -t[:, 0]])
+
+    @property
+    def right_edge(self) -> np.ndarray:
+        """Vertices of the right edge, (N, 2), m."""
+        return self.centerline + self.w_right[:, None] * self.right_normals
+
+    @property
+    def left_edge(self) -> np.ndarray:
+        """Vertices of the left edge, (N, 2), m."""
+        return self.centerline - self.w_left[:, None] * self.right_normals
+
+    @property
+    def s(self) -> np.ndarray:
+        """Cumulative arc length of the centerline at its vertices, (N,), m."""
+        step = np.hypot(*np.diff(self.centerline, axis=0).T)
+        return np.concatenate([[0.0], np.cumsum(step)])
+
+    @property
+    def length(self) -> float:
+        """Length of the centerline, m (including the closing edge of a loop)."""
+        s = self.s
+        if self.closed:
+            return float(s[-1] + np.hypot(*(self.centerline[0] - self.centerline[-1])))
+        return float(s[-1])
+
+    def polygon(self) -> np.ndarray:
+        """The corridor of an open track as one closed polygon (right edge, then left reversed)."""
+        if self.closed:
+            raise TrackError(f"track {self.name!r} is closed: its corridor is a ring, not a polygon")
+        return np.vstack([self.right_boundary, self.left_boundary[::-1]])
+
+    # ---------------------------------------------------------- containment
+    def edge_distance(self, points: np.ndarray) -> np.ndarray:
+        """Distance of each point to the nearer of the two boundaries, (N,), m."""
+        pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        dr = polyline_distance(pts, self.right_boundary, self.closed)
+        dl = polyline_distance(pts, self.left_boundary, self.closed)
+        return np.minimum(dr, dl)
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point lies inside the corridor, (N,) bool (edges count as inside)."""
+        pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        if self.closed:
+            # A ring: inside exactly one of the two edge loops.
+            a = points_in_polygon(pts, self.right_boundary)
+            b = points_in_polygon(pts, self.left_boundary)
+            ins = a ^ b
+        else:
+            ins = points_in_polygon(pts, self.polygon())
+        return ins | (self.edge_distance(pts) <= 1e-12)
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """Signed clearance of each point, (N,), m: distance to the nearer edge,
+        positive inside the corridor and negative outside."""
+        pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+        d = self.edge_distance(pts)
+        return np.where(self.inside(pts), d, -d)
+
+    def contains(self, points: np.ndarray, margin: float = 0.0) -> bool:
+        """True when every point lies inside the corridor at least `margin` from both edges.
+
+        Parameters
+        ----------
+        points : (N, 2) array
+            Points of a densely sampled polyline, m.
+        margin : float
+            Required clearance from the edges, m (e.g. the robot's half-width).
+        """
+        return bool(np.all(self.clearance(points) >= margin))
+
+    # ------------------------------------------------------------------- IO
+    @classmethod
+    def from_csv(
+        cls,
+        file: str | PathLike[str] | IO[str],
+        closed: bool | None = None,
+        name: str | None = None,
+    ) -> "Track":
+        """Read a track in the TUM racetrack-database CSV format.
+
+        Parameters
+        ----------
+        file : path-like or text file object
+            Four comma-separated columns ``x, y, w_tr_right, w_tr_left`` (m);
+            lines starting with ``#`` are comments (e.g. the header).
+        closed : bool, optional
+            Force the track to be a loop (True) or open (False).  By default
+            a track is a loop when its last point repeats the first (the
+            repeat is dropped) or lies within three median point spacings of it.
+        name : str, optional
+            Label of the track; defaults to the file name.
+
+        Raises
+        ------
+        TrackError
+            If the file cannot be read, a row does not hold four numbers, or
+            the track is invalid (see :class:`Track`).
+        """
+        if hasattr(file, "read"):
+            text = file.read()
+            label = name or getattr(file, "name", "track")
+        else:
+            label = name or _stem(file)
+            try:
+                with open(file, encoding="utf-8") as fh:
+                    text = fh.read()
+            except OSError as exc:
+                raise TrackError(f"cannot read track file {str(file)!r}: {exc.strerror}") from None
+        rows = []
+        for lineno, raw in enumerate(text.splitlines(), start=1):
+            line = raw.strip()
+            if not line or line.startswith("#"):
+                continue
+            parts = [p.strip() for p in line.split(",")]
+            if len(parts) != 4:
+                raise TrackError(
+                    f"track file {label!r}, line {lineno}: expected 4 columns "
+                    f"(x, y, w_tr_right, w_tr_left), got {len(parts)}: {raw!r}"
+                )
+            try:
+                rows.append([float(p) for p in parts])
+            except ValueError:
+                raise TrackError(
+                    f"track file {label!r}, line {lineno}: not a number in {raw!r}"
+                ) from None
+        if len(rows) < _MIN_POINTS:
+            raise TrackError(
+                f"track file {label!r} has {len(rows)} point(s); at least {_MIN_POINTS} are needed"
+            )
+        data = np.array(rows)
+        if not np.all(np.isfinite(data)):
+            r = int(np.flatnonzero(~np.isfinite(data).all(axis=1))[0])
+            raise TrackError(f"track file {label!r}: non-finite value in data row {r + 1}")
+        c = data[:, :2]
+        gap = float(np.hypot(*(c[-1] - c[0])))
+        if gap <= 1e-9 * max(1.0, float(np.abs(c).max())):
+            data = data[:-1]
+            c = data[:, :2]
+            detected = True
+        else:
+            spacing = float(np.median(np.hypot(*np.diff(c, axis=0).T)))
+            detected = gap <= 3.0 * spacing
+        return cls(
+            centerline=c,
+            w_right=data[:, 2],
+            w_left=data[:, 3],
+            closed=detected if closed is None else bool(closed),
+            name=label,
+        )
+
+    def to_csv(self, file: str | PathLike[str]) -> None:
+        """Write the track in the TUM format (with header), atomically."""
+        with atomic_write(file, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(self.to_csv_string())
+
+    def to_csv_string(self) -> str:
+        """The track in the TUM format, as text (header line included)."""
+        buf = _io.StringIO()
+        buf.write(TUM_HEADER + "\n")
+        for (x, y), wr, wl in zip(self.centerline, self.w_right, self.w_left):
+            buf.write(f"{x!r},{y!r},{wr!r},{wl!r}\n")
+        return buf.getvalue()
+
+
+def _stem(file) -> str:
+    import os
+
+    base = os.path.basename(os.fspath(file))
+    return base.rsplit(".", 1)[0] or base
+
+
+def load_track(file: str | PathLike[str] | None = None, closed: bool | None = None) -> Track:
+    """Load a track file, or the embedded default track when `file` is None."""
+    if file is None:
+        return default_track()
+    return Track.from_csv(file, closed=closed)
+
+
+def default_track() -> Track:
+    """The embedded default track: a winding open corridor like the paper's figure 3.
+
+    About 15 m long and 1 m wide, with five alternating turns, so that its
+    segmentation gives six segments; shipped as ``mintraj/data/default_track.csv``.
+    """
+    text = resources.files("mintraj").joinpath("data/default_track.csv").read_text("utf-8")
+    return Track.from_csv(_io.StringIO(text), closed=False, name="default")
+
+
+def packaged_track(name: str) -> Track:
+    """A track shipped with the package, e.g. ``"aut"`` (``data/tracks/aut_centerline.csv``)."""
+    res = resources.files("mintraj").joinpath(f"data/tracks/{name}_centerline.csv")
+    if not res.is_file():
+        raise TrackError(f"no packaged track named {name!r}")
+    return Track.from_csv(_io.StringIO(res.read_text("utf-8")), name=name)
