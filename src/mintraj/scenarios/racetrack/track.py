@@ -582,3 +582,50 @@ def packaged_track(name: str) -> Track:
     if not res.is_file():
         raise TrackError(f"no packaged track named {name!r}")
     return Track.from_csv(_io.StringIO(res.read_text("utf-8")), name=name)
+
+
+def winding_track(
+    turns: tuple[tuple[float, float, float], ...] = (
+        (2.0, 100.0, 0.5),
+        (4.6, 80.0, 0.45),
+        (7.3, -150.0, 0.6),
+        (10.0, -60.0, 0.45),
+        (12.4, 120.0, 0.55),
+    ),
+    length: float = 14.6,
+    half_width: float = 0.45,
+    ds: float = 0.05,
+) -> Track:
+    """A smooth open corridor of turns (the generator of the default track).
+
+    The centerline's curvature is a sum of Gaussian bumps, one per turn,
+    integrated from the origin heading along +x.  Consecutive apexes differ
+    in heading by at least 30 degrees, as the paper's construction needs
+    (its point P3 runs off to infinity when a segment starts and ends with
+    the same heading).
+
+    Parameters
+    ----------
+    turns : tuple of (s_k, angle_k, sigma_k)
+        Arc length of the apex (m), total heading change (degrees, + left)
+        and standard deviation of the curvature bump (m) of each turn.
+    length : float
+        Centerline length, m.
+    half_width : float
+        Distance from the centerline to either edge, m.
+    ds : float
+        Point spacing, m.
+    """
+    n = int(round(length / ds))
+    s = np.linspace(0.0, length, n + 1)
+    kappa = np.zeros_like(s)
+    for sk, ang, sig in turns:
+        amp = math.radians(ang) / (sig * math.sqrt(2.0 * math.pi))
+        kappa += amp * np.exp(-0.5 * ((s - sk) / sig) ** 2)
+    # Trapezoidal integration of heading, then midpoint rule for position.
+    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(s))])
+    mid = 0.5 * (heading[1:] + heading[:-1])
+    x = np.concatenate([[0.0], np.cumsum(np.cos(mid) * np.diff(s))])
+    y = np.concatenate([[0.0], np.cumsum(np.sin(mid) * np.diff(s))])
+    w = np.full_like(s, half_width)
+    return Track(np.column_stack([x, y]), w, w.copy(), closed=False, name="default")

@@ -1,0 +1,325 @@
+"""Receding-horizon optimisation of a chain of construction Beziers through gates.
+
+Segment i of the chain is one quintic Bezier built by the paper's
+construction (eqs. 9-17) from the joint on gate i to the joint on gate i+1;
+consecutive segments share the joint's position, heading and curvature, so
+the path is C2 (curvature-continuous) by construction.
+
+Per segment the free parameters are ``d1, d5`` (``n_free=2``; the end joint
+comes from a heuristic) or ``d1, d5, p5, phi5, kappa5`` (``n_free=5``).  A
+window of ``n_seg`` segments is optimised together for the travel time; the
+first segment of the window is kept and the window moves on by one segment,
+warm-started from the previous window (paper section 6.1).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..errors import GeometryError, InfeasibleProfileError, MintrajError
+from ..limits import Limits
+from .gates import Gate, Joint, wrap_angle
+from .travel_time import TravelTimeProblem, TravelTimeResult, minimize_travel_time
+
+__all__ = ["ChainBounds", "ChainResult", "build_chain", "optimize_chain", "WindowReport"]
+
+#: guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i): a heuristic for segment i.
+Guess = Callable[[int, Joint], tuple[Joint, float, float]]
+#: slacks(i0, segments) -> array: constraint slacks (>= 0 ok) of segments i0, i0+1, ...
+Slacks = Callable[[int, Sequence], np.ndarray]
+
+
+def build_chain(gates: Sequence[Gate], joints: Sequence[Joint], d1: Sequence[float],
+                d5: Sequence[float]) -> list:
+    """Build the construction Beziers of consecutive gates.
+
+    Parameters
+    ----------
+    gates : sequence of Gate, length n+1
+    joints : sequence of Joint, length n+1 (one on each gate)
+    d1, d5 : sequences of float, length n
+        Distances |P0 P1| and |P4 P5| of each segment, m (> 0).
+
+    Returns
+    -------
+    list of QuinticBezier
+
+    Raises
+    ------
+    GeometryError
+        When a segment cannot be constructed (e.g. the two lines that locate
+        P3 are parallel) or a distance is not positive.
+    """
+    from ..geometry import QuinticBezier
+
+    segs = []
+    for i in range(len(gates) - 1):
+        a, b = joints[i], joints[i + 1]
+        ga, gb = gates[i], gates[i + 1]
+        if not (d1[i] > 0.0 and d5[i] > 0.0):
+            raise GeometryError(f"segment {i}: d1={d1[i]!r} and d5={d5[i]!r} must be > 0")
+        segs.append(
+            QuinticBezier.from_construction(
+                a.point(ga), a.heading(ga), float(d1[i]), a.kappa,
+                b.point(gb), b.heading(gb), float(d5[i]), b.kappa,
+            )
+        )
+    return segs
+
+
+@dataclass(frozen=True)
+class ChainBounds:
+    """Box of the free parameters.
+
+    Parameters
+    ----------
+    p : callable
+        ``p(gate) -> (low, high)``: allowed joint positions on a gate.
+    phi_max : float
+        Largest |heading relative to the gate tangent|, rad.
+    kappa_max : float
+        Largest |joint curvature|, 1/m.
+    d_min, d_max : float
+        Range of d1 and d5 as fractions of the distance between the two gates' points.
+    """
+
+    p: Callable[[Gate], tuple[float, float]]
+    phi_max: float = math.radians(60.0)
+    kappa_max: float = 3.0
+    d_min: float = 0.05
+    d_max: float = 0.9
+
+
+@dataclass
+class WindowReport:
+    """What one window of the receding horizon did."""
+
+    first_segment: int
+    n_segments: int
+    time_start: float
+    time: float
+    feasible: bool
+    n_eval: int
+    runtime_s: float
+
+
+@dataclass
+class ChainResult:
+    """Outcome of :func:`optimize_chain`.
+
+    Attributes
+    ----------
+    joints : list of Joint (n+1)
+    d1, d5 : (n,) arrays, m
+    segments : list of QuinticBezier (n)
+    windows : list of WindowReport
+    feasible : bool
+        Every kept segment met its slacks.
+    """
+
+    joints: list
+    d1: np.ndarray
+    d5: np.ndarray
+    segments: list
+    windows: list = field(default_factory=list)
+    feasible: bool = True
+
+
+def _chord(gates: Sequence[Gate], i: int) -> float:
+    return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
+
+
+def optimize_chain(
+    gates: Sequence[Gate],
+    start: Joint,
+    limits: Limits,
+    *,
+    n_seg: int,
+    n_free: int,
+    guess: Guess,
+    slacks: Slacks | None = None,
+    n_slacks_per_segment: int = 0,
+    bounds: ChainBounds,
+    ds: float = 0.03,
+    prefix_segments: int = 2,
+    max_iter: int = 40,
+    eps: float = 2e-3,
+    ftol: float = 1e-4,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> ChainResult:
+    """Optimise a chain of construction Beziers through `gates` in a receding horizon.
+
+    Parameters
+    ----------
+    gates : sequence of Gate
+        n+1 gates bounding n segments.
+    start : Joint
+        Fixed joint on the first gate.
+    limits : Limits
+    n_seg : int
+        Segments optimised together in each window (>= 1).
+    n_free : {2, 5}
+        Free parameters per segment: (d1, d5) or (d1, d5, p5, phi5, kappa5).
+    guess : callable
+        Heuristic ``guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i)``; gives the
+        end joints when ``n_free == 2`` and the start point of new segments.
+    slacks : callable, optional
+        ``slacks(i0, segments) -> array`` of constraint slacks (>= 0 feasible)
+        of the window's segments, `n_slacks_per_segment` values per segment.
+    bounds : ChainBounds
+    ds : float
+        Profile step during the search, m.
+    prefix_segments : int
+        Kept segments before a window that its speed profile includes (so
+        that the window sees how fast it is entered); the profile starts at
+        rest at the path start when there are no more kept segments than
+        this, otherwise from the speed and acceleration of the previous
+        window's profile at the prefix start.
+    max_iter, eps, ftol
+        SLSQP settings (iterations, finite-difference step on scaled
+        parameters, objective tolerance in s).
+    progress : callable, optional
+        ``progress(segments_done, n_segments, best_time_s)`` after each window.
+
+    Returns
+    -------
+    ChainResult
+    """
+    from .. import min_time_profile
+    from ..geometry import Path
+
+    if n_free not in (2, 5):
+        raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
+    if not (isinstance(n_seg, int) and n_seg >= 1):
+        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+    n = len(gates) - 1
+    if n < 1:
+        raise MintrajError(f"need at least two gates, got {len(gates)}")
+    per = 2 if n_free == 2 else 5
+    ksc = max(bounds.kappa_max, 1e-9)
+
+    joints: list[Joint] = [start]
+    d1 = np.zeros(n)
+    d5 = np.zeros(n)
+    kept: list = []
+    windows: list[WindowReport] = []
+    all_ok = True
+    # Warm start: x per segment index (scaled), from the previous window.
+    warm: dict[int, np.ndarray] = {}
+    state_v, state_a = 0.0, 0.0  # entering the prefix
+    prefix_from = 0
+    best_total = math.nan
+
+    for k in range(n):
+        h = min(n_seg, n - k)
+        idx = list(range(k, k + h))
+        chords = np.array([_chord(gates, i) for i in idx])
+        # Heuristic chain from the fixed joint k (the end joints when n_free == 2).
+        heur: list[tuple[Joint, float, float]] = []
+        j = joints[k]
+        for i in idx:
+            nxt, g1, g5 = guess(i, j)
+            heur.append((nxt, g1, g5))
+            j = nxt
+        x0, lo, hi = [], [], []
+        for w, i in enumerate(idx):
+            nxt, g1, g5 = heur[w]
+            if i in warm:
+                xi = warm[i].copy()
+            else:
+                xi = np.array([g1 / chords[w], g5 / chords[w]] +
+                              ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
+            x0.extend(xi)
+            lo += [bounds.d_min, bounds.d_min]
+            hi += [bounds.d_max, bounds.d_max]
+            if per == 5:
+                pl, ph = bounds.p(gates[i + 1])
+                lo += [pl, -bounds.phi_max, -1.0]
+                hi += [ph, bounds.phi_max, 1.0]
+        x0 = np.array(x0)
+
+        def unpack(x, idx=idx, chords=chords, heur=heur, k=k):
+            js = [joints[k]]
+            a1, a5 = [], []
+            for w, i in enumerate(idx):
+                xi = x[w * per:(w + 1) * per]
+                a1.append(xi[0] * chords[w])
+                a5.append(xi[1] * chords[w])
+                if per == 5:
+                    js.append(Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc))
+                else:
+                    js.append(heur[w][0])
+            return js, a1, a5
+
+        prefix = kept[prefix_from:k]
+
+        def build(x, idx=idx, prefix=prefix, k=k, h=h):
+            js, a1, a5 = unpack(x)
+            segs = build_chain(gates[k:k + h + 1], js, a1, a5)
+            build.last = segs
+            return Path(list(prefix) + segs, check=False)
+
+        def slack_fn(path, x, k=k, h=h, npre=len(prefix)):
+            return slacks(k, path.segments[npre:])
+
+        prob = TravelTimeProblem(
+            build=build,
+            limits=limits,
+            slacks=slack_fn if slacks is not None else None,
+            n_slacks=n_slacks_per_segment * h if slacks is not None else 0,
+            v_start=state_v,
+            a_start=state_a,
+            v_end=None,
+            a_end=None,
+            ds=ds,
+        )
+        res: TravelTimeResult = minimize_travel_time(
+            prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps, ftol=ftol
+        )
+        if not math.isfinite(res.time_start) and prefix_from > 0:
+            # The entry state does not suit this window: time it from rest at the start.
+            prob.v_start, prob.a_start = 0.0, 0.0
+            prefix = kept[:k]
+            prefix_from = 0
+
+            def build(x, idx=idx, prefix=prefix, k=k, h=h):  # noqa: F811
+                js, a1, a5 = unpack(x)
+                return Path(list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5), check=False)
+
+            prob.build = build
+            prob.slacks = (lambda path, x, k=k, npre=len(prefix): slacks(k, path.segments[npre:])) \
+                if slacks is not None else None
+            res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps, ftol=ftol)
+        all_ok &= res.feasible
+        js, a1, a5 = unpack(res.x)
+        joints.append(js[1])
+        d1[k], d5[k] = a1[0], a5[0]
+        seg_k = build_chain(gates[k:k + 2], js[:2], a1[:1], a5[:1])[0]
+        kept.append(seg_k)
+        for w, i in enumerate(idx[1:], start=1):
+            warm[i] = res.x[w * per:(w + 1) * per].copy()
+        windows.append(WindowReport(k, h, res.time_start, res.time, res.feasible, res.n_eval,
+                                    res.runtime_s))
+        # Entry state of the next window's prefix, from this window's best profile.
+        best_path = build(res.x)
+        try:
+            traj = min_time_profile(best_path, limits, v_start=prob.v_start, a_start=prob.a_start,
+                                    v_end=None, a_end=None, ds=ds)
+            best_total = float(traj.duration)
+            new_from = max(0, k + 1 - prefix_segments)
+            if new_from > prefix_from:
+                s_cut = float(np.sum([sg.length for sg in kept[prefix_from:new_from]]))
+                v_cut = float(np.interp(s_cut, traj.s, traj.v))
+                a_cut = float(np.interp(s_cut, traj.s, traj.a_t))
+                state_v, state_a, prefix_from = v_cut, a_cut, new_from
+        except (GeometryError, InfeasibleProfileError):
+            pass
+        if progress is not None:
+            progress(k + 1, n, best_total)
+    return ChainResult(joints=joints, d1=d1, d5=d5, segments=kept, windows=windows,
+                       feasible=all_ok)

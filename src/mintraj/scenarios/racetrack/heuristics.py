@@ -1,0 +1,83 @@
+"""The paper's heuristic initial guess for a racetrack segment (figure 5).
+
+For segment i (from gate m_i to gate m_{i+1}): a line l is drawn from the
+segment's first control point P0 through the inner edge of the corridor at
+the end of the following segment (gate m_{i+2}; the last segment uses its own
+end gate).  Where l meets m_{i+1} is the first guess of the end point P5
+(clamped into the corridor), the direction of l relative to the centerline
+tangent at C_{i+1} is phi5, the centerline curvature at C_{i+1} is kappa5,
+and d1, d5 are a fixed fraction of |P0 P5|.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...optimize.gates import Joint, wrap_angle
+from .segmentation import Segmentation
+
+__all__ = ["Heuristic"]
+
+
+class Heuristic:
+    """Callable ``guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i)`` for a segmentation.
+
+    Parameters
+    ----------
+    segmentation : Segmentation
+    p_limit : callable
+        ``p_limit(gate) -> (low, high)``: the allowed positions on a gate
+        (the corridor less the margin).
+    d_fraction : float
+        d1 and d5 as a fraction of |P0 P5|.
+    phi_max : float
+        Largest |phi5| the guess may take, rad.
+    kappa_max : float
+        Largest |kappa5| the guess may take, 1/m.
+    edge_fraction : float
+        How far towards a clamped edge the guess goes (1 = onto the allowed
+        limit); a little less leaves the curve room to bulge.
+    """
+
+    def __init__(self, segmentation: Segmentation, p_limit, d_fraction: float = 0.3,
+                 phi_max: float = math.radians(60.0), kappa_max: float = 3.0,
+                 edge_fraction: float = 0.8):
+        self.seg = segmentation
+        self.p_limit = p_limit
+        self.d_fraction = d_fraction
+        self.phi_max = phi_max
+        self.kappa_max = kappa_max
+        self.edge_fraction = edge_fraction
+
+    def target(self, i: int) -> np.ndarray:
+        """The inner edge point that line l of segment i passes through, m."""
+        gates = self.seg.gates
+        j = min(i + 2, len(gates) - 1)
+        g = gates[j]
+        lo, hi = self.p_limit(g)
+        side = self.seg.inner_side(j)
+        p = hi if side > 0 else lo
+        return g.position(self.edge_fraction * p)
+
+    def __call__(self, i: int, joint: Joint) -> tuple[Joint, float, float]:
+        gates = self.seg.gates
+        ga, gb = gates[i], gates[i + 1]
+        p0 = joint.point(ga)
+        lo, hi = self.p_limit(gb)
+        lo, hi = self.edge_fraction * lo, self.edge_fraction * hi
+        direction = self.target(i) - p0
+        if float(np.hypot(*direction)) < 1e-9:
+            direction = gb.point - p0
+        off = gb.intersect(p0, direction)
+        p5 = 0.0 if off is None else float(np.clip(gb.offset_to_p(off), lo, hi))
+        q5 = gb.position(p5)
+        chord = q5 - p0
+        if off is None or float(chord @ gb.tangent) <= 0.0:
+            chord = gb.point - p0
+        phi5 = wrap_angle(math.atan2(direction[1], direction[0]) - gb.heading)
+        phi5 = float(np.clip(phi5, -self.phi_max, self.phi_max))
+        kappa5 = float(np.clip(gb.curvature, -self.kappa_max, self.kappa_max))
+        d = self.d_fraction * float(np.hypot(*(q5 - p0)))
+        return Joint(p5, phi5, kappa5), d, d

@@ -1,0 +1,388 @@
+"""The racetrack study of the paper's section 6.1 (Table 1, figures 6-11).
+
+:func:`run_racetrack` optimises one path through a track for a given
+``n_seg`` (segments per receding-horizon window) and ``n_free`` (free
+construction parameters per segment), then times the whole final path with
+one minimum-time, jerk-limited profile (start and end at rest) and reads the
+segment times from it.  :func:`run_table` runs the six combinations of
+Table 1.  :func:`write_run` and :func:`write_table` write the results.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from os import PathLike
+from typing import Callable
+
+import numpy as np
+
+from ...errors import MintrajError, TrackError
+from ...io import atomic_write
+from ...limits import Limits
+from ...optimize.gates import Gate, Joint
+from ...optimize.receding import ChainBounds, ChainResult, optimize_chain
+from .corridor import CorridorSlacks
+from .heuristics import Heuristic
+from .segmentation import Segmentation, segment_track
+from .track import Track
+
+__all__ = [
+    "PAPER_LIMITS",
+    "RacetrackResult",
+    "run_racetrack",
+    "run_table",
+    "write_run",
+    "write_table",
+    "table_rows",
+]
+
+#: The limits of the paper's section 6.1.
+PAPER_LIMITS = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+
+#: The six (n_seg, n_free) combinations of Table 1, in the paper's order.
+TABLE_RUNS = ((1, 2), (1, 5), (2, 2), (2, 5), (3, 2), (3, 5))
+
+
+@dataclass
+class RacetrackResult:
+    """One optimised run on a track.
+
+    Attributes
+    ----------
+    track : Track
+    segmentation : Segmentation
+    chain : ChainResult
+        The optimised joints and distances.
+    path : Path
+        The final path (one quintic Bezier per segment).
+    trajectory : Trajectory
+        One profile over the whole path, from rest to rest (unless `v_end` says otherwise).
+    segment_times_s : (n,) array
+        Cumulative time at the end of each segment, s.
+    n_seg, n_free : int
+    margin : float
+        Required clearance from the edges, m.
+    min_clearance : float
+        Smallest clearance of the final path from the edges (dense check), m.
+    check : object
+        The report of :func:`mintraj.verify.check_trajectory`.
+    runtime_s : float
+        Wall time of the optimisation and final profile, s.
+    """
+
+    track: Track
+    segmentation: Segmentation
+    chain: ChainResult
+    path: object
+    trajectory: object
+    segment_times_s: np.ndarray
+    n_seg: int
+    n_free: int
+    margin: float
+    min_clearance: float
+    check: object
+    runtime_s: float
+    limits: Limits = PAPER_LIMITS
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def total_time_s(self) -> float:
+        """Travel time over the whole path, s."""
+        return float(self.trajectory.duration)
+
+    @property
+    def inside(self) -> bool:
+        """Whether the final path keeps the margin from both edges."""
+        return self.min_clearance >= self.margin - 1e-9
+
+    def summary(self) -> dict:
+        """The facts of ``summary.json`` as a plain dict."""
+        chk = self.check
+        return {
+            "track": self.track.name,
+            "closed": self.track.closed,
+            "n_segments": len(self.segment_times_s),
+            "n_seg": self.n_seg,
+            "n_free": self.n_free,
+            "margin_m": self.margin,
+            "limits": self.limits.as_dict(),
+            "segment_times_s": [round(float(t), 6) for t in self.segment_times_s],
+            "total_time_s": round(self.total_time_s, 6),
+            "path_length_m": round(float(self.path.length), 6),
+            "runtime_s": round(self.runtime_s, 3),
+            "min_clearance_m": round(self.min_clearance, 6),
+            "inside_corridor": self.inside,
+            "all_windows_feasible": bool(self.chain.feasible),
+            "max_speed_ratio": _attr(chk, "max_speed"),
+            "max_accel_ratio": _attr(chk, "max_accel"),
+            "max_jerk_ratio": _attr(chk, "max_jerk"),
+            "limits_ok": _attr(chk, "ok"),
+            "evaluations": int(sum(w.n_eval for w in self.chain.windows)),
+        }
+
+
+def _attr(report, key: str):
+    """Pick a value of the verification report (tolerant of its exact field names)."""
+    names = {
+        "max_speed": ("max_speed_ratio", "speed_ratio", "max_speed", "speed"),
+        "max_accel": ("max_accel_ratio", "accel_ratio", "max_accel", "max_acceleration", "accel"),
+        "max_jerk": ("max_jerk_ratio", "jerk_ratio", "max_jerk", "jerk"),
+        "ok": ("ok", "passed", "valid"),
+    }[key]
+    for n in names:
+        if isinstance(report, dict) and n in report:
+            v = report[n]
+        elif hasattr(report, n):
+            v = getattr(report, n)
+        else:
+            continue
+        if isinstance(v, (bool, np.bool_)):
+            return bool(v)
+        try:
+            return round(float(v), 6)
+        except (TypeError, ValueError):
+            return v
+    return None
+
+
+def default_bounds(seg: Segmentation, margin: float, safety: float = 0.003) -> ChainBounds:
+    """Parameter box for a segmentation: positions keep `margin` from the edges."""
+
+    def p_range(g: Gate) -> tuple[float, float]:
+        need = margin + safety
+        if g.w_right <= need or g.w_left <= need:
+            if g.w_right + g.w_left <= 2 * need:
+                raise TrackError(
+                    f"track too narrow for margin {margin!r} m at s={g.s:.3g} m "
+                    f"(widths {g.w_right:.3g} / {g.w_left:.3g} m)"
+                )
+        hi = 1.0 - need / g.w_right if g.w_right > 0 else 0.0
+        lo = -(1.0 - need / g.w_left) if g.w_left > 0 else 0.0
+        return (lo, hi)
+
+    kmax = float(np.max(np.abs(seg.centerline.curvature)))
+    return ChainBounds(p=p_range, phi_max=math.radians(60.0), kappa_max=max(2.0 * kmax, 1.0))
+
+
+def run_racetrack(
+    track: Track,
+    limits: Limits = PAPER_LIMITS,
+    *,
+    n_seg: int = 3,
+    n_free: int = 5,
+    margin: float = 0.0,
+    segmentation: Segmentation | None = None,
+    ds_opt: float = 0.04,
+    ds_final: float = 0.005,
+    max_iter: int = 30,
+    v_end: float | None = 0.0,
+    progress: Callable[[int, int, float], None] | None = None,
+) -> RacetrackResult:
+    """Optimise a minimum-time path through a track (paper section 6.1).
+
+    Parameters
+    ----------
+    track : Track
+    limits : Limits
+        Kinematic limits (default: the paper's).
+    n_seg : int
+        Segments optimised together in each receding-horizon window (1, 2, 3 ...).
+    n_free : {2, 5}
+        Free parameters per segment: (d1, d5), or (d1, d5, p5, phi5, kappa5).
+    margin : float
+        Clearance kept from both edges, m (e.g. the robot's half-width).
+    segmentation : Segmentation, optional
+        Use these gates instead of :func:`segment_track` of the track.
+    ds_opt, ds_final : float
+        Arc-length step of the profile during the search and of the final profile, m.
+    max_iter : int
+        SLSQP iterations per window.
+    v_end : float or None
+        Speed at the end of the final profile, m/s (0: stop; None: free).
+    progress : callable, optional
+        ``progress(segments_done, n_segments, window_time_s)``.
+
+    Returns
+    -------
+    RacetrackResult
+
+    Raises
+    ------
+    TrackError
+        If the track is too narrow for the margin.
+    MintrajError
+        For invalid n_seg / n_free.
+    """
+    from ... import min_time_profile
+    from ...geometry import Path
+    from ...verify import check_trajectory
+
+    if n_free not in (2, 5):
+        raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
+    if not (isinstance(n_seg, int) and n_seg >= 1):
+        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+    if not (margin >= 0.0 and math.isfinite(margin)):
+        raise MintrajError(f"margin must be finite and >= 0, got {margin!r}")
+    t0 = time.perf_counter()
+    seg = segmentation if segmentation is not None else segment_track(track)
+    bounds = default_bounds(seg, margin)
+    heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
+    slacks = CorridorSlacks(seg, margin)
+    chain = optimize_chain(
+        seg.gates,
+        Joint(0.0, 0.0, 0.0),
+        limits,
+        n_seg=n_seg,
+        n_free=n_free,
+        guess=heur,
+        slacks=slacks,
+        n_slacks_per_segment=slacks.per_segment,
+        bounds=bounds,
+        ds=ds_opt,
+        max_iter=max_iter,
+        progress=progress,
+    )
+    path = Path(chain.segments, check=True)
+    traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end,
+                            a_end=None if v_end is None else 0.0, ds=ds_final)
+    times = np.interp(np.asarray(path.joint_s[1:], dtype=float), np.asarray(traj.s), np.asarray(traj.t))
+    times[-1] = float(traj.duration)
+    dense = path.sample(0.01).points
+    min_clear = float(track.clearance(dense).min())
+    report = check_trajectory(traj, limits)
+    return RacetrackResult(
+        track=track,
+        segmentation=seg,
+        chain=chain,
+        path=path,
+        trajectory=traj,
+        segment_times_s=times,
+        n_seg=n_seg,
+        n_free=n_free,
+        margin=margin,
+        min_clearance=min_clear,
+        check=report,
+        runtime_s=time.perf_counter() - t0,
+        limits=limits,
+    )
+
+
+def run_table(
+    track: Track,
+    limits: Limits = PAPER_LIMITS,
+    *,
+    margin: float = 0.0,
+    runs=TABLE_RUNS,
+    progress: Callable[[str], None] | None = None,
+    **kwargs,
+) -> list[RacetrackResult]:
+    """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free))."""
+    seg = segment_track(track)
+    out = []
+    for n_seg, n_free in runs:
+        cb = None
+        if progress is not None:
+            def cb(done, total, best, n_seg=n_seg, n_free=n_free):
+                progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
+                         f"window time {best:.3f} s")
+        out.append(run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
+                                 segmentation=seg, progress=cb, **kwargs))
+    return out
+
+
+def table_rows(results: list[RacetrackResult]) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of Table 1: N_seg, N_free, t_1 .. t_{n-1}, total (s)."""
+    n = max(len(r.segment_times_s) for r in results)
+    header = ["N_seg", "N_free"] + [f"t_{i}_s" for i in range(1, n)] + ["total_s"]
+    rows = []
+    for r in results:
+        ts = [f"{t:.2f}" for t in r.segment_times_s[:-1]]
+        ts += [""] * (n - 1 - len(ts))
+        rows.append([str(r.n_seg), str(r.n_free)] + ts + [f"{r.total_time_s:.2f}"])
+    return header, rows
+
+
+def write_run(result: RacetrackResult, out_dir: str | PathLike[str], *, figures: bool = True,
+              dt: float = 0.01) -> dict[str, str]:
+    """Write one run's files into `out_dir` (created if needed).
+
+    Files: ``summary.json``, ``trajectory.csv`` (uniform time step `dt`, s),
+    ``path.json``, ``track.csv`` (the corridor in the TUM format) and, with
+    `figures`, ``path.png`` and ``profile.png``.  Each is written atomically.
+
+    Returns
+    -------
+    dict
+        File role -> path written.
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    files = {}
+
+    def p(name):
+        files[name] = os.path.join(os.fspath(out_dir), name)
+        return files[name]
+
+    summary = result.summary()
+    with atomic_write(p("summary.json"), "w", encoding="utf-8") as fh:
+        json.dump(summary, fh, indent=2)
+        fh.write("\n")
+    _atomic_via_tmp(p("trajectory.csv"), lambda f: result.trajectory.to_csv(f, dt=dt))
+    _atomic_via_tmp(p("path.json"), lambda f: result.path.to_json(f))
+    result.track.to_csv(p("track.csv"))
+    if figures:
+        from ...plotting.racetrack import save_run_figures
+
+        save_run_figures(result, p("path.png"), p("profile.png"))
+    return files
+
+
+def _atomic_via_tmp(target: str, writer: Callable[[str], None]) -> None:
+    """Let a library writer that takes a file name write completely or not at all."""
+    d = os.path.dirname(os.path.abspath(target))
+    tmp = os.path.join(d, f".tmp-{os.getpid()}-{os.path.basename(target)}")
+    try:
+        writer(tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_table(results: list[RacetrackResult], out_dir: str | PathLike[str], *,
+                figures: bool = True) -> dict[str, str]:
+    """Write ``table1.csv``, ``table1.md`` and one subfolder per run into `out_dir`."""
+    os.makedirs(out_dir, exist_ok=True)
+    header, rows = table_rows(results)
+    csv_path = os.path.join(os.fspath(out_dir), "table1.csv")
+    md_path = os.path.join(os.fspath(out_dir), "table1.md")
+    with atomic_write(csv_path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(header) + "\n")
+        for r in rows:
+            fh.write(",".join(r) + "\n")
+    n = len(header) - 3
+    md_head = ["N_seg", "N_free"] + [f"t_{i} [s]" for i in range(1, n + 1)] + [
+        f"sum_{{i=1}}^{{{n + 1}}} t_i [s]"]
+    with atomic_write(md_path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(f"Travel times at the segment ends on track '{results[0].track.name}' "
+                 "(cumulative, s; the last column is the total).\n\n")
+        fh.write("| " + " | ".join(md_head) + " |\n")
+        fh.write("|" + "|".join([":---:"] * len(md_head)) + "|\n")
+        for r in rows:
+            fh.write("| " + " | ".join(r) + " |\n")
+        fh.write("\n| N_seg | N_free | runtime [s] | min clearance [m] | max accel ratio | max jerk ratio |\n")
+        fh.write("|:---:|:---:|:---:|:---:|:---:|:---:|\n")
+        for res in results:
+            s = res.summary()
+            fh.write(f"| {res.n_seg} | {res.n_free} | {res.runtime_s:.1f} | {res.min_clearance:.3f} | "
+                     f"{s['max_accel_ratio']} | {s['max_jerk_ratio']} |\n")
+    files = {"table1.csv": csv_path, "table1.md": md_path}
+    for res in results:
+        sub = os.path.join(os.fspath(out_dir), f"nseg{res.n_seg}_nfree{res.n_free}")
+        write_run(res, sub, figures=figures)
+        files[os.path.basename(sub)] = sub
+    return files
