@@ -109,7 +109,14 @@ class CorridorSlacks:
                     sel = np.flatnonzero((ss >= s0) & (ss <= s1))
                 parts.append(np.ascontiguousarray(pts[sel]))
             right, left = parts
-            poly = np.ascontiguousarray(np.vstack([right, left[::-1]]))
+            # Points on the end lines of an open track count as inside: push the caps out.
+            ext = []
+            for part in (right, left):
+                q = np.array(part)
+                q[0] -= 1e-4 * (q[1] - q[0]) / max(np.hypot(*(q[1] - q[0])), 1e-12)
+                q[-1] += 1e-4 * (q[-1] - q[-2]) / max(np.hypot(*(q[-1] - q[-2])), 1e-12)
+                ext.append(q)
+            poly = np.ascontiguousarray(np.vstack([ext[0], ext[1][::-1]]))
             self._windows[key] = (right, left, poly)
         return self._windows[key]
 

@@ -235,4 +235,14 @@ def segment_track(
         )
         for i in cut
     )
+    if not track.closed:
+        # The end gates are the track's own end lines (raw point and tangent),
+        # so that joints on them lie exactly on the corridor's ends.
+        t = track.tangents
+        ends = []
+        for g, v in ((gates[0], 0), (gates[-1], -1)):
+            ends.append(Gate(point=track.centerline[v], heading=math.atan2(t[v][1], t[v][0]),
+                             w_right=float(track.w_right[v]), w_left=float(track.w_left[v]),
+                             s=g.s, curvature=g.curvature))
+        gates = (ends[0],) + gates[1:-1] + (ends[1],)
     return Segmentation(track=track, centerline=cl, gates=gates, closed=track.closed)

@@ -419,6 +419,21 @@ class Track:
             raise TrackError(f"track {self.name!r} is closed: its corridor is a ring, not a polygon")
         return np.vstack([self.right_boundary, self.left_boundary[::-1]])
 
+    def _pip_polygon(self) -> np.ndarray:
+        # The end lines of an open track belong to it: push the caps out by a
+        # hair so that a point exactly on them tests inside.
+        if "pip" not in self._cache:
+            r = np.array(self.right_boundary)
+            lft = np.array(self.left_boundary)
+            t = self.tangents
+            eps = 1e-6 * max(1.0, float(np.max(self.w_right + self.w_left)))
+            r[0] -= eps * t[0]
+            lft[0] -= eps * t[0]
+            r[-1] += eps * t[-1]
+            lft[-1] += eps * t[-1]
+            self._cache["pip"] = np.vstack([r, lft[::-1]])
+        return self._cache["pip"]
+
     # ---------------------------------------------------------- containment
     def edge_distance(self, points: np.ndarray) -> np.ndarray:
         """Distance of each point to the nearer of the two boundaries, (N,), m."""
@@ -436,7 +451,7 @@ class Track:
             b = points_in_polygon(pts, self.left_boundary)
             ins = a ^ b
         else:
-            ins = points_in_polygon(pts, self.polygon())
+            ins = points_in_polygon(pts, self._pip_polygon())
         return ins | (self.edge_distance(pts) <= 1e-12)
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
