@@ -138,6 +138,25 @@ def _remove_local_loops(pts, s, reach):
 
 
 @njit(cache=True)
+def _first_overlap(c, reach_w, s, length, closed, wmax):
+    """First pair of centerline vertices far apart along the track but closer
+    than their widths allow (the corridor overlaps itself), or (-1, -1)."""
+    n = c.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            sep = s[j] - s[i]
+            if closed:
+                sep = min(sep, length - sep)
+            if sep <= 2.0 * math.pi * (reach_w[i] + reach_w[j]):
+                continue
+            dx = c[i, 0] - c[j, 0]
+            dy = c[i, 1] - c[j, 1]
+            if dx * dx + dy * dy < (reach_w[i] + reach_w[j]) ** 2:
+                return i, j
+    return -1, -1
+
+
+@njit(cache=True)
 def _polyline_distance(points, poly, closed):
     n = poly.shape[0]
     m = n if closed else n - 1
@@ -295,7 +314,7 @@ class Track:
             bad = np.flatnonzero(arr < 0.0)
             if bad.size:
                 raise TrackError(
-                    f"track {self.name!r}: negative {label} {arr[bad[0]]!r} at point {int(bad[0])}"
+                    f"track {self.name!r}: negative {label} {float(arr[bad[0]])!r} at point {int(bad[0])}"
                 )
         if np.all(wr + wl <= 0.0):
             raise TrackError(f"track {self.name!r} has zero width everywhere")
@@ -326,6 +345,14 @@ class Track:
                     f"points {int(src[i])} and {int(src[j])} (the centerline loops back "
                     "onto itself, or the width is far larger than the turn radius)"
                 )
+        wmax = np.maximum(self.w_right, self.w_left)
+        i, j = _first_overlap(self.centerline, wmax, self.s, self.length, self.closed, 0.0)
+        if i >= 0:
+            raise TrackError(
+                f"track {self.name!r}: the corridor overlaps itself: points {i} and {j} are "
+                f"{float(np.hypot(*(self.centerline[i] - self.centerline[j]))):.3g} m apart, "
+                "closer than their widths"
+            )
         i, j = _first_mutual_crossing(
             np.ascontiguousarray(self.right_edge), np.ascontiguousarray(self.left_edge), self.closed
         )
@@ -563,7 +590,7 @@ class Track:
         buf = _io.StringIO()
         buf.write(TUM_HEADER + "\n")
         for (x, y), wr, wl in zip(self.centerline, self.w_right, self.w_left):
-            buf.write(f"{x!r},{y!r},{wr!r},{wl!r}\n")
+            buf.write(f"{float(x)!r},{float(y)!r},{float(wr)!r},{float(wl)!r}\n")
         return buf.getvalue()
 
 

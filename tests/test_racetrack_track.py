@@ -1,0 +1,236 @@
+"""Track model: TUM CSV reading/writing, validation, containment, segmentation, heuristic."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mintraj.errors import MintrajError, TrackError
+from mintraj.optimize.gates import Gate, Joint
+from mintraj.scenarios.racetrack.heuristics import Heuristic
+from mintraj.scenarios.racetrack.segmentation import segment_track
+from mintraj.scenarios.racetrack.study import default_bounds
+from mintraj.scenarios.racetrack.track import (
+    Track,
+    default_track,
+    packaged_track,
+    winding_track,
+)
+
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "tracks"
+
+
+def _independent_clearance(points, right, left):
+    """Signed distance to the corridor edges, written without the library:
+    matplotlib's polygon test and a vectorised point-to-segment distance."""
+    from matplotlib.path import Path as MplPath
+
+    def dist(p, poly):
+        a, b = poly[:-1], poly[1:]
+        ab = b - a
+        ap = p[:, None, :] - a[None]
+        t = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+        q = a[None] + t[..., None] * ab[None]
+        return np.sqrt(((p[:, None, :] - q) ** 2).sum(-1)).min(axis=1)
+
+    poly = np.vstack([right, left[::-1], right[:1]])
+    inside = MplPath(poly).contains_points(points)
+    d = np.minimum(dist(points, right), dist(points, left))
+    return np.where(inside, d, -d)
+
+
+def _square_loop(n=40, r=5.0, w=0.5):
+    a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    c = np.column_stack([r * np.cos(a), r * np.sin(a)])
+    return c, np.full(n, w), np.full(n, w)
+
+
+# ------------------------------------------------------------------ reading
+
+
+def test_round_trip_is_exact(tmp_path):
+    tr = winding_track()
+    f = tmp_path / "t.csv"
+    tr.to_csv(f)
+    assert f.read_text().splitlines()[0] == "# x_m,y_m,w_tr_right_m,w_tr_left_m"
+    back = Track.from_csv(f, closed=False)
+    np.testing.assert_array_equal(back.centerline, tr.centerline)
+    np.testing.assert_array_equal(back.w_right, tr.w_right)
+    np.testing.assert_array_equal(back.w_left, tr.w_left)
+    assert back.closed is False
+
+
+def test_embedded_default_track_is_the_generator_output():
+    d = default_track()
+    g = winding_track()
+    np.testing.assert_allclose(d.centerline, g.centerline, atol=1e-12)
+    assert not d.closed
+    assert 13.0 < d.length < 16.0
+
+
+@pytest.mark.parametrize("name", ["aut", "gbr"])
+def test_real_tracks_read_with_and_without_header(name, tmp_path):
+    tr = packaged_track(name)
+    assert tr.closed, "the real tracks are loops (first point not repeated)"
+    src = SHARED / f"{name}_centerline.csv"
+    if src.exists():
+        raw = Track.from_csv(src)
+        np.testing.assert_array_equal(raw.centerline, tr.centerline)
+    f = tmp_path / "h.csv"
+    f.write_text("# x_m,y_m,w_tr_right_m,w_tr_left_m\n" + tr.to_csv_string().split("\n", 1)[1])
+    back = Track.from_csv(f)
+    assert back.closed and back.n_points == tr.n_points
+    lengths = {"aut": 95.3, "gbr": 202.2}  # SOURCE.md
+    assert tr.length == pytest.approx(lengths[name], abs=0.1)
+
+
+def test_repeated_first_point_closes_the_track():
+    c, wr, wl = _square_loop()
+    rows = np.column_stack([c, wr, wl])
+    rows = np.vstack([rows, rows[:1]])
+    text = "\n".join(",".join(repr(float(v)) for v in r) for r in rows)
+    tr = Track.from_csv(io.StringIO(text))
+    assert tr.closed and tr.n_points == len(c)
+
+
+def test_open_track_is_detected_open():
+    c = np.column_stack([np.linspace(0, 10, 50), np.zeros(50)])
+    text = "\n".join(f"{x},{y},0.5,0.5" for x, y in c)
+    assert not Track.from_csv(io.StringIO(text)).closed
+
+
+# --------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("0,0,1,1\n1,0,1,1\n2,0,1,1\n", "3 point"),
+        ("0,0,1,1\n1,0,1,1\n2,0,nan,1\n3,0,1,1\n4,0,1,1\n", "non-finite"),
+        ("0,0,1,1\n1,0,1,1\n2,0,-0.25,1\n3,0,1,1\n4,0,1,1\n", "negative w_right -0.25 at point 2"),
+        ("0,0,1,1\n1,0,1\n2,0,1,1\n3,0,1,1\n", "line 2: expected 4 columns"),
+        ("0,0,1,1\n1,zero,1,1\n2,0,1,1\n3,0,1,1\n", "line 2: not a number"),
+        ("0,0,1,1\n1,0,1,1\n1,0,1,1\n3,0,1,1\n4,0,1,1\n", "points 1 and 2 coincide"),
+    ],
+)
+def test_bad_files_are_rejected_clearly(text, match):
+    with pytest.raises(TrackError, match=match):
+        Track.from_csv(io.StringIO(text), closed=False)
+    assert issubclass(TrackError, MintrajError) and issubclass(TrackError, ValueError)
+
+
+def test_missing_file_is_a_track_error(tmp_path):
+    with pytest.raises(TrackError, match="cannot read track file"):
+        Track.from_csv(tmp_path / "nope.csv")
+
+
+def test_figure_eight_is_rejected():
+    a = np.linspace(0, 2 * np.pi, 80, endpoint=False)
+    c = np.column_stack([6 * np.sin(a), 3 * np.sin(2 * a)])
+    w = np.full(len(a), 0.3)
+    with pytest.raises(TrackError, match="crosses itself"):
+        Track(c, w, w, closed=True)
+
+
+def test_edges_that_swap_sides_are_rejected():
+    # Centerline doubles back on itself within less than the width: edges overlap.
+    x = np.arange(0.0, 11.0)
+    c = np.vstack([np.column_stack([x, 0 * x]), np.column_stack([x[::-1], 0 * x + 0.3])])
+    w = np.full(len(c), 0.5)
+    with pytest.raises(TrackError, match="overlaps itself|cross"):
+        Track(c, w, w, closed=False)
+
+
+def test_local_fold_of_inner_edge_is_tolerated():
+    # Width larger than the turn radius at one tight corner (as in aut_centerline.csv).
+    tr = packaged_track("aut")
+    assert len(tr.right_boundary) < tr.n_points  # a loop was cut
+    assert tr.contains(tr.centerline)
+
+
+# ------------------------------------------------------------- containment
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_clearance_matches_an_independent_check(seed):
+    tr = default_track()
+    rng = np.random.default_rng(seed)
+    lo, hi = tr.centerline.min(0) - 0.6, tr.centerline.max(0) + 0.6
+    pts = rng.uniform(lo, hi, size=(3000, 2))
+    ours = tr.clearance(pts)
+    ref = _independent_clearance(pts, tr.right_boundary, tr.left_boundary)
+    far = np.abs(ref) > 1e-6
+    np.testing.assert_allclose(ours[far], ref[far], atol=1e-9)
+
+
+def test_contains_with_margin():
+    tr = default_track()
+    assert tr.contains(tr.centerline, margin=0.449)
+    assert not tr.contains(tr.centerline, margin=0.451)
+    assert not tr.contains(tr.right_edge[50:60] + 0.01 * tr.right_normals[50:60])
+
+
+# ----------------------------------------------------------- segmentation
+
+
+def test_default_track_has_six_segments_at_the_designed_apexes():
+    seg = segment_track(default_track())
+    assert seg.n_segments == 6
+    apex = [g.s for g in seg.gates[1:-1]]
+    np.testing.assert_allclose(apex, [2.0, 4.6, 7.3, 10.0, 12.4], atol=0.15)
+    signs = [np.sign(g.curvature) for g in seg.gates[1:-1]]
+    assert signs == [1, 1, -1, -1, 1]
+
+
+def test_gates_are_perpendicular_to_the_centerline():
+    tr = default_track()
+    seg = segment_track(tr)
+    for g in seg.gates:
+        i = int(np.argmin(np.hypot(*(tr.centerline - g.point).T)))
+        assert abs(float(g.right @ tr.tangents[i])) < 0.02
+        assert np.hypot(*(tr.centerline[i] - g.point)) < 0.05
+
+
+def test_closed_track_segmentation_returns_to_the_start():
+    tr = packaged_track("aut")
+    seg = segment_track(tr)
+    assert seg.closed and seg.n_segments >= 8
+    assert np.allclose(seg.gates[0].point, seg.gates[-1].point)
+    assert seg.gates[-1].s == pytest.approx(tr.length)
+    assert all(b.s > a.s for a, b in zip(seg.gates, seg.gates[1:]))
+
+
+def test_gate_positions_reach_the_edges():
+    g = Gate(point=[1.0, 2.0], heading=math.pi / 2, w_right=0.3, w_left=0.7)
+    np.testing.assert_allclose(g.position(1.0), [1.3, 2.0])
+    np.testing.assert_allclose(g.position(-1.0), [0.3, 2.0])
+    assert g.offset_to_p(-0.35) == pytest.approx(-0.5)
+
+
+# -------------------------------------------------------------- heuristic
+
+
+def test_heuristic_clamps_to_the_inner_edge_and_stays_on_the_gate():
+    tr = default_track()
+    seg = segment_track(tr)
+    b = default_bounds(seg, margin=0.05)
+    h = Heuristic(seg, b.p, edge_fraction=1.0)
+    j = Joint(0.0, 0.0, 0.0)
+    for i in range(seg.n_segments):
+        nxt, d1, d5 = h(i, j)
+        lo, hi = b.p(seg.gates[i + 1])
+        assert lo - 1e-12 <= nxt.p <= hi + 1e-12
+        assert abs(nxt.phi) <= b.phi_max + 1e-12
+        assert nxt.kappa == pytest.approx(seg.gates[i + 1].curvature)
+        p0, p5 = j.point(seg.gates[i]), nxt.point(seg.gates[i + 1])
+        assert d1 == pytest.approx(0.3 * np.hypot(*(p5 - p0)))
+        # p5 is where the line l meets m_{i+1}, unless clamped to the edge.
+        target = h.target(i)
+        u, v = p5 - p0, target - p0
+        cross = u[0] * v[1] - u[1] * v[0]
+        assert abs(cross) < 1e-9 or nxt.p in (pytest.approx(lo), pytest.approx(hi))
+        j = nxt
