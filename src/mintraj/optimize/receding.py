@@ -151,6 +151,7 @@ def optimize_chain(
     eps: float = 2e-3,
     ftol: float = 1e-4,
     progress: Callable[[int, int, float], None] | None = None,
+    initial: tuple[Sequence[Joint], Sequence[float], Sequence[float]] | None = None,
 ) -> ChainResult:
     """Optimise a chain of construction Beziers through `gates` in a receding horizon.
 
@@ -185,6 +186,9 @@ def optimize_chain(
         parameters, objective tolerance in s).
     progress : callable, optional
         ``progress(segments_done, n_segments, best_time_s)`` after each window.
+    initial : (joints, d1, d5), optional
+        Start the search from this chain instead of the heuristic (the joints
+        are used when ``n_free == 5``; the first joint must equal `start`).
 
     Returns
     -------
@@ -231,6 +235,11 @@ def optimize_chain(
             nxt, g1, g5 = heur[w]
             if i in warm:
                 xi = warm[i].copy()
+            elif initial is not None:
+                ij, i1, i5 = initial
+                nj = ij[i + 1] if per == 5 else nxt
+                xi = np.array([i1[i] / chords[w], i5[i] / chords[w]] +
+                              ([nj.p, nj.phi, nj.kappa / ksc] if per == 5 else []))
             else:
                 xi = np.array([g1 / chords[w], g5 / chords[w]] +
                               ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
