@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 
 import numpy as np
@@ -30,7 +30,7 @@ __all__ = ["ChainBounds", "ChainResult", "build_chain", "optimize_chain", "Windo
 
 #: guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i): a heuristic for segment i.
 Guess = Callable[[int, Joint], tuple[Joint, float, float]]
-#: slacks(i0, segments) -> array: constraint slacks (>= 0 ok) of segments i0, i0+1, ...
+#: slacks(i0, segments, extra=0.0) -> array: constraint slacks (>= 0 ok) of segments i0, i0+1, ...
 Slacks = Callable[[int, Sequence], np.ndarray]
 
 
@@ -152,6 +152,7 @@ def optimize_chain(
     ftol: float = 1e-4,
     progress: Callable[[int, int, float], None] | None = None,
     initial: tuple[Sequence[Joint], Sequence[float], Sequence[float]] | None = None,
+    verify: Callable[[int, object], float] | None = None,
 ) -> ChainResult:
     """Optimise a chain of construction Beziers through `gates` in a receding horizon.
 
@@ -170,8 +171,13 @@ def optimize_chain(
         Heuristic ``guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i)``; gives the
         end joints when ``n_free == 2`` and the start point of new segments.
     slacks : callable, optional
-        ``slacks(i0, segments) -> array`` of constraint slacks (>= 0 feasible)
-        of the window's segments, `n_slacks_per_segment` values per segment.
+        ``slacks(i0, segments, extra=0.0) -> array`` of constraint slacks (>= 0
+        feasible) of the window's segments, `n_slacks_per_segment` values per
+        segment; `extra` (m) tightens them.
+    verify : callable, optional
+        ``verify(i, segment) -> worst slack`` (m), a dense check of each kept
+        segment; when negative the window is searched again with `extra`
+        increased by the violation (up to three times).
     bounds : ChainBounds
     ds : float
         Profile step during the search, m.
@@ -265,45 +271,51 @@ def optimize_chain(
                     js.append(heur[w][0])
             return js, a1, a5
 
-        prefix = kept[prefix_from:k]
+        def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
+                  lo=lo, hi=hi):
+            prefix = kept[pre_from:k]
 
-        def build(x, idx=idx, prefix=prefix, k=k, h=h):
-            js, a1, a5 = unpack(x)
-            segs = build_chain(gates[k:k + h + 1], js, a1, a5)
-            build.last = segs
-            return Path(list(prefix) + segs, check=False)
+            def build(x):
+                js, a1, a5 = unpack(x)
+                return Path(list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5),
+                            check=False)
 
-        def slack_fn(path, x, k=k, h=h, npre=len(prefix)):
-            return slacks(k, path.segments[npre:])
+            def slack_fn(path, x, npre=len(prefix)):
+                return slacks(k, path.segments[npre:], extra=extra)
 
-        prob = TravelTimeProblem(
-            build=build,
-            limits=limits,
-            slacks=slack_fn if slacks is not None else None,
-            n_slacks=n_slacks_per_segment * h if slacks is not None else 0,
-            v_start=state_v,
-            a_start=state_a,
-            v_end=None,
-            a_end=None,
-            ds=ds,
-        )
-        res: TravelTimeResult = minimize_travel_time(
-            prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps, ftol=ftol
-        )
+            prob = TravelTimeProblem(
+                build=build,
+                limits=limits,
+                slacks=slack_fn if slacks is not None else None,
+                n_slacks=n_slacks_per_segment * h if slacks is not None else 0,
+                v_start=v0,
+                a_start=a0,
+                v_end=None,
+                a_end=None,
+                ds=ds,
+            )
+            res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps,
+                                       ftol=ftol)
+            return res, prob, build
+
+        res, prob, build = solve(0.0, prefix_from, state_v, state_a)
         if not math.isfinite(res.time_start) and prefix_from > 0:
             # The entry state does not suit this window: time it from rest at the start.
-            prob.v_start, prob.a_start = 0.0, 0.0
-            prefix = kept[:k]
-            prefix_from = 0
-
-            def build(x, idx=idx, prefix=prefix, k=k, h=h):  # noqa: F811
-                js, a1, a5 = unpack(x)
-                return Path(list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5), check=False)
-
-            prob.build = build
-            prob.slacks = (lambda path, x, k=k, npre=len(prefix): slacks(k, path.segments[npre:])) \
-                if slacks is not None else None
-            res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps, ftol=ftol)
+            prefix_from, state_v, state_a = 0, 0.0, 0.0
+            res, prob, build = solve(0.0, prefix_from, state_v, state_a)
+        if verify is not None and slacks is not None:
+            # The search samples the curves; check the kept segment densely and, if it
+            # still leaves the corridor between samples, search again with more margin.
+            extra = 0.0
+            for _attempt in range(3):
+                js, a1, a5 = unpack(res.x)
+                worst = float(verify(k, build_chain(gates[k:k + 2], js[:2], a1[:1], a5[:1])[0]))
+                if worst >= 0.0:
+                    break
+                extra += -worst + 2e-3
+                res, prob, build = solve(extra, prefix_from, state_v, state_a)
+            else:
+                res = replace(res, feasible=False)
         all_ok &= res.feasible
         js, a1, a5 = unpack(res.x)
         joints.append(js[1])

@@ -58,9 +58,10 @@ class CorridorSlacks:
     """
 
     def __init__(self, segmentation: Segmentation, margin: float = 0.0, *, chunks: int = 8,
-                 spacing: float = 0.05, pad: float = 1.5, safety: float = 0.003):
+                 spacing: float = 0.04, pad: float = 1.5, safety: float = 0.005):
         self.seg = segmentation
         self.track = segmentation.track
+        self.user_margin = float(margin)
         self.margin = float(margin) + float(safety)
         self.chunks = int(chunks)
         self.pad = float(pad)
@@ -68,7 +69,8 @@ class CorridorSlacks:
         self.n_points = []
         for i in range(len(gates) - 1):
             chord = float(np.hypot(*(gates[i + 1].point - gates[i].point)))
-            m = max(2, int(math.ceil(chord / spacing / self.chunks))) * self.chunks
+            # Curves are longer than their chords: sample for 1.5 chords.
+            m = max(2, int(math.ceil(1.5 * chord / spacing / self.chunks))) * self.chunks
             self.n_points.append(m)
         self._basis: dict[int, np.ndarray] = {}
         self._windows: dict[tuple[int, int], tuple] = {}
@@ -134,12 +136,20 @@ class CorridorSlacks:
         pts = np.ascontiguousarray(np.vstack(self.points(i0, segments)))
         return _clearance(pts, right, left, poly)
 
-    def __call__(self, i0: int, segments) -> np.ndarray:
+    def __call__(self, i0: int, segments, extra: float = 0.0) -> np.ndarray:
         right, left, poly = self._local(i0, len(segments))
         out = []
         for w, sg in enumerate(segments):
             m = self.n_points[i0 + w]
             pts = np.ascontiguousarray(self._basis_for(m) @ sg.control_points)
-            c = _clearance(pts, right, left, poly) - self.margin
+            c = _clearance(pts, right, left, poly) - (self.margin + extra)
             out.append(c.reshape(self.chunks, -1).min(axis=1))
         return np.concatenate(out)
+
+    def verify(self, i: int, segment, spacing: float = 0.004) -> float:
+        """Smallest clearance minus the margin (without the safety) of one segment,
+        sampled every `spacing` metres or closer against the whole corridor, m."""
+        m = max(50, int(math.ceil(segment.length / spacing)))
+        lam = np.linspace(0.0, 1.0, m)
+        pts = segment.curve(lam)
+        return float(self.track.clearance(pts).min() - self.user_margin)

@@ -149,7 +149,7 @@ def _attr(report, key: str):
     return None
 
 
-def default_bounds(seg: Segmentation, margin: float, safety: float = 0.003) -> ChainBounds:
+def default_bounds(seg: Segmentation, margin: float, safety: float = 0.005) -> ChainBounds:
     """Parameter box for a segmentation: positions keep `margin` from the edges."""
 
     def p_range(g: Gate) -> tuple[float, float]:
@@ -245,6 +245,7 @@ def run_racetrack(
         ds=ds_opt,
         max_iter=max_iter,
         progress=progress,
+        verify=slacks.verify,
     )
     path = Path(chain.segments, check=True)
     traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end,
