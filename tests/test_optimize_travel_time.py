@@ -9,6 +9,7 @@ import pytest
 from scipy.optimize import brute
 
 import mintraj
+from mintraj.profile import min_time_profile
 from mintraj.errors import GeometryError
 from mintraj.geometry import Path, QuinticBezier
 from mintraj.optimize.gates import Gate, Joint
@@ -38,7 +39,7 @@ def _one_curve_problem():
 
 
 def _time(build, x):
-    return mintraj.min_time_profile(build(np.asarray(x)), LIM, v_end=None, a_end=None,
+    return min_time_profile(build(np.asarray(x)), LIM, v_end=None, a_end=None,
                                     ds=DS).duration
 
 
@@ -116,7 +117,7 @@ def _sub_segmentation(n_segments: int) -> Segmentation:
 
 
 def _final_time(segments):
-    return mintraj.min_time_profile(Path(segments, check=True), LIM, v_end=None, a_end=None,
+    return min_time_profile(Path(segments, check=True), LIM, v_end=None, a_end=None,
                                     ds=DS).duration
 
 

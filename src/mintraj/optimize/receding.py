@@ -200,7 +200,7 @@ def optimize_chain(
     -------
     ChainResult
     """
-    from .. import min_time_profile
+    from ..profile import min_time_profile
     from ..geometry import Path
 
     if n_free not in (2, 5):
@@ -338,8 +338,8 @@ def optimize_chain(
                 v_cut = float(np.interp(s_cut, traj.s, traj.v))
                 a_cut = float(np.interp(s_cut, traj.s, traj.a_t))
                 state_v, state_a, prefix_from = v_cut, a_cut, new_from
-        except (GeometryError, InfeasibleProfileError):
-            pass
+        except MintrajError:
+            pass  # keep the previous entry state; the next window falls back if needed
         if progress is not None:
             progress(k + 1, n, best_total)
     return ChainResult(joints=joints, d1=d1, d5=d5, segments=kept, windows=windows,

@@ -27,6 +27,8 @@ from ..limits import Limits
 
 __all__ = ["TravelTimeProblem", "TravelTimeResult", "minimize_travel_time"]
 
+DEBUG_DUMP = None
+
 
 @dataclass
 class TravelTimeProblem:
@@ -99,7 +101,7 @@ class TravelTimeResult:
     message: str
     runtime_s: float
     worst_slack: float = 0.0
-    history: list = field(default_factory=list)
+    failures: dict = field(default_factory=dict)
 
 
 class _Evaluator:
@@ -114,6 +116,7 @@ class _Evaluator:
         self.least_bad_x: np.ndarray | None = None
         self.least_bad = -math.inf
         self.n_eval = 0
+        self.failures: dict[str, int] = {}
 
     def __call__(self, x: np.ndarray) -> tuple[float, np.ndarray]:
         key = np.asarray(x, dtype=np.float64).tobytes()
@@ -122,7 +125,7 @@ class _Evaluator:
             return hit
         self.n_eval += 1
         p = self.p
-        from .. import min_time_profile  # the speed profile lands beside us on main
+        from ..profile import min_time_profile
 
         m = p.n_slacks
         try:
@@ -141,7 +144,10 @@ class _Evaluator:
             if not math.isfinite(t):
                 raise InfeasibleProfileError("travel time is not finite")
         except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
-                ZeroDivisionError, np.linalg.LinAlgError):
+                ZeroDivisionError, np.linalg.LinAlgError) as exc:
+            self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
+            if DEBUG_DUMP is not None and "internal" in str(exc):
+                DEBUG_DUMP.append((path, p.v_start, p.a_start))
             t = self.penalty_time
             sl = np.full(m, -1.0)
         worst = float(sl.min()) if sl.size else 0.0
@@ -241,4 +247,5 @@ def minimize_travel_time(
         message=message,
         runtime_s=time.perf_counter() - t0,
         worst_slack=float(sl.min()) if sl.size else 0.0,
+        failures=dict(ev.failures),
     )

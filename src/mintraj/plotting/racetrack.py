@@ -81,7 +81,11 @@ def save_run_figures(result, path_png: str, profile_png: str) -> None:
     import matplotlib.pyplot as plt
 
     from ..io import atomic_write
-    from .profile import plot_speed_profile
+
+    try:
+        from .profile import plot_speed_profile
+    except ImportError:  # the shared speed-profile figure is not installed
+        plot_speed_profile = _plot_speed_simple
 
     fig, ax = plt.subplots(figsize=(7, 6))
     plot_racetrack_path(result, ax=ax)
@@ -100,3 +104,33 @@ def save_run_figures(result, path_png: str, profile_png: str) -> None:
     with atomic_write(profile_png, "wb") as fh:
         fig.savefig(fh, format="png", dpi=130)
     plt.close(fig)
+
+
+def _bands(ax, t, mask, color):
+    """Shade the time intervals where `mask` holds."""
+    if not np.any(mask):
+        return
+    m = np.asarray(mask, dtype=bool)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], m.astype(int), [0]])))
+    for a, b in zip(edges[::2], edges[1::2]):
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], color=color, alpha=0.25, lw=0)
+
+
+def _plot_speed_simple(traj, ax=None, limits=None):
+    """Speed over time with v_max dashed, blue bands where the acceleration ellipse
+    is active and red bands where the jerk ellipse is active."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 3.5))
+    t = np.asarray(traj.t)
+    ax.plot(t, traj.v, color="k", lw=1.3, label="speed")
+    if limits is not None:
+        ax.axhline(limits.v_max, color="k", ls="--", lw=0.8, label="v_max")
+    _bands(ax, t, traj.accel_active, "tab:blue")
+    _bands(ax, t, traj.jerk_active, "tab:red")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("v [m/s]")
+    ax.set_xlim(t[0], t[-1])
+    ax.set_ylim(bottom=0)
+    return ax

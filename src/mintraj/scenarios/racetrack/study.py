@@ -140,6 +140,8 @@ def _attr(report, key: str):
             v = getattr(report, n)
         else:
             continue
+        if callable(v):
+            v = v()
         if isinstance(v, (bool, np.bool_)):
             return bool(v)
         try:
@@ -217,7 +219,7 @@ def run_racetrack(
     MintrajError
         For invalid n_seg / n_free.
     """
-    from ... import min_time_profile
+    from ...profile import min_time_profile
     from ...geometry import Path
     from ...verify import check_trajectory
 
