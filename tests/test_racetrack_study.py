@@ -1,0 +1,171 @@
+"""The racetrack study (paper section 6.1): a reduced version runs in CI, the full one is slow."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from mintraj.cli import main
+from mintraj.geometry import Path
+from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
+from mintraj.scenarios.racetrack.study import (
+    PAPER_LIMITS,
+    run_racetrack,
+    run_table,
+    table_rows,
+    write_run,
+    write_table,
+)
+from mintraj.scenarios.racetrack.track import Track, default_track, packaged_track
+from mintraj.verify import check_trajectory
+
+
+def _edge_distance(points, poly):
+    """Point-to-polyline distance written with numpy only (independent of the library)."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    out = np.empty(len(points))
+    for k0 in range(0, len(points), 500):
+        p = points[k0:k0 + 500]
+        ap = p[:, None, :] - a[None]
+        t = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+        q = a[None] + t[..., None] * ab[None]
+        out[k0:k0 + 500] = np.sqrt(((p[:, None, :] - q) ** 2).sum(-1)).min(axis=1)
+    return out
+
+
+def _assert_inside(track: Track, path: Path, margin: float):
+    """Every point of the path (every 5 mm) is inside the corridor polygon (matplotlib's
+    test) and at least `margin` from both edges (numpy distance)."""
+    from matplotlib.path import Path as MplPath
+
+    pts = path.sample(0.005).points
+    r, lft = track.right_boundary, track.left_boundary
+    if track.closed:
+        r, lft = np.vstack([r, r[:1]]), np.vstack([lft, lft[:1]])
+        inside = MplPath(r).contains_points(pts) ^ MplPath(lft).contains_points(pts)
+    else:
+        # The path starts and ends on the track's end lines, the polygon's own
+        # edges; the polygon test is meaningful for the points in between.
+        inside = MplPath(np.vstack([r, lft[::-1]])).contains_points(pts[1:-1])
+    assert inside.all(), f"{(~inside).sum()} path points outside the corridor"
+    d = np.minimum(_edge_distance(pts, r), _edge_distance(pts, lft))
+    assert d.min() >= margin - 1e-9, f"clearance {d.min():.4f} m < margin {margin} m"
+
+
+def _reduced(n_segments=3) -> Segmentation:
+    tr = default_track()
+    seg = segment_track(tr)
+    return Segmentation(track=tr, centerline=seg.centerline,
+                        gates=seg.gates[: n_segments + 1], closed=False)
+
+
+@pytest.fixture(scope="module")
+def reduced_runs():
+    seg = _reduced(3)
+    return {nf: run_racetrack(seg.track, n_seg=1, n_free=nf, segmentation=seg, margin=0.02)
+            for nf in (2, 5)}
+
+
+@pytest.mark.parametrize("nf", [2, 5])
+def test_reduced_study_path_is_inside_and_c2_and_within_limits(reduced_runs, nf):
+    res = reduced_runs[nf]
+    assert res.inside and res.chain.feasible
+    _assert_inside(res.track, res.path, margin=0.02)
+    Path(res.path.segments, check=True)  # G2 joints (the library's check)
+    for a, b in zip(res.path.segments, res.path.segments[1:]):
+        assert a.end_curvature == pytest.approx(b.start_curvature, abs=1e-9)
+    chk = check_trajectory(res.trajectory, PAPER_LIMITS)
+    assert chk.ok(), chk
+    assert res.trajectory.v[0] == 0.0 and res.trajectory.v[-1] == pytest.approx(0.0, abs=1e-9)
+    ts = res.segment_times_s
+    assert len(ts) == 3 and np.all(np.diff(ts) > 0) and ts[-1] == pytest.approx(res.total_time_s)
+
+
+def test_reduced_study_segment_times_are_read_at_the_joints(reduced_runs):
+    res = reduced_runs[5]
+    tr = res.trajectory
+    for s_joint, t_joint in zip(res.path.joint_s[1:-1], res.segment_times_s[:-1]):
+        st = tr.at_time(t_joint)
+        assert float(np.asarray(st.s)) == pytest.approx(s_joint, abs=1e-6)
+
+
+def test_outputs_are_complete_and_consistent(reduced_runs, tmp_path):
+    res = reduced_runs[5]
+    files = write_run(res, tmp_path / "run")
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    for key in ("segment_times_s", "total_time_s", "n_seg", "n_free", "runtime_s",
+                "max_accel_ratio", "max_jerk_ratio"):
+        assert key in summary
+    assert summary["total_time_s"] == pytest.approx(res.total_time_s, abs=1e-6)
+    assert summary["max_accel_ratio"] <= 1.005 and summary["max_jerk_ratio"] <= 1.005
+    back = Path.from_json(files["path.json"])
+    assert back.length == pytest.approx(res.path.length, rel=1e-12)
+    tr = Track.from_csv(files["track.csv"], closed=False)
+    np.testing.assert_array_equal(tr.centerline, res.track.centerline)
+    head = (tmp_path / "run" / "trajectory.csv").read_text().splitlines()[0]
+    assert head == "t,s,x,y,heading,curvature,v,a_t,a_r,j_t,j_r"
+    for png in ("path.png", "profile.png"):
+        assert (tmp_path / "run" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_table_files(reduced_runs, tmp_path):
+    results = [reduced_runs[2], reduced_runs[5]]
+    write_table(results, tmp_path, figures=False)
+    header, rows = table_rows(results)
+    csv = (tmp_path / "table1.csv").read_text().splitlines()
+    assert csv[0] == "N_seg,N_free,t_1_s,t_2_s,total_s"
+    assert len(csv) == 3
+    md = (tmp_path / "table1.md").read_text()
+    assert "| 1 | 5 |" in md
+    assert (tmp_path / "nseg1_nfree5" / "summary.json").exists()
+
+
+def test_cli_rejects_a_bad_track_with_one_line(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,0,1,1\n1,0,-1,1\n2,0,1,1\n3,0,1,1\n")
+    r = CliRunner().invoke(main, ["racetrack", "--track", str(bad), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2
+    assert "negative w_right -1.0 at point 1" in r.output
+
+
+def test_cli_runs_on_a_small_track(tmp_path):
+    # The first 2.5 segments of the default track as a track file of its own.
+    full = default_track()
+    n = int(np.searchsorted(full.s, 6.0))
+    small = Track(full.centerline[:n], full.w_right[:n], full.w_left[:n], name="small")
+    f = tmp_path / "small.csv"
+    small.to_csv(f)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["racetrack", "--track", str(f), "--n-seg", "1", "--n-free", "2",
+                                  "--out", str(out), "--quiet"])
+    assert r.exit_code == 0, r.output
+    s = json.loads((out / "summary.json").read_text())
+    assert s["n_seg"] == 1 and s["n_free"] == 2 and s["inside_corridor"]
+    assert s["total_time_s"] == pytest.approx(s["segment_times_s"][-1])
+
+
+@pytest.mark.slow
+def test_full_table_on_the_default_track(tmp_path):
+    results = run_table(default_track())
+    write_table(results, tmp_path)
+    tot = {(r.n_seg, r.n_free): r.total_time_s for r in results}
+    for r in results:
+        assert r.inside and check_trajectory(r.trajectory, PAPER_LIMITS).ok()
+    assert all(9.0 <= t <= 12.5 for t in tot.values()), tot
+    for ns in (1, 2, 3):
+        assert tot[(ns, 5)] <= tot[(ns, 2)] + 0.05, tot
+
+
+@pytest.mark.slow
+def test_full_lap_of_aut():
+    tr = packaged_track("aut")
+    res = run_racetrack(tr, n_seg=3, n_free=5)
+    assert res.inside
+    _assert_inside(tr, res.path, 0.0)
+    assert check_trajectory(res.trajectory, PAPER_LIMITS).ok()
+    assert math.isfinite(res.total_time_s)
