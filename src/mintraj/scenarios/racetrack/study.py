@@ -122,6 +122,7 @@ class RacetrackResult:
             "max_jerk_ratio": _attr(chk, "max_jerk"),
             "limits_ok": _attr(chk, "ok"),
             "evaluations": int(sum(w.n_eval for w in self.chain.windows)),
+            "final_profile": self.extra.get("final_profile"),
         }
 
 
@@ -178,8 +179,8 @@ def run_racetrack(
     n_free: int = 5,
     margin: float = 0.0,
     segmentation: Segmentation | None = None,
-    ds_opt: float = 0.04,
-    ds_final: float = 0.005,
+    ds_opt: float = 0.03,
+    ds_final: float = 0.02,
     max_iter: int = 30,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
@@ -250,8 +251,7 @@ def run_racetrack(
         verify=slacks.verify,
     )
     path = Path(chain.segments, check=True)
-    traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end,
-                            a_end=None if v_end is None else 0.0, ds=ds_final)
+    traj, final_settings = _final_profile(min_time_profile, path, limits, v_end, ds_final)
     times = np.interp(np.asarray(path.joint_s[1:], dtype=float), np.asarray(traj.s), np.asarray(traj.t))
     times[-1] = float(traj.duration)
     dense = path.sample(0.01).points
@@ -271,7 +271,33 @@ def run_racetrack(
         check=report,
         runtime_s=time.perf_counter() - t0,
         limits=limits,
+        extra={"final_profile": final_settings},
     )
+
+
+def _final_profile(min_time_profile, path, limits, v_end, ds):
+    """One profile over the whole path, from rest to `v_end` (at zero acceleration).
+
+    The compiled profile can reject a rest-to-rest end on some samplings; then
+    the end acceleration is left free (still stopping at `v_end`), and then a
+    slightly coarser sampling is tried.  The settings used are returned.
+    """
+    from ...errors import InfeasibleProfileError
+
+    tries = []
+    for step in (ds, 1.5 * ds, 2.0 * ds):
+        tries.append((step, v_end, None if v_end is None else 0.0))
+        if v_end is not None:
+            tries.append((step, v_end, None))
+    last = None
+    for step, ve, ae in tries:
+        try:
+            traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=ve, a_end=ae,
+                                    ds=step)
+            return traj, {"ds_m": step, "v_end": ve, "a_end": ae}
+        except (InfeasibleProfileError, MintrajError) as exc:
+            last = exc
+    raise last
 
 
 def run_table(
