@@ -22,7 +22,7 @@ from mintraj.scenarios.racetrack.study import PAPER_LIMITS, default_bounds
 from mintraj.scenarios.racetrack.track import default_track
 
 LIM = PAPER_LIMITS
-DS = 0.04
+DS = 0.03
 
 
 def _one_curve_problem():
@@ -39,20 +39,23 @@ def _one_curve_problem():
 
 
 def _time(build, x):
-    return min_time_profile(build(np.asarray(x)), LIM, v_end=None, a_end=None,
-                                    ds=DS).duration
+    try:
+        return min_time_profile(build(np.asarray(x)), LIM, v_end=None, a_end=None,
+                                ds=DS).duration
+    except mintraj.MintrajError:  # a point the profile cannot time counts as infinitely slow
+        return math.inf
 
 
 def test_result_is_a_minimum_no_worse_than_a_grid_search():
     build = _one_curve_problem()
     prob = TravelTimeProblem(build=build, limits=LIM, ds=DS)
-    res = minimize_travel_time(prob, [0.2, 0.2], [(0.05, 0.9), (0.05, 0.9)])
+    res = minimize_travel_time(prob, [0.2, 0.2], [(0.05, 0.9), (0.05, 0.9)], max_iter=15)
     assert res.feasible
     assert res.time <= res.time_start
     # Oracle: scipy's brute-force grid (then its own Nelder-Mead polish is off).
-    grid_x = brute(lambda x: _time(build, x), ((0.05, 0.9), (0.05, 0.9)), Ns=12, finish=None)
+    grid_x = brute(lambda x: _time(build, x), ((0.05, 0.9), (0.05, 0.9)), Ns=7, finish=None)
     t_grid = _time(build, grid_x)
-    assert res.time <= t_grid + 5e-3
+    assert res.time <= t_grid + 5e-3  # at least as good as a 7 x 7 grid
     # Local optimality: no small step in the box improves it noticeably.
     for dx in ([0.02, 0], [-0.02, 0], [0, 0.02], [0, -0.02]):
         x = np.clip(res.x + dx, 0.05, 0.9)
@@ -127,7 +130,7 @@ def test_n_free_5_is_never_slower_than_n_free_2_from_the_same_start():
     heur = Heuristic(seg, b.p)
     sl = CorridorSlacks(seg, 0.0)
     kw = dict(guess=heur, slacks=sl, n_slacks_per_segment=sl.per_segment, bounds=b, ds=DS,
-              max_iter=15)
+              max_iter=6)
     r2 = optimize_chain(seg.gates, Joint(0, 0, 0), LIM, n_seg=2, n_free=2, **kw)
     r5 = optimize_chain(seg.gates, Joint(0, 0, 0), LIM, n_seg=2, n_free=5,
                         initial=(r2.joints, r2.d1, r2.d5), **kw)

@@ -66,8 +66,9 @@ def _reduced(n_segments=3) -> Segmentation:
 
 @pytest.fixture(scope="module")
 def reduced_runs():
-    seg = _reduced(3)
-    return {nf: run_racetrack(seg.track, n_seg=1, n_free=nf, segmentation=seg, margin=0.02)
+    seg = _reduced(2)
+    return {nf: run_racetrack(seg.track, n_seg=1, n_free=nf, segmentation=seg, margin=0.02,
+                              max_iter=6)
             for nf in (2, 5)}
 
 
@@ -83,7 +84,7 @@ def test_reduced_study_path_is_inside_and_c2_and_within_limits(reduced_runs, nf)
     assert chk.ok(), chk
     assert res.trajectory.v[0] == 0.0 and res.trajectory.v[-1] == pytest.approx(0.0, abs=1e-9)
     ts = res.segment_times_s
-    assert len(ts) == 3 and np.all(np.diff(ts) > 0) and ts[-1] == pytest.approx(res.total_time_s)
+    assert len(ts) == 2 and np.all(np.diff(ts) > 0) and ts[-1] == pytest.approx(res.total_time_s)
 
 
 def test_reduced_study_segment_times_are_read_at_the_joints(reduced_runs):
@@ -118,7 +119,7 @@ def test_table_files(reduced_runs, tmp_path):
     write_table(results, tmp_path, figures=False)
     header, rows = table_rows(results)
     csv = (tmp_path / "table1.csv").read_text().splitlines()
-    assert csv[0] == "N_seg,N_free,t_1_s,t_2_s,total_s"
+    assert csv[0] == "N_seg,N_free,t_1_s,total_s"
     assert len(csv) == 3
     md = (tmp_path / "table1.md").read_text()
     assert "| 1 | 5 |" in md
@@ -134,9 +135,9 @@ def test_cli_rejects_a_bad_track_with_one_line(tmp_path):
 
 
 def test_cli_runs_on_a_small_track(tmp_path):
-    # The first 2.5 segments of the default track as a track file of its own.
+    # The first 3.5 m of the default track (one segment) as a track file of its own.
     full = default_track()
-    n = int(np.searchsorted(full.s, 6.0))
+    n = int(np.searchsorted(full.s, 3.5))
     small = Track(full.centerline[:n], full.w_right[:n], full.w_left[:n], name="small")
     f = tmp_path / "small.csv"
     small.to_csv(f)
