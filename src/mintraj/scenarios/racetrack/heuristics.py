@@ -3,7 +3,7 @@
 For segment i (from gate m_i to gate m_{i+1}): a line l is drawn from the
 segment's first control point P0 through the inner edge of the corridor at
 the end of the following segment (gate m_{i+2}; the last segment uses its own
-end gate).  Where l meets m_{i+1} is the first guess of the end point P5
+end gate, and leaves it along the centerline tangent).  Where l meets m_{i+1} is the first guess of the end point P5
 (clamped into the corridor), the direction of l relative to the centerline
 tangent at C_{i+1} is phi5, the centerline curvature at C_{i+1} is kappa5,
 and d1, d5 are a fixed fraction of |P0 P5|.
@@ -76,7 +76,12 @@ class Heuristic:
         chord = q5 - p0
         if off is None or float(chord @ gb.tangent) <= 0.0:
             chord = gb.point - p0
-        phi5 = wrap_angle(math.atan2(direction[1], direction[0]) - gb.heading)
+        if i + 1 == len(gates) - 1:
+            # The last segment has no following one: l then only picks the end
+            # point, and the path leaves along the corridor.
+            phi5 = 0.0
+        else:
+            phi5 = wrap_angle(math.atan2(direction[1], direction[0]) - gb.heading)
         phi5 = float(np.clip(phi5, -self.phi_max, self.phi_max))
         kappa5 = float(np.clip(gb.curvature, -self.kappa_max, self.kappa_max))
         d = self.d_fraction * float(np.hypot(*(q5 - p0)))

@@ -180,7 +180,7 @@ def run_racetrack(
     margin: float = 0.0,
     segmentation: Segmentation | None = None,
     ds_opt: float = 0.03,
-    ds_final: float = 0.02,
+    ds_final: float = 0.005,
     max_iter: int = 30,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
