@@ -21,10 +21,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..errors import GeometryError, InfeasibleProfileError, MintrajError
+from ..errors import GeometryError, MintrajError
 from ..limits import Limits
-from .gates import Gate, Joint, wrap_angle
-from .travel_time import TravelTimeProblem, TravelTimeResult, minimize_travel_time
+from .gates import Gate, Joint
+from .travel_time import TravelTimeProblem, minimize_travel_time
 
 __all__ = ["ChainBounds", "ChainResult", "build_chain", "optimize_chain", "WindowReport"]
 
