@@ -23,6 +23,10 @@ def atomic_write(
     target = os.fspath(file)
     directory = os.path.dirname(os.path.abspath(target))
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.basename(target))
+    # mkstemp creates the file 0600; give it the mode an ordinary open() would.
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
     try:
         with os.fdopen(fd, mode, **open_kwargs) as fh:
             yield fh
