@@ -1,0 +1,611 @@
+"""Reference solver: the minimum-time speed profile as a direct-collocation NLP.
+
+The same problem as the fast solver, posed in the time domain and handed to
+IPOPT through CasADi (optional extra ``mintraj[nlp]``).  It is slow (seconds)
+but makes no structural assumption about the optimal profile, so it serves as
+the oracle for the fast solver on curved paths and for users who want the last
+fraction of a percent.
+
+Formulation
+-----------
+State ``(s, v, a_T)``, input ``u = da_T/dt``, free final time ``T`` split into
+``N`` equal intervals ``h = T/N``.  The input is constant on each interval, so
+the chain ``s, v, a_T`` is integrated exactly (``s`` is a cubic in time on each
+interval) and the continuity conditions are exact polynomial identities.
+
+Constraints (paper eq. 2), with ``a_R = v**2 kappa(s)``,
+``j_T = u - v**3 kappa**2`` and ``j_R = 3 v a_T kappa + v**3 kappa'(s)``::
+
+    0 <= v <= v_max
+    (a_R/a_Rmax)**2 + (a_T/a_Tmax)**2 <= 1
+    (j_R/j_Rmax)**2 + (j_T/j_Tmax)**2 <= 1
+
+are imposed at every node and at every interval midpoint; the jerk ellipse,
+whose ``j_T`` jumps with ``u`` at the nodes, is imposed at both ends and the
+midpoint of every interval with that interval's input.
+
+Curvature between the samples is the C1 piecewise-cubic Hermite interpolant
+of the sampled ``kappa`` and ``dkappa/ds`` (exact values and slopes at every
+sample), written as a cubic B-spline with double interior knots so CasADi
+evaluates it and its derivatives natively; ``kappa'`` is the derivative of that
+spline (continuous, equal to the sampled ``dkappa/ds`` at the samples).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import InfeasibleProfileError, MintrajError
+from ..limits import Limits
+
+__all__ = ["NlpSolution", "solve_nlp_profile", "solve_nlp_knots"]
+
+_INSTALL_HINT = "pip install 'mintraj[nlp]'"
+
+
+class NlpUnavailableError(MintrajError, ImportError):
+    """CasADi (and with it IPOPT) is not installed."""
+
+
+def _import_casadi() -> Any:
+    try:
+        import casadi  # noqa: PLC0415  (optional dependency, imported lazily)
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise NlpUnavailableError(
+            f"method='nlp' needs CasADi with IPOPT, which is not installed ({exc}); "
+            f"install it with: {_INSTALL_HINT}"
+        ) from None
+    return casadi
+
+
+@dataclass(frozen=True)
+class NlpSolution:
+    """Knots of an NLP speed profile (SI units).
+
+    Attributes
+    ----------
+    t : ndarray, shape (2N+1,)
+        Times of the nodes and interval midpoints, s, strictly increasing from 0.
+    s : ndarray, shape (2N+1,)
+        Arc length, m, non-decreasing.
+    v : ndarray, shape (2N+1,)
+        Speed, m/s.
+    a_t : ndarray, shape (2N+1,)
+        Tangential acceleration, m/s^2.
+    u : ndarray, shape (N,)
+        Input ``da_T/dt`` on each interval, m/s^3 (constant on the interval).
+    duration : float
+        Final time ``T``, s.
+    status : str
+        IPOPT's return status.
+    iterations : int
+        IPOPT iterations.
+    solve_time : float
+        Wall time of the whole solve (building the problem included), s.
+    """
+
+    t: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    a_t: np.ndarray
+    u: np.ndarray
+    duration: float
+    status: str
+    iterations: int
+    solve_time: float
+
+
+# --------------------------------------------------------------------------
+# input checking
+
+
+def _finite_float(name: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InfeasibleProfileError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise InfeasibleProfileError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def _path_arrays(sampled: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    try:
+        s = np.asarray(sampled.s, dtype=float)
+        kappa = np.asarray(sampled.curvature, dtype=float)
+        dkappa = np.asarray(sampled.dcurvature, dtype=float)
+    except AttributeError:
+        raise MintrajError(
+            f"solve_nlp_profile needs a SampledPath (arrays s, curvature, dcurvature), "
+            f"got {type(sampled).__name__}"
+        ) from None
+    if s.ndim != 1 or s.shape != kappa.shape or s.shape != dkappa.shape:
+        raise MintrajError(
+            f"sampled path arrays must be 1-D of equal length, got shapes "
+            f"{s.shape}, {kappa.shape}, {dkappa.shape}"
+        )
+    if s.size < 2:
+        raise MintrajError(f"sampled path needs at least 2 samples, got {s.size}")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(kappa)) and np.all(np.isfinite(dkappa))):
+        raise MintrajError("sampled path holds non-finite values")
+    if abs(s[0]) > 1e-12:
+        raise MintrajError(f"sampled path must start at s = 0, got s[0] = {s[0]!r}")
+    ds = np.diff(s)
+    if np.any(ds < 0.0):
+        i = int(np.argmax(ds < 0.0))
+        raise MintrajError(f"sampled arc length decreases at s = {s[i]!r} m")
+    keep = np.concatenate([[True], ds > 1e-12 * max(1.0, s[-1])])
+    s, kappa, dkappa = s[keep], kappa[keep], dkappa[keep]
+    if s.size < 2 or s[-1] <= 0.0:
+        raise MintrajError(f"sampled path has zero length (s[-1] = {s[-1]!r} m)")
+    return s, kappa, dkappa
+
+
+# --------------------------------------------------------------------------
+# curvature interpolant
+
+
+def _hermite_bspline(x: np.ndarray, y: np.ndarray, dy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Knots and coefficients of the cubic B-spline equal to the C1 Hermite cubic.
+
+    On ``[x_i, x_i+1]`` the Bernstein coefficients of the Hermite cubic are
+    ``y_i, y_i + h dy_i/3, y_i+1 - h dy_i+1/3, y_i+1``; with every interior knot
+    doubled these are (minus the shared end values) the B-spline coefficients.
+    """
+    h = np.diff(x)
+    coef = np.empty(2 * h.size + 2)
+    coef[0] = y[0]
+    coef[-1] = y[-1]
+    coef[1:-1:2] = y[:-1] + h / 3.0 * dy[:-1]
+    coef[2:-1:2] = y[1:] - h / 3.0 * dy[1:]
+    knots = np.concatenate([np.full(4, x[0]), np.repeat(x[1:-1], 2), np.full(4, x[-1])])
+    return knots, coef
+
+
+def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.ndarray):
+    """CasADi functions kappa(s), kappa'(s), defined (linearly extended) slightly beyond [0, L].
+
+    The extension only matters for intermediate IPOPT iterates whose midpoints
+    overshoot the path ends; the B-spline would be zero outside its knots.
+    """
+    length = s[-1]
+    pad = max(0.05 * length, 10.0 * float(np.max(np.diff(s))))
+    x = np.concatenate([[-pad], s, [length + pad]])
+    y = np.concatenate([[kappa[0] - pad * dkappa[0]], kappa, [kappa[-1] + pad * dkappa[-1]]])
+    dy = np.concatenate([[dkappa[0]], dkappa, [dkappa[-1]]])
+    knots, coef = _hermite_bspline(x, y, dy)
+    f = ca.Function.bspline("kappa", [knots.tolist()], coef.tolist(), [3], 1, {})
+    sym = ca.MX.sym("s")
+    df = ca.Function("dkappa", [sym], [ca.jacobian(f(sym), sym)])
+    lo, hi = -0.5 * pad, length + 0.5 * pad
+
+    def kap(q: Any) -> tuple[Any, Any]:
+        qc = ca.fmin(ca.fmax(q, lo), hi)
+        return f(qc), df(qc)
+
+    return kap
+
+
+# --------------------------------------------------------------------------
+# initial guess
+
+
+def _speed_limit_curve(kappa: np.ndarray, dkappa: np.ndarray, limits: Limits) -> np.ndarray:
+    """Largest steady speed at each sample: v_max, a_R limit, steady-jerk limit."""
+    with np.errstate(divide="ignore"):
+        v_acc = np.sqrt(limits.a_r_max / np.abs(kappa))
+        q = (dkappa / limits.j_r_max) ** 2 + (kappa**2 / limits.j_t_max) ** 2
+        v_jerk = q ** (-1.0 / 6.0)
+    return np.minimum(limits.v_max, np.minimum(v_acc, v_jerk))
+
+
+def _initial_guess(
+    s: np.ndarray,
+    kappa: np.ndarray,
+    dkappa: np.ndarray,
+    limits: Limits,
+    v_start: float,
+    a_start: float,
+    v_end: float | None,
+    a_end: float | None,
+    n: int,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A plausible (not necessarily feasible) time-gridded profile.
+
+    Forward/backward passes in ``w = v**2`` under a margin below the steady
+    speed limit with half the tangential acceleration, timed by the trapezoid
+    rule and resampled on the uniform time grid.  Independent of the fast
+    solver on purpose: the NLP is its oracle.
+    """
+    v_lim = 0.9 * _speed_limit_curve(kappa, dkappa, limits)
+    v_lim = np.maximum(v_lim, 1e-3 * limits.v_max)
+    w_lim = v_lim**2
+    acc = 0.5 * limits.a_t_max
+    ds = np.diff(s)
+    m = s.size
+    w = w_lim.copy()
+    w[0] = min(w[0], max(v_start, 0.0) ** 2)
+    for i in range(m - 1):
+        w[i + 1] = min(w[i + 1], w[i] + 2.0 * acc * ds[i])
+    if v_end is not None:
+        w[-1] = min(w[-1], v_end**2)
+    for i in range(m - 2, -1, -1):
+        w[i] = min(w[i], w[i + 1] + 2.0 * acc * ds[i])
+    v = np.sqrt(w)
+    vv = np.maximum(v[:-1] + v[1:], 1e-9 * limits.v_max)
+    t = np.concatenate([[0.0], np.cumsum(2.0 * ds / vv)])
+    total = float(t[-1])
+    a = np.gradient(v, t)
+    tk = np.linspace(0.0, total, n + 1)
+    sk = np.interp(tk, t, s)
+    vk = np.interp(tk, t, v)
+    ak = np.clip(np.interp(tk, t, a), -limits.a_t_max, limits.a_t_max)
+    ak[0] = a_start
+    if a_end is not None:
+        ak[-1] = a_end
+    uk = np.diff(ak) / (total / n)
+    return total, sk, vk, ak, uk
+
+
+# --------------------------------------------------------------------------
+# the NLP
+
+
+def _default_intervals(length: float, limits: Limits) -> int:
+    del length, limits
+    return 160
+
+
+def solve_nlp_knots(
+    sampled: Any,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = 0.0,
+    n_intervals: int | None = None,
+    max_iter: int = 3000,
+    tol: float = 1e-9,
+    refine: bool = True,
+) -> NlpSolution:
+    """Solve the minimum-time NLP and return its knots (see :func:`solve_nlp_profile`).
+
+    Parameters
+    ----------
+    max_iter : int
+        IPOPT iteration limit.
+    tol : float
+        IPOPT's convergence tolerance (on the scaled problem).
+    refine : bool
+        Solve a second time on a grid refined where the input changes.
+
+    Returns
+    -------
+    NlpSolution
+    """
+    t_wall = time.perf_counter()
+    if not isinstance(limits, Limits):
+        raise MintrajError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
+    s_smp, kap_smp, dkap_smp = _path_arrays(sampled)
+    length = float(s_smp[-1])
+    v_start = _finite_float("v_start", v_start)
+    a_start = _finite_float("a_start", a_start)
+    v_end = None if v_end is None else _finite_float("v_end", v_end)
+    a_end = None if a_end is None else _finite_float("a_end", a_end)
+    for name, val in (("v_start", v_start), ("v_end", v_end)):
+        if val is not None and not 0.0 <= val <= limits.v_max:
+            raise InfeasibleProfileError(
+                f"{name} = {val!r} m/s is outside [0, v_max = {limits.v_max!r}] m/s"
+            )
+    for name, val in (("a_start", a_start), ("a_end", a_end)):
+        if val is not None and abs(val) > limits.a_t_max:
+            raise InfeasibleProfileError(
+                f"{name} = {val!r} m/s^2 exceeds a_t_max = {limits.a_t_max!r} m/s^2"
+            )
+    if n_intervals is None:
+        n = _default_intervals(length, limits)
+    else:
+        if isinstance(n_intervals, bool) or int(n_intervals) != n_intervals or n_intervals < 4:
+            raise MintrajError(f"n_intervals must be an integer >= 4, got {n_intervals!r}")
+        n = int(n_intervals)
+
+    ca = _import_casadi()
+    problem = _Problem(ca, s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, n)
+    guess = _initial_guess(s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, n)
+    theta = np.full(n, 1.0 / n)
+    first = problem.solve(theta, guess, max_iter, tol)
+    iterations = first.iterations
+    result = first
+    if refine:
+        # Second pass on a grid refined where the input changes (switches of
+        # u, arcs riding the jerk ellipse): with equal steps a switch falls
+        # inside an interval and costs O(h) of the duration; equidistributing
+        # the variation of u removes most of that.
+        theta2 = _refined_fractions(first.t_nodes, first.u, limits.j_t_max)
+        t2 = first.duration * np.concatenate([[0.0], np.cumsum(theta2)])
+        guess2 = (first.duration, *_eval_piecewise_cubic(first, t2))
+        second = problem.solve(theta2, guess2, max_iter, tol)
+        iterations += second.iterations
+        result = second
+    return _knots(result, length, iterations, time.perf_counter() - t_wall)
+
+
+@dataclass
+class _Pass:
+    t_nodes: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    u: np.ndarray
+    duration: float
+    status: str
+    iterations: int
+
+
+def _eval_piecewise_cubic(p: _Pass, tq: np.ndarray):
+    """State (s, v, a) at times tq and the input on the intervals [tq_i, tq_i+1]."""
+    n = p.u.size
+    idx = np.clip(np.searchsorted(p.t_nodes, tq, side="right") - 1, 0, n - 1)
+    tau = tq - p.t_nodes[idx]
+    u = p.u[idx]
+    s = p.s[idx] + p.v[idx] * tau + p.a[idx] * tau**2 / 2 + u * tau**3 / 6
+    v = p.v[idx] + p.a[idx] * tau + u * tau**2 / 2
+    a = p.a[idx] + u * tau
+    tm = 0.5 * (tq[:-1] + tq[1:])
+    im = np.clip(np.searchsorted(p.t_nodes, tm, side="right") - 1, 0, n - 1)
+    return s, v, a, p.u[im]
+
+
+def _refined_fractions(t_nodes: np.ndarray, u: np.ndarray, j_scale: float) -> np.ndarray:
+    """Interval fractions of T that equidistribute time plus the variation of u.
+
+    Half of the intervals are spread uniformly in time, half by the variation
+    of ``u``; each jump of ``u`` is smeared over the four intervals around it
+    so that the new grid is graded, not collapsed onto the switch.
+    """
+    n = u.size
+    h = np.diff(t_nodes)
+    total = t_nodes[-1]
+    jumps = np.abs(np.diff(u)) / j_scale  # at interior nodes 1..n-1
+    dens = np.zeros(n)
+    for off in (-2, -1, 0, 1):  # intervals i-2, i-1, i, i+1 around node i
+        idx = np.arange(1, n) + off
+        ok = (idx >= 0) & (idx < n)
+        np.add.at(dens, idx[ok], 0.25 * jumps[ok])
+    var_total = dens.sum()
+    if not np.isfinite(var_total) or var_total <= 1e-12:
+        return np.full(n, 1.0 / n)
+    w = 0.5 * h / total + 0.5 * dens / var_total  # mass per old interval, sums to 1
+    cum = np.concatenate([[0.0], np.cumsum(w)])
+    cum /= cum[-1]
+    t_new = np.interp(np.linspace(0.0, 1.0, n + 1), cum, t_nodes)
+    theta = np.diff(t_new) / total
+    # Keep the grid from degenerating (tiny steps would only add round-off).
+    theta = np.maximum(theta, 0.05 / n)
+    return theta / theta.sum()
+
+
+def _knots(p: _Pass, length: float, iterations: int, wall: float) -> NlpSolution:
+    n = p.u.size
+    tm = 0.5 * (p.t_nodes[:-1] + p.t_nodes[1:])
+    s_m, v_m, a_m, _ = _eval_piecewise_cubic(p, tm)
+    m = 2 * n + 1
+    t_all, s_all, v_all, a_all = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    t_all[0::2], t_all[1::2] = p.t_nodes, tm
+    s_all[0::2], s_all[1::2] = p.s, s_m
+    v_all[0::2], v_all[1::2] = p.v, v_m
+    a_all[0::2], a_all[1::2] = p.a, a_m
+    # IPOPT satisfies bounds only to ~1e-9 relative; remove that round-off so
+    # the knots obey the Trajectory contract (s non-decreasing, inside [0, L]).
+    v_all = np.maximum(v_all, 0.0)
+    s_all = np.clip(np.maximum.accumulate(s_all), 0.0, length)
+    s_all[-1] = length
+    return NlpSolution(
+        t=t_all,
+        s=s_all,
+        v=v_all,
+        a_t=a_all,
+        u=p.u.copy(),
+        duration=p.duration,
+        status=p.status,
+        iterations=iterations,
+        solve_time=wall,
+    )
+
+
+class _Problem:
+    """The NLP for one path, limits and boundary values; the grid is a parameter."""
+
+    def __init__(self, ca, s_smp, kap_smp, dkap_smp, lim, v_start, a_start, v_end, a_end, n):
+        self.ca = ca
+        self.n = n
+        self.v_start, self.a_start, self.v_end, self.a_end = v_start, a_start, v_end, a_end
+        length = float(s_smp[-1])
+        self.length = length
+        kap = _curvature_functions(ca, s_smp, kap_smp, dkap_smp)
+        # Scales: every decision variable is O(1) in the solver's coordinates.
+        sc_s, sc_v, sc_a, sc_u = length, lim.v_max, lim.a_t_max, lim.j_t_max
+        self.sc = (sc_s, sc_v, sc_a, sc_u)
+        k_max = float(np.max(np.abs(kap_smp)))
+        self.u_bound = lim.j_t_max + lim.v_max**3 * k_max**2
+        self.t_low = length / lim.v_max
+        # Time is scaled by the lower bound L/v_max, so T~ is O(1)-O(10).
+        sc_t = self.t_low
+        self.sc_t = sc_t
+
+        xs = ca.MX.sym("x", 3)  # scaled s, v, a at the interval start
+        us = ca.MX.sym("u")  # scaled input
+        hs = ca.MX.sym("h")  # interval length, s (physical)
+        sk, vk, ak, uk = xs[0] * sc_s, xs[1] * sc_v, xs[2] * sc_a, us * sc_u
+
+        def state_at(tau):
+            return (
+                sk + vk * tau + ak * tau**2 / 2 + uk * tau**3 / 6,
+                vk + ak * tau + uk * tau**2 / 2,
+                ak + uk * tau,
+            )
+
+        def accel_ellipse(q, v, a):
+            k, _ = kap(q)
+            return (v**2 * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2
+
+        def jerk_ellipse(q, v, a):
+            k, dk = kap(q)
+            j_t = uk - v**3 * k**2
+            j_r = 3 * v * a * k + v**3 * dk
+            return (j_r / lim.j_r_max) ** 2 + (j_t / lim.j_t_max) ** 2
+
+        s_e, v_e, a_e = state_at(hs)
+        s_m, v_m, a_m = state_at(hs / 2)
+        step = ca.vertcat(s_e / sc_s, v_e / sc_v, a_e / sc_a)
+        path_g = ca.vertcat(
+            accel_ellipse(sk, vk, ak),
+            accel_ellipse(s_m, v_m, a_m),
+            jerk_ellipse(sk, vk, ak),
+            jerk_ellipse(s_m, v_m, a_m),
+            jerk_ellipse(s_e, v_e, a_e),
+            v_m / sc_v,
+        )
+        interval = ca.Function("interval", [xs, us, hs], [step, path_g])
+        mapped = interval.map(n)
+
+        X = ca.MX.sym("X", 3, n + 1)
+        U = ca.MX.sym("U", 1, n)
+        Tt = ca.MX.sym("T")
+        theta = ca.MX.sym("theta", 1, n)
+        nxt, pg = mapped(X[:, :n], U, Tt * sc_t * theta)
+        defect = ca.vec(X[:, 1:] - nxt)
+        k_end, _ = kap(X[0, n] * sc_s)
+        acc_end = (X[1, n] ** 2 * sc_v**2 * k_end / lim.a_r_max) ** 2 + X[2, n] ** 2
+        g = ca.vertcat(defect, ca.vec(pg), acc_end)
+        z = ca.vertcat(ca.vec(X), ca.vec(U), Tt)
+        self.lbg = np.concatenate([np.zeros(3 * n), np.tile([-np.inf] * 5 + [0.0], n), [-np.inf]])
+        self.ubg = np.concatenate([np.zeros(3 * n), np.ones(6 * n), [1.0]])
+
+        lbX = np.tile([[0.0], [0.0], [-1.0]], (1, n + 1))
+        ubX = np.tile([[1.0], [1.0], [1.0]], (1, n + 1))
+        lbX[:, 0] = ubX[:, 0] = [0.0, v_start / sc_v, a_start / sc_a]
+        lbX[0, n] = ubX[0, n] = 1.0
+        if v_end is not None:
+            lbX[1, n] = ubX[1, n] = v_end / sc_v
+        if a_end is not None:
+            lbX[2, n] = ubX[2, n] = a_end / sc_a
+        ub_u = self.u_bound / sc_u
+        self.lbz = np.concatenate([lbX.ravel(order="F"), np.full(n, -ub_u), [1.0]])
+        self.ubz = np.concatenate([ubX.ravel(order="F"), np.full(n, ub_u), [1e4]])
+        opts = {
+            "ipopt.print_level": 0,
+            "print_time": False,
+            "ipopt.sb": "yes",
+            "ipopt.mu_strategy": "adaptive",
+            "ipopt.constr_viol_tol": 1e-9,
+        }
+        self._nlp = {"x": z, "p": ca.vec(theta), "f": Tt, "g": g}
+        self._opts = opts
+        self._solver = None
+        self._solver_key = None
+
+    def solve(self, theta, guess, max_iter, tol) -> _Pass:
+        ca, n = self.ca, self.n
+        key = (int(max_iter), float(tol))
+        if self._solver_key != key:
+            opts = dict(self._opts)
+            opts["ipopt.max_iter"] = key[0]
+            opts["ipopt.tol"] = key[1]
+            self._solver = ca.nlpsol("mintraj_profile", "ipopt", self._nlp, opts)
+            self._solver_key = key
+        sc_s, sc_v, sc_a, sc_u = self.sc
+        t_guess, s0, v0, a0, u0 = guess
+        X0 = np.vstack([s0 / sc_s, v0 / sc_v, a0 / sc_a])
+        z0 = np.concatenate([X0.ravel(order="F"), u0 / sc_u, [t_guess / self.sc_t]])
+        z0 = np.clip(z0, self.lbz, self.ubz)
+        res = self._solver(x0=z0, p=theta, lbx=self.lbz, ubx=self.ubz, lbg=self.lbg, ubg=self.ubg)
+        stats = self._solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        if not stats.get("success", False):
+            raise InfeasibleProfileError(
+                f"IPOPT found no minimum-time profile on this {self.length:.6g} m path "
+                f"(status {status!r} after {stats.get('iter_count', '?')} iterations); "
+                f"the boundary conditions v_start={self.v_start!r}, a_start={self.a_start!r}, "
+                f"v_end={self.v_end!r}, a_end={self.a_end!r} may be unreachable under the limits"
+            )
+        zs = np.asarray(res["x"]).ravel()
+        Xs = zs[: 3 * (n + 1)].reshape((3, n + 1), order="F")
+        T = float(zs[-1] * self.sc_t)
+        return _Pass(
+            t_nodes=T * np.concatenate([[0.0], np.cumsum(theta)]),
+            s=Xs[0] * sc_s,
+            v=Xs[1] * sc_v,
+            a=Xs[2] * sc_a,
+            u=zs[3 * (n + 1) : 3 * (n + 1) + n] * sc_u,
+            duration=T,
+            status=status,
+            iterations=int(stats.get("iter_count", -1)),
+        )
+
+
+def solve_nlp_profile(
+    sampled: Any,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = 0.0,
+    n_intervals: int | None = None,
+) -> Any:
+    """Minimum-time speed profile along a sampled path, by direct collocation + IPOPT.
+
+    Parameters
+    ----------
+    sampled : SampledPath
+        The path samples: arc length ``s`` (m, from 0), ``curvature`` (1/m,
+        signed) and ``dcurvature`` (dkappa/ds, 1/m^2), plus ``.path``.
+    limits : Limits
+        Speed (m/s), acceleration (m/s^2) and jerk (m/s^3) limits.
+    v_start, a_start : float
+        Speed (m/s) and tangential acceleration (m/s^2) at ``s = 0``.
+    v_end, a_end : float or None
+        Speed (m/s) and tangential acceleration (m/s^2) at the path end;
+        ``None`` leaves that end value free.
+    n_intervals : int, optional
+        Number ``N`` of equal time intervals (default 160).  The error in the
+        duration falls roughly with ``1/N**2``.
+
+    Returns
+    -------
+    Trajectory
+        Knots at the ``N + 1`` nodes and ``N`` interval midpoints.
+
+    Raises
+    ------
+    NlpUnavailableError
+        If CasADi is not installed (``pip install 'mintraj[nlp]'``).
+    InfeasibleProfileError
+        If a boundary value is out of range or IPOPT fails (its status is in
+        the message).
+    MintrajError
+        If the samples are malformed.
+    """
+    sol = solve_nlp_knots(
+        sampled,
+        limits,
+        v_start=v_start,
+        a_start=a_start,
+        v_end=v_end,
+        a_end=a_end,
+        n_intervals=n_intervals,
+    )
+    return _to_trajectory(sampled, sol, limits)
+
+
+def _to_trajectory(sampled: Any, sol: NlpSolution, limits: Limits) -> Any:
+    from ..trajectory import Trajectory  # noqa: PLC0415  (profile -> trajectory, lazy)
+
+    return Trajectory(sampled.path, sol.t, sol.s, sol.v, sol.a_t, limits)
