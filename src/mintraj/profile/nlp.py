@@ -256,9 +256,14 @@ def _initial_guess(
 # the NLP
 
 
-def _default_intervals(length: float, limits: Limits) -> int:
-    del length, limits
-    return 160
+def _default_intervals(t_guess: float, limits: Limits) -> int:
+    """Enough intervals to resolve jerk transitions: ~2 per a_Tmax/j_Tmax of the guess.
+
+    Clipped to [100, 400]; the guess is slower than the optimum, so this errs
+    on the fine side.
+    """
+    t_jerk = limits.a_t_max / limits.j_t_max
+    return int(np.clip(np.ceil(2.0 * t_guess / t_jerk), 100, 400))
 
 
 def solve_nlp_knots(
@@ -309,7 +314,8 @@ def solve_nlp_knots(
                 f"{name} = {val!r} m/s^2 exceeds a_t_max = {limits.a_t_max!r} m/s^2"
             )
     if n_intervals is None:
-        n = _default_intervals(length, limits)
+        probe = _initial_guess(s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, 4)
+        n = _default_intervals(probe[0], limits)
     else:
         if isinstance(n_intervals, bool) or int(n_intervals) != n_intervals or n_intervals < 4:
             raise MintrajError(f"n_intervals must be an integer >= 4, got {n_intervals!r}")
@@ -575,8 +581,11 @@ def solve_nlp_profile(
         Speed (m/s) and tangential acceleration (m/s^2) at the path end;
         ``None`` leaves that end value free.
     n_intervals : int, optional
-        Number ``N`` of equal time intervals (default 160).  The error in the
-        duration falls roughly with ``1/N**2``.
+        Number ``N`` of time intervals.  Default: two per ``a_Tmax/j_Tmax``
+        of a rough duration estimate, clipped to [100, 400].  A first pass
+        uses equal intervals, a second one a grid refined where the input
+        changes; on straight lines N = 100 is within 0.05 % of the exact
+        optimum.
 
     Returns
     -------

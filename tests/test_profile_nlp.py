@@ -1,0 +1,246 @@
+"""The reference NLP speed profile (method="nlp"), checked against oracles.
+
+- Straight lines: Ruckig's closed-form time-optimal 1-DOF profile.
+- Curved paths: the limits evaluated independently, densely between the
+  knots, with the analytic curvature of the test path (not the solver's
+  interpolant).
+- The curvature interpolant: scipy's CubicHermiteSpline.
+"""
+
+from __future__ import annotations
+
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+ca = pytest.importorskip("casadi")
+
+from mintraj import Limits  # noqa: E402
+from mintraj.errors import InfeasibleProfileError, MintrajError  # noqa: E402
+from mintraj.profile import nlp  # noqa: E402
+from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
+
+PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+
+
+# ---------------------------------------------------------------------------
+# analytic test paths (curvature and its derivative in closed form)
+
+
+class AnalyticPath:
+    """A path given by kappa(s), kappa'(s) on [0, L], sampled like a SampledPath."""
+
+    def __init__(self, length, kappa, dkappa, ds=0.01):
+        self.length = float(length)
+        self.kappa = kappa
+        self.dkappa = dkappa
+        self.ds = ds
+
+    def sample(self):
+        n = int(np.ceil(self.length / self.ds))
+        s = np.linspace(0.0, self.length, n + 1)
+        return SimpleNamespace(s=s, curvature=self.kappa(s), dcurvature=self.dkappa(s), path=None)
+
+
+def line(length):
+    zero = np.zeros_like
+    return AnalyticPath(length, zero, zero)
+
+
+def clothoid_arc(l_ramp, l_arc, k):
+    """Curvature ramps 0 -> k over l_ramp, stays k over l_arc, ramps back to 0."""
+    total = 2 * l_ramp + l_arc
+
+    def kap(s):
+        return np.where(s < l_ramp, k * s / l_ramp, np.where(s < l_ramp + l_arc, k, k * (total - s) / l_ramp))
+
+    def dkap(s):
+        return np.where(s < l_ramp, k / l_ramp, np.where(s < l_ramp + l_arc, 0.0, -k / l_ramp))
+
+    return AnalyticPath(total, kap, dkap)
+
+
+def s_curve(length, k):
+    """One full sine of curvature: left turn then right turn, C-infinity."""
+    w = 2 * np.pi / length
+    return AnalyticPath(length, lambda s: k * np.sin(w * s), lambda s: k * w * np.cos(w * s))
+
+
+# ---------------------------------------------------------------------------
+# oracles
+
+
+def ruckig_duration(length, lim, v0=0.0, v1=0.0):
+    ruckig = pytest.importorskip("ruckig")
+    inp = ruckig.InputParameter(1)
+    inp.current_position = [0.0]
+    inp.current_velocity = [v0]
+    inp.target_position = [length]
+    inp.target_velocity = [v1]
+    inp.max_velocity = [lim.v_max]
+    inp.max_acceleration = [lim.a_t_max]
+    inp.max_jerk = [lim.j_t_max]
+    traj = ruckig.Trajectory(1)
+    result = ruckig.Ruckig(1).calculate(inp, traj)
+    assert result in (ruckig.Result.Working, ruckig.Result.Finished)
+    return traj.duration
+
+
+def dense_limit_values(sol, path, lim, per_interval=16):
+    """Largest normalised speed, acceleration- and jerk-ellipse values between the nodes.
+
+    Integrates the piecewise-constant input exactly on a fine sub-grid of
+    every interval and evaluates the limits with the path's analytic
+    curvature, so neither the solver's interpolant nor its collocation points
+    are trusted.
+    """
+    tn, sn, vn, an = sol.t[0::2], sol.s[0::2], sol.v[0::2], sol.a_t[0::2]
+    tau = np.linspace(0.0, 1.0, per_interval + 1)[None, :] * np.diff(tn)[:, None]
+    u = sol.u[:, None]
+    s = sn[:-1, None] + vn[:-1, None] * tau + an[:-1, None] * tau**2 / 2 + u * tau**3 / 6
+    v = vn[:-1, None] + an[:-1, None] * tau + u * tau**2 / 2
+    a = an[:-1, None] + u * tau
+    s = np.clip(s, 0.0, path.length)
+    k, dk = path.kappa(s), path.dkappa(s)
+    acc = np.sqrt((v**2 * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2)
+    j_t = u - v**3 * k**2
+    j_r = 3 * v * a * k + v**3 * dk
+    jerk = np.sqrt((j_r / lim.j_r_max) ** 2 + (j_t / lim.j_t_max) ** 2)
+    return float(v.max() / lim.v_max), float(acc.max()), float(jerk.max()), float(v.min())
+
+
+# ---------------------------------------------------------------------------
+# straight lines against Ruckig
+
+_rng = np.random.default_rng(20261213)
+LINE_CASES = [
+    (5.0, Limits(1.0, 1.0, 1.0, 1.0, 4.0)),  # reaches v_max
+    (0.3, Limits(1.0, 1.0, 1.0, 1.0, 4.0)),  # too short to reach a_max
+    (2.0, PAPER),
+    (20.0, Limits(2.25, 4.0, 2.0, 16.0, 16.0)),
+] + [
+    (float(L), Limits(float(v), 1.0, float(a), 1.0, float(j)))
+    for L, v, a, j in _rng.uniform([0.1, 0.5, 0.3, 1.0], [30.0, 3.0, 3.0, 20.0], (4, 4))
+]
+
+
+@pytest.mark.parametrize("length,lim", LINE_CASES)
+def test_line_rest_to_rest_matches_ruckig(length, lim):
+    sol = solve_nlp_knots(line(length).sample(), lim, n_intervals=100)
+    ref = ruckig_duration(length, lim)
+    rel = sol.duration / ref - 1.0
+    assert rel < 3e-3, f"NLP {sol.duration} vs Ruckig {ref}"
+    # The NLP's limits are exact at the nodes, so it cannot beat the optimum
+    # by more than its between-node slack.
+    assert rel > -5e-4, f"NLP {sol.duration} shorter than Ruckig {ref}"
+    assert sol.s[0] == 0.0 and sol.s[-1] == length
+    assert abs(sol.v[0]) < 1e-9 and abs(sol.v[-1]) < 1e-7
+    assert np.all(np.diff(sol.t) > 0) and np.all(np.diff(sol.s) >= 0)
+
+
+@pytest.mark.parametrize("v0,v1", [(0.8, 0.0), (0.5, 1.2), (1.7, 0.3)])
+def test_line_moving_start_and_end_matches_ruckig(v0, v1):
+    length = 6.0  # long enough that the optimum never reverses
+    sol = solve_nlp_knots(line(length).sample(), PAPER, v_start=v0, v_end=v1, n_intervals=100)
+    ref = ruckig_duration(length, PAPER, v0, v1)
+    assert -5e-4 < sol.duration / ref - 1.0 < 3e-3
+    assert sol.v[0] == pytest.approx(v0, abs=1e-9)
+    assert sol.v[-1] == pytest.approx(v1, abs=1e-7)
+
+
+def test_free_end_is_faster_and_ends_at_full_speed():
+    path = line(3.0).sample()
+    fixed = solve_nlp_knots(path, PAPER, v_end=0.0)
+    free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None)
+    assert free.duration < fixed.duration
+    # Covering 3 m from rest as fast as possible: Ruckig reaching the end at
+    # the speed the free-end profile chose is an upper bound for it.
+    ref = ruckig_duration(3.0, PAPER, 0.0, float(free.v[-1]))
+    assert free.duration <= ref * (1 + 1e-4)
+    assert free.v[-1] > 0.5 * PAPER.v_max
+
+
+# ---------------------------------------------------------------------------
+# curved paths: limits hold between the knots, with the exact curvature
+
+CURVED = {
+    "clothoid-arc": clothoid_arc(1.0, 3.0, 1.0),
+    "sharp-clothoid": clothoid_arc(0.2, 1.0, 2.0),
+    "s-curve": s_curve(8.0, 1.5),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CURVED))
+def test_curved_limits_hold_between_knots(name):
+    path = CURVED[name]
+    sol = solve_nlp_knots(path.sample(), PAPER, n_intervals=100)
+    v_max, acc, jerk, v_min = dense_limit_values(sol, path, PAPER)
+    assert v_max <= 1.0 + 1e-6
+    assert v_min >= -1e-6
+    assert acc <= 1.005, f"acceleration ellipse {acc}"
+    assert jerk <= 1.005, f"jerk ellipse {jerk}"
+    # Some limit is active: a profile far below every limit is not optimal.
+    assert max(v_max, acc, jerk) > 0.99
+
+
+def test_curved_refinement_converges():
+    path = CURVED["s-curve"].sample()
+    coarse = solve_nlp_knots(path, PAPER, n_intervals=60)
+    fine = solve_nlp_knots(path, PAPER, n_intervals=200)
+    assert fine.duration <= coarse.duration * (1 + 1e-6)
+    assert fine.duration == pytest.approx(coarse.duration, rel=5e-3)
+
+
+# ---------------------------------------------------------------------------
+# pieces
+
+
+def test_hermite_bspline_matches_scipy():
+    from scipy.interpolate import CubicHermiteSpline
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate([[0.0], np.sort(rng.uniform(0, 5, 12)), [5.0]])
+    y, dy = np.sin(2 * x), 2 * np.cos(2 * x)
+    knots, coef = nlp._hermite_bspline(x, y, dy)
+    f = ca.Function.bspline("f", [knots.tolist()], coef.tolist(), [3], 1, {})
+    q = ca.MX.sym("q")
+    df = ca.Function("df", [q], [ca.jacobian(f(q), q)])
+    ref = CubicHermiteSpline(x, y, dy)
+    xq = np.linspace(0.0, 5.0, 301)
+    got = np.array([float(f(xi)) for xi in xq])
+    dgot = np.array([float(df(xi)) for xi in xq])
+    np.testing.assert_allclose(got, ref(xq), atol=1e-12)
+    np.testing.assert_allclose(dgot, ref.derivative()(xq), atol=1e-10)
+
+
+# ---------------------------------------------------------------------------
+# bad input
+
+
+def test_start_speed_above_v_max_is_rejected():
+    with pytest.raises(InfeasibleProfileError, match="v_start"):
+        solve_nlp_knots(line(1.0).sample(), PAPER, v_start=2.0)
+
+
+def test_stop_too_short_reports_ipopt_status():
+    with pytest.raises(InfeasibleProfileError, match="status"):
+        solve_nlp_knots(line(0.05).sample(), PAPER, v_start=1.75, n_intervals=40)
+
+
+def test_malformed_samples_are_rejected():
+    bad = SimpleNamespace(s=np.array([0.0, 1.0, 0.5]), curvature=np.zeros(3), dcurvature=np.zeros(3))
+    with pytest.raises(MintrajError, match="decreases"):
+        solve_nlp_knots(bad, PAPER)
+    with pytest.raises(MintrajError, match="SampledPath"):
+        solve_nlp_knots(object(), PAPER)
+    with pytest.raises(MintrajError, match="n_intervals"):
+        solve_nlp_knots(line(1.0).sample(), PAPER, n_intervals=2)
+
+
+def test_missing_casadi_gives_install_hint(monkeypatch):
+    monkeypatch.setitem(sys.modules, "casadi", None)
+    with pytest.raises(ImportError, match=r"mintraj\[nlp\]") as info:
+        solve_nlp_knots(line(1.0).sample(), PAPER)
+    assert isinstance(info.value, MintrajError)
