@@ -20,9 +20,16 @@ Constraints (paper eq. 2), with ``a_R = v**2 kappa(s)``,
     (a_R/a_Rmax)**2 + (a_T/a_Tmax)**2 <= 1
     (j_R/j_Rmax)**2 + (j_T/j_Tmax)**2 <= 1
 
-are imposed at every node and at every interval midpoint; the jerk ellipse,
-whose ``j_T`` jumps with ``u`` at the nodes, is imposed at both ends and the
-midpoint of every interval with that interval's input.
+are imposed at every node and at the quarter points of every interval; the
+jerk ellipse, whose ``j_T`` jumps with ``u`` at the nodes, is imposed at both
+ends of every interval with that interval's input.  Between these points the
+limits are exceeded by at most a few tenths of a percent (checked in the
+tests by exact integration with the analytic curvature).
+
+Equal intervals put a switch of ``u`` inside an interval, which costs O(h) in
+the duration; a second solve, warm-started from the first, runs on a grid that
+equidistributes time plus the variation of ``u``.  On straight lines the result
+is within 0.05 % of Ruckig's exact optimum with 100 intervals.
 
 Curvature between the samples is the C1 piecewise-cubic Hermite interpolant
 of the sampled ``kappa`` and ``dkappa/ds`` (exact values and slopes at every
@@ -182,13 +189,7 @@ def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.n
     f = ca.Function.bspline("kappa", [knots.tolist()], coef.tolist(), [3], 1, {})
     sym = ca.MX.sym("s")
     df = ca.Function("dkappa", [sym], [ca.jacobian(f(sym), sym)])
-    lo, hi = -0.5 * pad, length + 0.5 * pad
-
-    def kap(q: Any) -> tuple[Any, Any]:
-        qc = ca.fmin(ca.fmax(q, lo), hi)
-        return f(qc), df(qc)
-
-    return kap
+    return f, df, (-0.5 * pad, length + 0.5 * pad)
 
 
 # --------------------------------------------------------------------------
@@ -254,6 +255,12 @@ def _initial_guess(
 
 # --------------------------------------------------------------------------
 # the NLP
+
+# Fractions of each interval (besides its ends) where the limits are imposed.
+# Between these points the constraint functions are smooth polynomials in
+# time composed with the curvature spline, so the violation in between falls
+# with the square of their spacing: quarter points keep it well below 0.5 %.
+_SUBPOINTS = (0.25, 0.5, 0.75)
 
 
 def _default_intervals(t_guess: float, limits: Limits) -> int:
@@ -434,7 +441,7 @@ class _Problem:
         self.v_start, self.a_start, self.v_end, self.a_end = v_start, a_start, v_end, a_end
         length = float(s_smp[-1])
         self.length = length
-        kap = _curvature_functions(ca, s_smp, kap_smp, dkap_smp)
+        f_kap, f_dkap, (s_lo, s_hi) = _curvature_functions(ca, s_smp, kap_smp, dkap_smp)
         # Scales: every decision variable is O(1) in the solver's coordinates.
         sc_s, sc_v, sc_a, sc_u = length, lim.v_max, lim.a_t_max, lim.j_t_max
         self.sc = (sc_s, sc_v, sc_a, sc_u)
@@ -445,54 +452,66 @@ class _Problem:
         sc_t = self.t_low
         self.sc_t = sc_t
 
-        xs = ca.MX.sym("x", 3)  # scaled s, v, a at the interval start
-        us = ca.MX.sym("u")  # scaled input
-        hs = ca.MX.sym("h")  # interval length, s (physical)
+        # The polynomial algebra lives in SX functions (cheap derivatives); only
+        # the curvature lookups are MX B-spline nodes, called once per point.
+        xs = ca.SX.sym("x", 3)  # scaled s, v, a at the interval start
+        us = ca.SX.sym("u")  # scaled input
+        hs = ca.SX.sym("h")  # interval length, s (physical)
         sk, vk, ak, uk = xs[0] * sc_s, xs[1] * sc_v, xs[2] * sc_a, us * sc_u
-
-        def state_at(tau):
-            return (
-                sk + vk * tau + ak * tau**2 / 2 + uk * tau**3 / 6,
-                vk + ak * tau + uk * tau**2 / 2,
-                ak + uk * tau,
+        fracs = (0.0, *_SUBPOINTS, 1.0)
+        n_pt = len(fracs)
+        pts = []
+        for frac in fracs:
+            tau = frac * hs
+            pts.append(
+                (
+                    sk + vk * tau + ak * tau**2 / 2 + uk * tau**3 / 6,
+                    vk + ak * tau + uk * tau**2 / 2,
+                    ak + uk * tau,
+                )
             )
+        s_e, v_e, a_e = pts[-1]
+        step = ca.vertcat(s_e / sc_s, v_e / sc_v, a_e / sc_a)
+        q_pts = ca.vertcat(*[ca.fmin(ca.fmax(p[0], s_lo), s_hi) for p in pts])
+        positions = ca.Function("positions", [xs, us, hs], [step, q_pts])
 
-        def accel_ellipse(q, v, a):
-            k, _ = kap(q)
-            return (v**2 * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2
-
-        def jerk_ellipse(q, v, a):
-            k, dk = kap(q)
+        ks = ca.SX.sym("k", n_pt)
+        dks = ca.SX.sym("dk", n_pt)
+        acc_g, jerk_g, speed_g = [], [], []
+        for i, (_, v, a) in enumerate(pts):
+            k, dk = ks[i], dks[i]
             j_t = uk - v**3 * k**2
             j_r = 3 * v * a * k + v**3 * dk
-            return (j_r / lim.j_r_max) ** 2 + (j_t / lim.j_t_max) ** 2
-
-        s_e, v_e, a_e = state_at(hs)
-        s_m, v_m, a_m = state_at(hs / 2)
-        step = ca.vertcat(s_e / sc_s, v_e / sc_v, a_e / sc_a)
-        path_g = ca.vertcat(
-            accel_ellipse(sk, vk, ak),
-            accel_ellipse(s_m, v_m, a_m),
-            jerk_ellipse(sk, vk, ak),
-            jerk_ellipse(s_m, v_m, a_m),
-            jerk_ellipse(s_e, v_e, a_e),
-            v_m / sc_v,
-        )
-        interval = ca.Function("interval", [xs, us, hs], [step, path_g])
-        mapped = interval.map(n)
+            jerk_g.append((j_r / lim.j_r_max) ** 2 + (j_t / lim.j_t_max) ** 2)
+            # The end of this interval is the start of the next one: its
+            # acceleration and speed are imposed there (u jumps at the nodes,
+            # so the jerk is not, and is imposed at both ends).
+            if i < n_pt - 1:
+                acc_g.append((v**2 * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2)
+            if 0 < i < n_pt - 1:
+                speed_g.append(v / sc_v)
+        n_ell = len(acc_g) + len(jerk_g)
+        n_spd = len(speed_g)
+        limits_fn = ca.Function("limits", [xs, us, hs, ks, dks], [ca.vertcat(*acc_g, *jerk_g, *speed_g)])
 
         X = ca.MX.sym("X", 3, n + 1)
         U = ca.MX.sym("U", 1, n)
         Tt = ca.MX.sym("T")
         theta = ca.MX.sym("theta", 1, n)
-        nxt, pg = mapped(X[:, :n], U, Tt * sc_t * theta)
+        H = Tt * sc_t * theta
+        nxt, Q = positions.map(n)(X[:, :n], U, H)
+        q_flat = ca.reshape(Q, 1, n_pt * n)
+        K = ca.reshape(f_kap.map(n_pt * n)(q_flat), n_pt, n)
+        DK = ca.reshape(f_dkap.map(n_pt * n)(q_flat), n_pt, n)
+        pg = limits_fn.map(n)(X[:, :n], U, H, K, DK)
         defect = ca.vec(X[:, 1:] - nxt)
-        k_end, _ = kap(X[0, n] * sc_s)
+        k_end = f_kap(X[0, n] * sc_s)
         acc_end = (X[1, n] ** 2 * sc_v**2 * k_end / lim.a_r_max) ** 2 + X[2, n] ** 2
         g = ca.vertcat(defect, ca.vec(pg), acc_end)
         z = ca.vertcat(ca.vec(X), ca.vec(U), Tt)
-        self.lbg = np.concatenate([np.zeros(3 * n), np.tile([-np.inf] * 5 + [0.0], n), [-np.inf]])
-        self.ubg = np.concatenate([np.zeros(3 * n), np.ones(6 * n), [1.0]])
+        per = [-np.inf] * n_ell + [0.0] * n_spd
+        self.lbg = np.concatenate([np.zeros(3 * n), np.tile(per, n), [-np.inf]])
+        self.ubg = np.concatenate([np.zeros(3 * n), np.ones((n_ell + n_spd) * n), [1.0]])
 
         lbX = np.tile([[0.0], [0.0], [-1.0]], (1, n + 1))
         ubX = np.tile([[1.0], [1.0], [1.0]], (1, n + 1))
