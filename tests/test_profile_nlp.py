@@ -128,13 +128,13 @@ LINE_CASES = [
 
 @pytest.mark.parametrize("length,lim", LINE_CASES)
 def test_line_rest_to_rest_matches_ruckig(length, lim):
-    sol = solve_nlp_knots(line(length).sample(), lim, n_intervals=100)
+    # On a line the optimum is piecewise-constant jerk, which the NLP
+    # represents exactly once its free steps align with the switches.
+    sol = solve_nlp_knots(line(length).sample(), lim, n_intervals=60, refine=0)
     ref = ruckig_duration(length, lim)
     rel = sol.duration / ref - 1.0
-    assert rel < 3e-3, f"NLP {sol.duration} vs Ruckig {ref}"
-    # The NLP's limits are exact at the nodes, so it cannot beat the optimum
-    # by more than its between-node slack.
-    assert rel > -5e-4, f"NLP {sol.duration} shorter than Ruckig {ref}"
+    assert rel < 1e-3, f"NLP {sol.duration} vs Ruckig {ref}"
+    assert rel > -1e-4, f"NLP {sol.duration} shorter than Ruckig {ref}"
     assert sol.s[0] == 0.0 and sol.s[-1] == length
     assert abs(sol.v[0]) < 1e-9 and abs(sol.v[-1]) < 1e-7
     assert np.all(np.diff(sol.t) > 0) and np.all(np.diff(sol.s) >= 0)
@@ -143,17 +143,17 @@ def test_line_rest_to_rest_matches_ruckig(length, lim):
 @pytest.mark.parametrize("v0,v1", [(0.8, 0.0), (0.5, 1.2), (1.7, 0.3)])
 def test_line_moving_start_and_end_matches_ruckig(v0, v1):
     length = 6.0  # long enough that the optimum never reverses
-    sol = solve_nlp_knots(line(length).sample(), PAPER, v_start=v0, v_end=v1, n_intervals=100)
+    sol = solve_nlp_knots(line(length).sample(), PAPER, v_start=v0, v_end=v1, n_intervals=60, refine=0)
     ref = ruckig_duration(length, PAPER, v0, v1)
-    assert -5e-4 < sol.duration / ref - 1.0 < 3e-3
+    assert -1e-4 < sol.duration / ref - 1.0 < 1e-3
     assert sol.v[0] == pytest.approx(v0, abs=1e-9)
     assert sol.v[-1] == pytest.approx(v1, abs=1e-7)
 
 
 def test_free_end_is_faster_and_ends_at_full_speed():
     path = line(3.0).sample()
-    fixed = solve_nlp_knots(path, PAPER, v_end=0.0)
-    free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None)
+    fixed = solve_nlp_knots(path, PAPER, v_end=0.0, n_intervals=60, refine=0)
+    free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None, n_intervals=60, refine=0)
     assert free.duration < fixed.duration
     # Covering 3 m from rest as fast as possible: Ruckig reaching the end at
     # the speed the free-end profile chose is an upper bound for it.

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from ..errors import InfeasibleProfileError, MintrajError
 from ..limits import Limits
@@ -94,6 +95,8 @@ class NlpSolution:
         IPOPT iterations.
     solve_time : float
         Wall time of the whole solve (building the problem included), s.
+    pass_durations : tuple of float
+        Final time of each pass (uniform grid first, then each refinement), s.
     """
 
     t: np.ndarray
@@ -105,6 +108,7 @@ class NlpSolution:
     status: str
     iterations: int
     solve_time: float
+    pass_durations: tuple[float, ...] = ()
 
 
 # --------------------------------------------------------------------------
@@ -153,6 +157,34 @@ def _path_arrays(sampled: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return s, kappa, dkappa
 
 
+def _check_end_state(
+    where: str, s: float, v: float, a: float | None, kappa: float, dkappa: float, limits: Limits
+) -> None:
+    """Reject an end state that violates a limit no input can repair.
+
+    The acceleration ellipse and the radial jerk ``3 v a kappa + v**3 kappa'``
+    depend on the state only; the tangential jerk can always be zeroed by u.
+    A free end acceleration (``a is None``) is taken as the most lenient, zero.
+    """
+    a_val = 0.0 if a is None else a
+    acc = math.hypot(v * v * kappa / limits.a_r_max, a_val / limits.a_t_max)
+    if acc > 1.0 + 1e-9:
+        raise InfeasibleProfileError(
+            f"the {where} state v = {v!r} m/s, a_t = {a_val!r} m/s^2 lies outside the "
+            f"acceleration ellipse at s = {s:.6g} m (curvature {kappa:.6g} 1/m): "
+            f"ellipse value {acc:.6g} > 1"
+        )
+    if a is None:  # a free end acceleration could cancel the radial jerk
+        return
+    j_r = 3.0 * v * a_val * kappa + v**3 * dkappa
+    if abs(j_r) > limits.j_r_max * (1.0 + 1e-9):
+        raise InfeasibleProfileError(
+            f"the {where} state v = {v!r} m/s, a_t = {a_val!r} m/s^2 needs a radial jerk "
+            f"of {j_r:.6g} m/s^3 at s = {s:.6g} m (dkappa/ds = {dkappa:.6g} 1/m^2), "
+            f"above j_r_max = {limits.j_r_max!r} m/s^3"
+        )
+
+
 # --------------------------------------------------------------------------
 # curvature interpolant
 
@@ -175,7 +207,7 @@ def _hermite_bspline(x: np.ndarray, y: np.ndarray, dy: np.ndarray) -> tuple[np.n
 
 
 def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.ndarray):
-    """CasADi functions kappa(s), kappa'(s), defined (linearly extended) slightly beyond [0, L].
+    """kappa(s), kappa'(s) as CasADi functions (and the same spline for numpy), slightly beyond [0, L].
 
     The extension only matters for intermediate IPOPT iterates whose midpoints
     overshoot the path ends; the B-spline would be zero outside its knots.
@@ -185,11 +217,21 @@ def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.n
     x = np.concatenate([[-pad], s, [length + pad]])
     y = np.concatenate([[kappa[0] - pad * dkappa[0]], kappa, [kappa[-1] + pad * dkappa[-1]]])
     dy = np.concatenate([[dkappa[0]], dkappa, [dkappa[-1]]])
+    import os
+    if os.environ.get("NLP_C2"):
+        from scipy.interpolate import make_interp_spline
+        bk = make_interp_spline(x, y, k=3)
+        bd = make_interp_spline(x, dy, k=3)
+        f = ca.Function.bspline("kappa", [bk.t.tolist()], bk.c.tolist(), [3], 1, {})
+        df = ca.Function.bspline("dkappa", [bd.t.tolist()], bd.c.tolist(), [3], 1, {})
+        def spl(q, nu=0):
+            return bk(q) if nu == 0 else bd(q)
+        return f, df, (-0.5 * pad, length + 0.5 * pad), spl
     knots, coef = _hermite_bspline(x, y, dy)
     f = ca.Function.bspline("kappa", [knots.tolist()], coef.tolist(), [3], 1, {})
     sym = ca.MX.sym("s")
     df = ca.Function("dkappa", [sym], [ca.jacobian(f(sym), sym)])
-    return f, df, (-0.5 * pad, length + 0.5 * pad)
+    return f, df, (-0.5 * pad, length + 0.5 * pad), CubicHermiteSpline(x, y, dy, extrapolate=True)
 
 
 # --------------------------------------------------------------------------
@@ -262,6 +304,23 @@ def _initial_guess(
 # with the square of their spacing: quarter points keep it well below 0.5 %.
 _SUBPOINTS = (0.25, 0.5, 0.75)
 
+# Mesh refinement: share of intervals spread uniformly in time, smallest
+# interval as a fraction of T/N, and the relative change of the duration
+# between passes below which refinement stops.
+_UNIFORM_SHARE = 0.4
+_MIN_FRACTION = 0.002
+_REFINE_RTOL = 1e-4
+
+# Each step length is a variable, bounded by these factors times the step of
+# the reference grid (uniform on the first pass, whose duration is a rough
+# guess; the refined grid afterwards).  Free steps let the optimiser shorten
+# one stretch of the profile without stretching the others: with all steps
+# tied to T/N the discrete problem has spurious local minima (a stretch left
+# slack because shortening it would need shifting every other interval).
+_FIRST_RATIO = (0.1, 4.0)
+_REFINE_RATIO = (0.5, 2.0)
+_H_SMOOTHING = 1e-4
+
 
 def _default_intervals(t_guess: float, limits: Limits) -> int:
     """Enough intervals to resolve jerk transitions: ~2 per a_Tmax/j_Tmax of the guess.
@@ -270,7 +329,7 @@ def _default_intervals(t_guess: float, limits: Limits) -> int:
     on the fine side.
     """
     t_jerk = limits.a_t_max / limits.j_t_max
-    return int(np.clip(np.ceil(2.0 * t_guess / t_jerk), 100, 400))
+    return int(np.clip(np.ceil(2.0 * t_guess / t_jerk), 100, 250))
 
 
 def solve_nlp_knots(
@@ -284,7 +343,7 @@ def solve_nlp_knots(
     n_intervals: int | None = None,
     max_iter: int = 3000,
     tol: float = 1e-9,
-    refine: bool = True,
+    refine: int = 3,
 ) -> NlpSolution:
     """Solve the minimum-time NLP and return its knots (see :func:`solve_nlp_profile`).
 
@@ -294,8 +353,10 @@ def solve_nlp_knots(
         IPOPT iteration limit.
     tol : float
         IPOPT's convergence tolerance (on the scaled problem).
-    refine : bool
-        Solve a second time on a grid refined where the input changes.
+    refine : int
+        Largest number of mesh-refinement passes after the first, uniform
+        one (0: none).  Refinement stops earlier once the duration changes
+        by less than 0.01 % between passes.
 
     Returns
     -------
@@ -320,6 +381,9 @@ def solve_nlp_knots(
             raise InfeasibleProfileError(
                 f"{name} = {val!r} m/s^2 exceeds a_t_max = {limits.a_t_max!r} m/s^2"
             )
+    _check_end_state("start", 0.0, v_start, a_start, kap_smp[0], dkap_smp[0], limits)
+    if v_end is not None:
+        _check_end_state("end", length, v_end, a_end, kap_smp[-1], dkap_smp[-1], limits)
     if n_intervals is None:
         probe = _initial_guess(s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, 4)
         n = _default_intervals(probe[0], limits)
@@ -329,24 +393,62 @@ def solve_nlp_knots(
         n = int(n_intervals)
 
     ca = _import_casadi()
-    problem = _Problem(ca, s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, n)
+    problem = _Problem(
+        ca, s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, n, _interior_joints(sampled, length)
+    )
     guess = _initial_guess(s_smp, kap_smp, dkap_smp, limits, v_start, a_start, v_end, a_end, n)
     theta = np.full(n, 1.0 / n)
-    first = problem.solve(theta, guess, max_iter, tol)
-    iterations = first.iterations
-    result = first
-    if refine:
-        # Second pass on a grid refined where the input changes (switches of
-        # u, arcs riding the jerk ellipse): with equal steps a switch falls
-        # inside an interval and costs O(h) of the duration; equidistributing
-        # the variation of u removes most of that.
-        theta2 = _refined_fractions(first.t_nodes, first.u, limits.j_t_max)
-        t2 = first.duration * np.concatenate([[0.0], np.cumsum(theta2)])
-        guess2 = (first.duration, *_eval_piecewise_cubic(first, t2))
-        second = problem.solve(theta2, guess2, max_iter, tol)
-        iterations += second.iterations
-        result = second
-    return _knots(result, length, iterations, time.perf_counter() - t_wall)
+    result = problem.solve(theta, guess, max_iter, tol, _FIRST_RATIO)
+    iterations = result.iterations
+    durations = [result.duration]
+    for _ in range(int(refine)):
+        # Mesh refinement: with equal steps a switch of u, or a stretch where
+        # the curvature terms of the limits change fast (large kappa', a kink
+        # of kappa' at a joint), falls inside one interval and the limits are
+        # only met at its few constraint points.  The new grid equidistributes
+        # time plus the variation of u and of those terms along the last
+        # solution, which is then interpolated onto it as the warm start.
+        theta = _refined_fractions(result, problem.spline, limits)
+        t_new = result.duration * np.concatenate([[0.0], np.cumsum(theta)])
+        guess = (result.duration, *_eval_piecewise_cubic(result, t_new))
+        try:
+            new = problem.solve(theta, guess, max_iter, tol, _REFINE_RATIO)
+        except InfeasibleProfileError:
+            # The previous pass is a solution already; a refinement that does
+            # not converge only means it stays the answer.
+            break
+        iterations += new.iterations
+        change = abs(new.duration - result.duration) / result.duration
+        result = new
+        durations.append(result.duration)
+        if change < _REFINE_RTOL:
+            break
+    return _knots(result, length, iterations, time.perf_counter() - t_wall, durations)
+
+
+def _interior_joints(sampled: Any, length: float) -> np.ndarray:
+    """Arc lengths of the segment joints strictly inside the path (none if unknown)."""
+    idx = getattr(sampled, "joint_indices", None)
+    if idx is None:
+        return np.empty(0)
+    s_j = np.asarray(sampled.s, dtype=float)[np.asarray(idx, dtype=int)]
+    tol = 1e-9 * length
+    return np.unique(s_j[(s_j > tol) & (s_j < length - tol)])
+
+
+def _pin_nodes(s_nodes: np.ndarray, joints: np.ndarray) -> list[tuple[int, float]]:
+    """Distinct interior node indices, increasing with s, nearest to each joint."""
+    n = s_nodes.size - 1
+    pins: list[tuple[int, float]] = []
+    last = 0
+    for s_j in joints:
+        k = int(np.argmin(np.abs(s_nodes - s_j)))
+        k = max(k, last + 1)
+        if k >= n:  # more joints than nodes near the end: leave the rest unpinned
+            break
+        pins.append((k, float(s_j)))
+        last = k
+    return pins
 
 
 @dataclass
@@ -375,36 +477,53 @@ def _eval_piecewise_cubic(p: _Pass, tq: np.ndarray):
     return s, v, a, p.u[im]
 
 
-def _refined_fractions(t_nodes: np.ndarray, u: np.ndarray, j_scale: float) -> np.ndarray:
-    """Interval fractions of T that equidistribute time plus the variation of u.
+def _refined_fractions(p: _Pass, spline: Any, limits: Limits) -> np.ndarray:
+    """Interval fractions of T for the next pass.
 
-    Half of the intervals are spread uniformly in time, half by the variation
-    of ``u``; each jump of ``u`` is smeared over the four intervals around it
-    so that the new grid is graded, not collapsed onto the switch.
+    A share of the intervals is spread uniformly in time, the rest by the
+    variation, along the solution ``p``, of the input ``u / j_Tmax`` and of the
+    state-dependent limit terms ``a_R / a_Rmax``, ``v**3 kappa**2 / j_Tmax``
+    and ``(3 v a_T kappa + v**3 kappa') / j_Rmax`` (evaluated with the solver's
+    own curvature spline on a fine sub-grid).  Each jump of ``u`` is smeared
+    over the four intervals around it, and the density is smoothed, so the
+    grid is graded rather than collapsed onto a switch.
     """
-    n = u.size
-    h = np.diff(t_nodes)
-    total = t_nodes[-1]
-    jumps = np.abs(np.diff(u)) / j_scale  # at interior nodes 1..n-1
-    dens = np.zeros(n)
+    n = p.u.size
+    h = np.diff(p.t_nodes)
+    total = p.t_nodes[-1]
+    per = 8
+    tau = np.linspace(0.0, 1.0, per + 1)[None, :] * h[:, None]
+    u = p.u[:, None]
+    s = p.s[:-1, None] + p.v[:-1, None] * tau + p.a[:-1, None] * tau**2 / 2 + u * tau**3 / 6
+    v = p.v[:-1, None] + p.a[:-1, None] * tau + u * tau**2 / 2
+    a = p.a[:-1, None] + u * tau
+    k, dk = spline(s), spline(s, 1)
+    terms = (
+        v**2 * k / limits.a_r_max,
+        v**3 * k**2 / limits.j_t_max,
+        (3.0 * v * a * k + v**3 * dk) / limits.j_r_max,
+    )
+    dens = sum(np.abs(np.diff(q, axis=1)).sum(axis=1) for q in terms)
+    jumps = np.abs(np.diff(p.u)) / limits.j_t_max  # at interior nodes 1..n-1
     for off in (-2, -1, 0, 1):  # intervals i-2, i-1, i, i+1 around node i
         idx = np.arange(1, n) + off
         ok = (idx >= 0) & (idx < n)
         np.add.at(dens, idx[ok], 0.25 * jumps[ok])
+    dens = np.convolve(np.pad(dens, 1, mode="edge"), [0.25, 0.5, 0.25], mode="valid")
     var_total = dens.sum()
     if not np.isfinite(var_total) or var_total <= 1e-12:
         return np.full(n, 1.0 / n)
-    w = 0.5 * h / total + 0.5 * dens / var_total  # mass per old interval, sums to 1
+    w = _UNIFORM_SHARE * h / total + (1.0 - _UNIFORM_SHARE) * dens / var_total
     cum = np.concatenate([[0.0], np.cumsum(w)])
     cum /= cum[-1]
-    t_new = np.interp(np.linspace(0.0, 1.0, n + 1), cum, t_nodes)
+    t_new = np.interp(np.linspace(0.0, 1.0, n + 1), cum, p.t_nodes)
     theta = np.diff(t_new) / total
     # Keep the grid from degenerating (tiny steps would only add round-off).
-    theta = np.maximum(theta, 0.05 / n)
+    theta = np.maximum(theta, _MIN_FRACTION / n)
     return theta / theta.sum()
 
 
-def _knots(p: _Pass, length: float, iterations: int, wall: float) -> NlpSolution:
+def _knots(p: _Pass, length: float, iterations: int, wall: float, durations: list[float]) -> NlpSolution:
     n = p.u.size
     tm = 0.5 * (p.t_nodes[:-1] + p.t_nodes[1:])
     s_m, v_m, a_m, _ = _eval_piecewise_cubic(p, tm)
@@ -429,19 +548,21 @@ def _knots(p: _Pass, length: float, iterations: int, wall: float) -> NlpSolution
         status=p.status,
         iterations=iterations,
         solve_time=wall,
+        pass_durations=tuple(durations),
     )
 
 
 class _Problem:
     """The NLP for one path, limits and boundary values; the grid is a parameter."""
 
-    def __init__(self, ca, s_smp, kap_smp, dkap_smp, lim, v_start, a_start, v_end, a_end, n):
+    def __init__(self, ca, s_smp, kap_smp, dkap_smp, lim, v_start, a_start, v_end, a_end, n, joints=()):
         self.ca = ca
+        self.joints = np.asarray(joints, dtype=float)
         self.n = n
         self.v_start, self.a_start, self.v_end, self.a_end = v_start, a_start, v_end, a_end
         length = float(s_smp[-1])
         self.length = length
-        f_kap, f_dkap, (s_lo, s_hi) = _curvature_functions(ca, s_smp, kap_smp, dkap_smp)
+        f_kap, f_dkap, (s_lo, s_hi), self.spline = _curvature_functions(ca, s_smp, kap_smp, dkap_smp)
         # Scales: every decision variable is O(1) in the solver's coordinates.
         sc_s, sc_v, sc_a, sc_u = length, lim.v_max, lim.a_t_max, lim.j_t_max
         self.sc = (sc_s, sc_v, sc_a, sc_u)
@@ -496,9 +617,9 @@ class _Problem:
 
         X = ca.MX.sym("X", 3, n + 1)
         U = ca.MX.sym("U", 1, n)
-        Tt = ca.MX.sym("T")
-        theta = ca.MX.sym("theta", 1, n)
-        H = Tt * sc_t * theta
+        Hs = ca.MX.sym("H", 1, n)  # interval lengths in units of t_low / n
+        self.h_sc = self.t_low / n
+        H = Hs * self.h_sc
         nxt, Q = positions.map(n)(X[:, :n], U, H)
         q_flat = ca.reshape(Q, 1, n_pt * n)
         K = ca.reshape(f_kap.map(n_pt * n)(q_flat), n_pt, n)
@@ -508,7 +629,12 @@ class _Problem:
         k_end = f_kap(X[0, n] * sc_s)
         acc_end = (X[1, n] ** 2 * sc_v**2 * k_end / lim.a_r_max) ** 2 + X[2, n] ** 2
         g = ca.vertcat(defect, ca.vec(pg), acc_end)
-        z = ca.vertcat(ca.vec(X), ca.vec(U), Tt)
+        z = ca.vertcat(ca.vec(X), ca.vec(U), ca.vec(Hs))
+        # Objective: T / t_low, plus a tiny smoothing of the step lengths that
+        # only removes the flat directions where a step can grow at the cost
+        # of its neighbour (constant-input arcs) and biases T by ~1e-5 relative.
+        dH = Hs[0, 1:] - Hs[0, :-1]
+        f_obj = ca.sum2(Hs) / n + _H_SMOOTHING * ca.sumsqr(dH) / n
         per = [-np.inf] * n_ell + [0.0] * n_spd
         self.lbg = np.concatenate([np.zeros(3 * n), np.tile(per, n), [-np.inf]])
         self.ubg = np.concatenate([np.zeros(3 * n), np.ones((n_ell + n_spd) * n), [1.0]])
@@ -522,8 +648,8 @@ class _Problem:
         if a_end is not None:
             lbX[2, n] = ubX[2, n] = a_end / sc_a
         ub_u = self.u_bound / sc_u
-        self.lbz = np.concatenate([lbX.ravel(order="F"), np.full(n, -ub_u), [1.0]])
-        self.ubz = np.concatenate([ubX.ravel(order="F"), np.full(n, ub_u), [1e4]])
+        self.lbz = np.concatenate([lbX.ravel(order="F"), np.full(n, -ub_u), np.zeros(n)])
+        self.ubz = np.concatenate([ubX.ravel(order="F"), np.full(n, ub_u), np.zeros(n)])
         opts = {
             "ipopt.print_level": 0,
             "print_time": False,
@@ -531,12 +657,18 @@ class _Problem:
             "ipopt.mu_strategy": "adaptive",
             "ipopt.constr_viol_tol": 1e-9,
         }
-        self._nlp = {"x": z, "p": ca.vec(theta), "f": Tt, "g": g}
+        self._nlp = {"x": z, "f": f_obj, "g": g}
         self._opts = opts
         self._solver = None
         self._solver_key = None
 
-    def solve(self, theta, guess, max_iter, tol) -> _Pass:
+    def solve(self, theta, guess, max_iter, tol, ratio) -> _Pass:
+        """Solve with step lengths free within ``ratio`` (lo, hi) times ``theta * T_guess``.
+
+        Each interior joint of the path is pinned to the node nearest to it
+        in the guess, so the limits are imposed exactly where dkappa/ds jumps
+        (between nodes the kink of the constraint would go unseen).
+        """
         ca, n = self.ca, self.n
         key = (int(max_iter), float(tol))
         if self._solver_key != key:
@@ -547,10 +679,16 @@ class _Problem:
             self._solver_key = key
         sc_s, sc_v, sc_a, sc_u = self.sc
         t_guess, s0, v0, a0, u0 = guess
+        h_ref = np.asarray(theta) * t_guess / self.h_sc
+        lbz, ubz = self.lbz.copy(), self.ubz.copy()
+        lbz[-n:] = ratio[0] * h_ref
+        ubz[-n:] = ratio[1] * h_ref
+        for k, s_pin in _pin_nodes(s0, self.joints):
+            lbz[3 * k] = ubz[3 * k] = s_pin / sc_s
         X0 = np.vstack([s0 / sc_s, v0 / sc_v, a0 / sc_a])
-        z0 = np.concatenate([X0.ravel(order="F"), u0 / sc_u, [t_guess / self.sc_t]])
-        z0 = np.clip(z0, self.lbz, self.ubz)
-        res = self._solver(x0=z0, p=theta, lbx=self.lbz, ubx=self.ubz, lbg=self.lbg, ubg=self.ubg)
+        z0 = np.concatenate([X0.ravel(order="F"), u0 / sc_u, h_ref])
+        z0 = np.clip(z0, lbz, ubz)
+        res = self._solver(x0=z0, lbx=lbz, ubx=ubz, lbg=self.lbg, ubg=self.ubg)
         stats = self._solver.stats()
         status = str(stats.get("return_status", "unknown"))
         if not stats.get("success", False):
@@ -562,14 +700,15 @@ class _Problem:
             )
         zs = np.asarray(res["x"]).ravel()
         Xs = zs[: 3 * (n + 1)].reshape((3, n + 1), order="F")
-        T = float(zs[-1] * self.sc_t)
+        h = zs[-n:] * self.h_sc
+        t_nodes = np.concatenate([[0.0], np.cumsum(h)])
         return _Pass(
-            t_nodes=T * np.concatenate([[0.0], np.cumsum(theta)]),
+            t_nodes=t_nodes,
             s=Xs[0] * sc_s,
             v=Xs[1] * sc_v,
             a=Xs[2] * sc_a,
             u=zs[3 * (n + 1) : 3 * (n + 1) + n] * sc_u,
-            duration=T,
+            duration=float(t_nodes[-1]),
             status=status,
             iterations=int(stats.get("iter_count", -1)),
         )
