@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import functools
+import math
 import sys
 from types import SimpleNamespace
 
@@ -19,10 +21,15 @@ ca = pytest.importorskip("casadi")
 
 from mintraj import Limits  # noqa: E402
 from mintraj.errors import InfeasibleProfileError, MintrajError  # noqa: E402
+from mintraj.geometry import Line, Path, QuinticBezier, demo_path  # noqa: E402
 from mintraj.profile import nlp  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
 
+# Paper section 6.1 (racetrack) and Table 2 (warehouse, unloaded / loaded).
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+UNLOADED = Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0)
+LOADED = Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0)
+LIMITS = {"paper": PAPER, "unloaded": UNLOADED, "loaded": LOADED}
 
 
 # ---------------------------------------------------------------------------
@@ -66,6 +73,65 @@ def s_curve(length, k):
     """One full sine of curvature: left turn then right turn, C-infinity."""
     w = 2 * np.pi / length
     return AnalyticPath(length, lambda s: k * np.sin(w * s), lambda s: k * w * np.cos(w * s))
+
+
+class PathCurvature:
+    """Exact curvature of a mintraj Path, for the dense check (not the samples)."""
+
+    def __init__(self, path):
+        self.path = path
+        self.length = path.length
+
+    def kappa(self, s):
+        return self.path.evaluate(np.ravel(s))[3].reshape(np.shape(s))
+
+    def dkappa(self, s):
+        return self.path.evaluate(np.ravel(s))[4].reshape(np.shape(s))
+
+
+def chain_path():
+    """Line, two construction Béziers meeting at curvature 0.6 1/m, line (paper-like)."""
+    b1 = QuinticBezier.from_construction(
+        p0=(2.0, 0.0), phi1=0.0, d1=0.6, kappa0=0.0, p5=(3.5, 0.8), phi5=math.pi / 4, d5=0.4, kappa5=0.6
+    )
+    b2 = QuinticBezier.from_construction(
+        p0=(3.5, 0.8), phi1=math.pi / 4, d1=0.4, kappa0=0.6, p5=(4.5, 2.5), phi5=math.pi / 2, d5=0.6, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (2.0, 0.0)), b1, b2, Line((4.5, 2.5), (4.5, 4.0))])
+
+
+def sharp_path():
+    """A 90 degree turn in one short Bézier: |dkappa/ds| up to ~39 1/m^2."""
+    b = QuinticBezier.from_construction(
+        p0=(1.0, 0.0), phi1=0.0, d1=0.15, kappa0=0.0, p5=(1.5, 0.5), phi5=math.pi / 2, d5=0.15, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (1.0, 0.0)), b, Line((1.5, 0.5), (1.5, 1.5))])
+
+
+def hairpin_path():
+    """A 180 degree turn of two Béziers joined at curvature 1 1/m; kappa peaks near 12 1/m."""
+    b1 = QuinticBezier.from_construction(
+        p0=(3.0, 0.0), phi1=0.0, d1=0.8, kappa0=0.0, p5=(4.0, 1.0), phi5=math.pi / 2, d5=0.5, kappa5=1.0
+    )
+    b2 = QuinticBezier.from_construction(
+        p0=(4.0, 1.0), phi1=math.pi / 2, d1=0.5, kappa0=1.0, p5=(3.0, 2.0), phi5=math.pi, d5=0.8, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (3.0, 0.0)), b1, b2, Line((3.0, 2.0), (0.0, 2.0))])
+
+
+PATHS = {"demo": demo_path, "chain": chain_path, "sharp": sharp_path, "hairpin": hairpin_path}
+SAMPLE_DS = 0.01
+
+
+@functools.lru_cache(maxsize=None)
+def sampled_path(name):
+    return PATHS[name]().sample(SAMPLE_DS)
+
+
+@functools.lru_cache(maxsize=None)
+def nlp_reference(name, limits_name):
+    """The NLP on a named path (cached: several tests compare against it)."""
+    return solve_nlp_knots(sampled_path(name), LIMITS[limits_name])
 
 
 # ---------------------------------------------------------------------------
@@ -183,6 +249,32 @@ def test_curved_limits_hold_between_knots(name):
     assert jerk <= 1.005, f"jerk ellipse {jerk}"
     # Some limit is active: a profile far below every limit is not optimal.
     assert max(v_max, acc, jerk) > 0.99
+
+
+@pytest.mark.parametrize("name", ["sharp", "chain"])
+def test_bezier_paths_limits_hold_between_knots(name):
+    sol = nlp_reference(name, "paper")
+    v_max, acc, jerk, v_min = dense_limit_values(sol, PathCurvature(PATHS[name]()), PAPER, 32)
+    assert v_max <= 1.0 + 1e-6 and v_min >= -1e-6
+    assert acc <= 1.005, f"acceleration ellipse {acc}"
+    assert jerk <= 1.005, f"jerk ellipse {jerk}"
+
+
+def test_min_time_profile_nlp_returns_checked_trajectory():
+    from mintraj.profile import min_time_profile
+
+    sampled = sampled_path("demo")
+    traj = min_time_profile(sampled, PAPER, method="nlp")
+    assert traj.duration == pytest.approx(nlp_reference("demo", "paper").duration, rel=1e-6)
+    assert traj.s[-1] == pytest.approx(sampled.s[-1], abs=1e-12)
+    # The Trajectory's own quintic interpolation, evaluated densely on the real
+    # geometry, must show the same motion within the limits.
+    fine = traj.sample(2e-3)
+    assert np.max(fine.v) <= PAPER.v_max * (1 + 1e-6)
+    acc = np.hypot(fine.a_r / PAPER.a_r_max, fine.a_t / PAPER.a_t_max)
+    jerk = np.hypot(fine.j_r / PAPER.j_r_max, fine.j_t / PAPER.j_t_max)
+    assert acc.max() <= 1.005 and jerk.max() <= 1.005
+    assert acc.max() > 0.99  # the motion uses the limits somewhere
 
 
 def test_curved_refinement_converges():

@@ -325,11 +325,11 @@ _H_SMOOTHING = 1e-4
 def _default_intervals(t_guess: float, limits: Limits) -> int:
     """Enough intervals to resolve jerk transitions: ~2 per a_Tmax/j_Tmax of the guess.
 
-    Clipped to [100, 400]; the guess is slower than the optimum, so this errs
+    Clipped to [80, 200]; the guess is slower than the optimum, so this errs
     on the fine side.
     """
     t_jerk = limits.a_t_max / limits.j_t_max
-    return int(np.clip(np.ceil(2.0 * t_guess / t_jerk), 100, 250))
+    return int(np.clip(np.ceil(2.0 * t_guess / t_jerk), 80, 200))
 
 
 def solve_nlp_knots(
@@ -740,10 +740,12 @@ def solve_nlp_profile(
         ``None`` leaves that end value free.
     n_intervals : int, optional
         Number ``N`` of time intervals.  Default: two per ``a_Tmax/j_Tmax``
-        of a rough duration estimate, clipped to [100, 400].  A first pass
-        uses equal intervals, a second one a grid refined where the input
-        changes; on straight lines N = 100 is within 0.05 % of the exact
-        optimum.
+        of a rough duration estimate, clipped to [80, 200].  Step lengths
+        are free (within bounds); a first pass starts from equal steps, up to
+        three more run on grids refined where the input and the curvature
+        terms change.  On straight lines N = 60 matches Ruckig's exact
+        optimum to ~1e-6; on curved test paths N = 80 and N = 250 agree
+        within 0.05 %.
 
     Returns
     -------
