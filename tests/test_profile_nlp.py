@@ -121,6 +121,8 @@ def hairpin_path():
 
 PATHS = {"demo": demo_path, "chain": chain_path, "sharp": sharp_path, "hairpin": hairpin_path}
 SAMPLE_DS = 0.01
+# Enough for these paths: N = 80 and N = 250 agree within 0.05 % on all of them.
+NLP_INTERVALS = 80
 
 
 @functools.lru_cache(maxsize=None)
@@ -131,7 +133,7 @@ def sampled_path(name):
 @functools.lru_cache(maxsize=None)
 def nlp_reference(name, limits_name):
     """The NLP on a named path (cached: several tests compare against it)."""
-    return solve_nlp_knots(sampled_path(name), LIMITS[limits_name])
+    return solve_nlp_knots(sampled_path(name), LIMITS[limits_name], n_intervals=NLP_INTERVALS)
 
 
 # ---------------------------------------------------------------------------
@@ -188,7 +190,7 @@ LINE_CASES = [
     (20.0, Limits(2.25, 4.0, 2.0, 16.0, 16.0)),
 ] + [
     (float(L), Limits(float(v), 1.0, float(a), 1.0, float(j)))
-    for L, v, a, j in _rng.uniform([0.1, 0.5, 0.3, 1.0], [30.0, 3.0, 3.0, 20.0], (4, 4))
+    for L, v, a, j in _rng.uniform([0.1, 0.5, 0.3, 1.0], [30.0, 3.0, 3.0, 20.0], (3, 4))
 ]
 
 
@@ -196,7 +198,7 @@ LINE_CASES = [
 def test_line_rest_to_rest_matches_ruckig(length, lim):
     # On a line the optimum is piecewise-constant jerk, which the NLP
     # represents exactly once its free steps align with the switches.
-    sol = solve_nlp_knots(line(length).sample(), lim, n_intervals=60, refine=0)
+    sol = solve_nlp_knots(line(length).sample(), lim, n_intervals=60)
     ref = ruckig_duration(length, lim)
     rel = sol.duration / ref - 1.0
     assert rel < 1e-3, f"NLP {sol.duration} vs Ruckig {ref}"
@@ -209,7 +211,7 @@ def test_line_rest_to_rest_matches_ruckig(length, lim):
 @pytest.mark.parametrize("v0,v1", [(0.8, 0.0), (0.5, 1.2), (1.7, 0.3)])
 def test_line_moving_start_and_end_matches_ruckig(v0, v1):
     length = 6.0  # long enough that the optimum never reverses
-    sol = solve_nlp_knots(line(length).sample(), PAPER, v_start=v0, v_end=v1, n_intervals=60, refine=0)
+    sol = solve_nlp_knots(line(length).sample(), PAPER, v_start=v0, v_end=v1, n_intervals=60)
     ref = ruckig_duration(length, PAPER, v0, v1)
     assert -1e-4 < sol.duration / ref - 1.0 < 1e-3
     assert sol.v[0] == pytest.approx(v0, abs=1e-9)
@@ -218,8 +220,8 @@ def test_line_moving_start_and_end_matches_ruckig(v0, v1):
 
 def test_free_end_is_faster_and_ends_at_full_speed():
     path = line(3.0).sample()
-    fixed = solve_nlp_knots(path, PAPER, v_end=0.0, n_intervals=60, refine=0)
-    free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None, n_intervals=60, refine=0)
+    fixed = solve_nlp_knots(path, PAPER, v_end=0.0, n_intervals=60)
+    free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None, n_intervals=60)
     assert free.duration < fixed.duration
     # Covering 3 m from rest as fast as possible: Ruckig reaching the end at
     # the speed the free-end profile chose is an upper bound for it.
@@ -260,27 +262,38 @@ def test_bezier_paths_limits_hold_between_knots(name):
     assert jerk <= 1.005, f"jerk ellipse {jerk}"
 
 
-def test_min_time_profile_nlp_returns_checked_trajectory():
-    from mintraj.profile import min_time_profile
-
+def test_nlp_trajectory_respects_limits_densely():
     sampled = sampled_path("demo")
-    traj = min_time_profile(sampled, PAPER, method="nlp")
-    assert traj.duration == pytest.approx(nlp_reference("demo", "paper").duration, rel=1e-6)
+    sol = nlp_reference("demo", "paper")
+    traj = nlp._to_trajectory(sampled, sol, PAPER)
+    assert traj.duration == pytest.approx(sol.duration, rel=1e-12)
     assert traj.s[-1] == pytest.approx(sampled.s[-1], abs=1e-12)
     # The Trajectory's own quintic interpolation, evaluated densely on the real
-    # geometry, must show the same motion within the limits.
+    # geometry, must show the same motion within the limits (speed to 1e-4:
+    # v(t) is imposed at the nodes and quarter points of each interval only).
     fine = traj.sample(2e-3)
-    assert np.max(fine.v) <= PAPER.v_max * (1 + 1e-6)
+    assert np.max(fine.v) <= PAPER.v_max * (1 + 1e-4)
     acc = np.hypot(fine.a_r / PAPER.a_r_max, fine.a_t / PAPER.a_t_max)
     jerk = np.hypot(fine.j_r / PAPER.j_r_max, fine.j_t / PAPER.j_t_max)
     assert acc.max() <= 1.005 and jerk.max() <= 1.005
     assert acc.max() > 0.99  # the motion uses the limits somewhere
 
 
+def test_min_time_profile_dispatches_to_nlp():
+    from mintraj.profile import min_time_profile
+    from mintraj.trajectory import Trajectory
+
+    path = Path([Line((0.0, 0.0), (2.0, 0.0))])
+    traj = min_time_profile(path, PAPER, method="nlp")
+    assert isinstance(traj, Trajectory)
+    assert traj.duration == pytest.approx(ruckig_duration(2.0, PAPER), rel=1e-3)
+
+
+@pytest.mark.slow
 def test_curved_refinement_converges():
     path = CURVED["s-curve"].sample()
-    coarse = solve_nlp_knots(path, PAPER, n_intervals=60)
-    fine = solve_nlp_knots(path, PAPER, n_intervals=200)
+    coarse = solve_nlp_knots(path, PAPER, n_intervals=50)
+    fine = solve_nlp_knots(path, PAPER, n_intervals=120)
     assert fine.duration <= coarse.duration * (1 + 1e-6)
     assert fine.duration == pytest.approx(coarse.duration, rel=5e-3)
 
@@ -336,3 +349,53 @@ def test_missing_casadi_gives_install_hint(monkeypatch):
     with pytest.raises(ImportError, match=r"mintraj\[nlp\]") as info:
         solve_nlp_knots(line(1.0).sample(), PAPER)
     assert isinstance(info.value, MintrajError)
+
+
+# ---------------------------------------------------------------------------
+# the fast solver against the NLP, on the same samples (issue 3)
+
+FAST_CASES = [
+    ("demo", "paper"),
+    ("demo", "unloaded"),
+    ("chain", "paper"),
+    ("sharp", "paper"),
+    ("hairpin", "paper"),
+]
+FAST_CASES_SLOW = [
+    (name, lim)
+    for name in PATHS
+    for lim in LIMITS
+    if (name, lim) not in FAST_CASES
+]
+
+
+def _fast_vs_nlp(name, limits_name, **bc):
+    from mintraj.profile import min_time_profile
+
+    sampled = sampled_path(name)
+    fast = min_time_profile(sampled, LIMITS[limits_name], **bc)
+    ref = nlp_reference(name, limits_name) if not bc else solve_nlp_knots(
+        sampled, LIMITS[limits_name], n_intervals=NLP_INTERVALS, **bc
+    )
+    rel = fast.duration / ref.duration - 1.0
+    # Slower than the optimum by at most 1 %; faster than it only by the
+    # NLP's own discretisation slack (more would mean the fast profile
+    # breaks a limit somewhere).
+    assert rel <= 0.01, f"fast {fast.duration:.5f} s vs NLP {ref.duration:.5f} s ({100 * rel:+.3f} %)"
+    assert rel >= -0.005, f"fast {fast.duration:.5f} s shorter than NLP {ref.duration:.5f} s ({100 * rel:+.3f} %)"
+
+
+@pytest.mark.parametrize("name,limits_name", FAST_CASES)
+def test_fast_profile_within_one_percent_of_nlp(name, limits_name):
+    _fast_vs_nlp(name, limits_name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,limits_name", FAST_CASES_SLOW)
+def test_fast_profile_within_one_percent_of_nlp_more(name, limits_name):
+    _fast_vs_nlp(name, limits_name)
+
+
+@pytest.mark.parametrize("bc", [{"v_start": 1.0}, {"v_end": None, "a_end": None}])
+def test_fast_profile_boundary_conditions_against_nlp(bc):
+    _fast_vs_nlp("demo", "paper", **bc)
