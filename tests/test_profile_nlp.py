@@ -225,7 +225,7 @@ def test_free_end_is_faster_and_ends_at_full_speed():
     assert free.duration < fixed.duration
     # Covering 3 m from rest as fast as possible: Ruckig reaching the end at
     # the speed the free-end profile chose is an upper bound for it.
-    ref = ruckig_duration(3.0, PAPER, 0.0, float(free.v[-1]))
+    ref = ruckig_duration(3.0, PAPER, 0.0, min(float(free.v[-1]), PAPER.v_max))
     assert free.duration <= ref * (1 + 1e-4)
     assert free.v[-1] > 0.5 * PAPER.v_max
 

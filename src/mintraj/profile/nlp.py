@@ -8,8 +8,9 @@ fraction of a percent.
 
 Formulation
 -----------
-State ``(s, v, a_T)``, input ``u = da_T/dt``, free final time ``T`` split into
-``N`` equal intervals ``h = T/N``.  The input is constant on each interval, so
+State ``(s, v, a_T)``, input ``u = da_T/dt``, free final time ``T = sum h_k``
+over ``N`` intervals whose lengths ``h_k`` are decision variables too (within
+bounds around a reference grid).  The input is constant on each interval, so
 the chain ``s, v, a_T`` is integrated exactly (``s`` is a cubic in time on each
 interval) and the continuity conditions are exact polynomial identities.
 
@@ -26,10 +27,14 @@ ends of every interval with that interval's input.  Between these points the
 limits are exceeded by at most a few tenths of a percent (checked in the
 tests by exact integration with the analytic curvature).
 
-Equal intervals put a switch of ``u`` inside an interval, which costs O(h) in
-the duration; a second solve, warm-started from the first, runs on a grid that
-equidistributes time plus the variation of ``u``.  On straight lines the result
-is within 0.05 % of Ruckig's exact optimum with 100 intervals.
+Free step lengths matter: with all steps tied to ``T/N`` the discrete problem
+has spurious local minima (a stretch of the profile left slack because
+shortening it alone is impossible), several percent apart on sharp turns.
+Each interior joint of the path (where ``kappa'`` may jump) is pinned to a
+node.  After the first solve, up to three more run on grids refined where
+``u`` and the curvature terms of the limits vary (mesh refinement), each
+warm-started from the previous one, until the duration changes by < 0.01 %.
+On straight lines the result matches Ruckig's exact optimum to ~1e-6.
 
 Curvature between the samples is the C1 piecewise-cubic Hermite interpolant
 of the sampled ``kappa`` and ``dkappa/ds`` (exact values and slopes at every
@@ -217,16 +222,6 @@ def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.n
     x = np.concatenate([[-pad], s, [length + pad]])
     y = np.concatenate([[kappa[0] - pad * dkappa[0]], kappa, [kappa[-1] + pad * dkappa[-1]]])
     dy = np.concatenate([[dkappa[0]], dkappa, [dkappa[-1]]])
-    import os
-    if os.environ.get("NLP_C2"):
-        from scipy.interpolate import make_interp_spline
-        bk = make_interp_spline(x, y, k=3)
-        bd = make_interp_spline(x, dy, k=3)
-        f = ca.Function.bspline("kappa", [bk.t.tolist()], bk.c.tolist(), [3], 1, {})
-        df = ca.Function.bspline("dkappa", [bd.t.tolist()], bd.c.tolist(), [3], 1, {})
-        def spl(q, nu=0):
-            return bk(q) if nu == 0 else bd(q)
-        return f, df, (-0.5 * pad, length + 0.5 * pad), spl
     knots, coef = _hermite_bspline(x, y, dy)
     f = ca.Function.bspline("kappa", [knots.tolist()], coef.tolist(), [3], 1, {})
     sym = ca.MX.sym("s")
@@ -341,7 +336,7 @@ def solve_nlp_knots(
     v_end: float | None = 0.0,
     a_end: float | None = 0.0,
     n_intervals: int | None = None,
-    max_iter: int = 3000,
+    max_iter: int = 1500,
     tol: float = 1e-9,
     refine: int = 3,
 ) -> NlpSolution:
@@ -350,7 +345,7 @@ def solve_nlp_knots(
     Parameters
     ----------
     max_iter : int
-        IPOPT iteration limit.
+        IPOPT iteration limit per pass.
     tol : float
         IPOPT's convergence tolerance (on the scaled problem).
     refine : int
