@@ -67,7 +67,9 @@ def plot_speed_profile(traj, ax=None, against: str = "time", limits=None, dt: fl
     ax.set_xlabel("time t [s]" if against == "time" else "arc length s [m]")
     ax.set_ylabel("speed v [m/s]")
     ax.set_xlim(float(x[0]), float(x[-1]))
-    ax.set_ylim(0.0, 1.1 * lim.v_max)
-    ax.legend(loc="lower center", fontsize="small", ncol=4, framealpha=0.9)
+    # The speed never exceeds v_max, so the band above it holds the legend
+    # without hiding any of the curve.
+    ax.set_ylim(0.0, 1.35 * lim.v_max)
+    ax.legend(loc="upper center", fontsize="small", ncol=4, framealpha=0.9)
     ax.set_title(f"minimum-time speed profile, T = {traj.duration:.3f} s")
     return ax
