@@ -11,7 +11,7 @@ from typing import Any, Mapping
 
 from .errors import LimitsError
 
-__all__ = ["Limits"]
+__all__ = ["Limits", "PAPER_RACETRACK_LIMITS"]
 
 
 @dataclass(frozen=True)
@@ -123,3 +123,8 @@ class Limits:
     def as_dict(self) -> dict[str, float]:
         """The five limits as a plain dict (SI units)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+#: The limits of the paper's racetrack study (section 6.1): v_max 1.75 m/s,
+#: a_Rmax 1.6 and a_Tmax 0.8 m/s^2, j_Rmax 16 and j_Tmax 12 m/s^3.
+PAPER_RACETRACK_LIMITS = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)

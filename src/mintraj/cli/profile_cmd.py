@@ -7,13 +7,11 @@ import json
 import click
 
 from ..errors import MintrajError
-from ..limits import Limits
+from ..limits import PAPER_RACETRACK_LIMITS, Limits
 from . import main
 
 __all__ = ["profile"]
 
-# The paper's racetrack limits (section 6.1).
-PAPER_LIMITS = {"v_max": 1.75, "a_r_max": 1.6, "a_t_max": 0.8, "j_r_max": 16.0, "j_t_max": 12.0}
 
 
 def _end_speed(value: str):
@@ -54,7 +52,7 @@ def profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, v
     from ..profile import min_time_profile
     from ..verify import check_trajectory
 
-    values = dict(PAPER_LIMITS)
+    values = PAPER_RACETRACK_LIMITS.as_dict()
     if limits_file is not None:
         values = Limits.from_toml(limits_file).as_dict()
     flags = {"v_max": v_max, "a_r_max": a_r_max, "a_t_max": a_t_max,
