@@ -51,7 +51,6 @@ def test_legs_satisfy_their_load_limits(study):
             assert max(_report_values(rep_loaded)) > 1.05
 
 
-@pytest.mark.xfail(strict=True, reason="speed profile overshoots the ellipses by up to ~5 % on tight turns")
 def test_legs_strictly_satisfy_their_load_limits(study):
     lay = study.layout
     bad = []
@@ -142,8 +141,10 @@ def test_optimised_turns_beat_the_other_load_on_the_symmetric_pair(study):
     empty_F = study.legs[(st.symmetric_dop, st.pup, "F", "unloaded")].duration
     empty_N = study.legs[(st.symmetric_dop, st.pup, "N", "unloaded")].duration
     assert loaded_F <= loaded_N and empty_N <= empty_F
-    # The optimiser samples every 2 cm, the final legs every 5 mm.
-    assert tF.leg_time == pytest.approx(loaded_F, rel=2e-3) and tN.leg_time == pytest.approx(empty_N, rel=2e-3)
+    # The optimiser samples every 2 cm, the final legs every 5 mm.  Since the
+    # profile verifies and repairs its own pieces (lowering the limit curve
+    # where a pass overshoots), its time depends on ds by up to ~1 %.
+    assert tF.leg_time == pytest.approx(loaded_F, rel=1e-2) and tN.leg_time == pytest.approx(empty_N, rel=1e-2)
 
 
 def test_cli_writes_every_output(tmp_path):

@@ -46,6 +46,8 @@ ERR_STALL = 4  # speed fell to zero in the interior
 ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
+# Tolerance of the ceiling checks in the braking test, relative to a_t,max.
+_CEIL_TOL = 1e-6
 
 
 @njit(cache=True, error_model="numpy")
@@ -77,6 +79,25 @@ def _kappa_at(S, kappa, dkappa, i, s):
     x3 = x2 * x
     return ((2.0 * x3 - 3.0 * x2 + 1.0) * kappa[i] + (x3 - 2.0 * x2 + x) * h * dkappa[i]
             + (-2.0 * x3 + 3.0 * x2) * kappa[i + 1] + (x3 - x2) * h * dkappa[i + 1])
+
+
+@njit(cache=True, error_model="numpy")
+def _dkappa_at(S, kappa, dkappa, i, s):
+    """dkappa/ds between samples: the derivative of the Hermite curvature of
+    :func:`_kappa_at` (a quadratic that also matches the curvature change over
+    the interval; linear interpolation misses the bulge of dkappa/ds, and so
+    a few per cent of the radial jerk)."""
+    h = S[i + 1] - S[i]
+    if h <= 0.0:
+        return dkappa[i]
+    x = (s - S[i]) / h
+    if x < 0.0:
+        x = 0.0
+    elif x > 1.0:
+        x = 1.0
+    x2 = x * x
+    return ((6.0 * x2 - 6.0 * x) * (kappa[i] - kappa[i + 1]) / h
+            + (3.0 * x2 - 4.0 * x + 1.0) * dkappa[i] + (3.0 * x2 - 2.0 * x) * dkappa[i + 1])
 
 
 @njit(cache=True, error_model="numpy")
@@ -383,7 +404,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     dd, v1, a1 = _advance(v, a, u, tau)
     s1 = min(s + dd, S[i + 1])
     k1 = _kappa_at(S, kappa, dkappa, i, s1)
-    d1 = _interp(S, dkappa, i, s1)
+    d1 = _dkappa_at(S, kappa, dkappa, i, s1)
     lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
     if upper:
         if a1 <= hi1:
@@ -398,7 +419,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         dd, vm, am = _advance(v, a, u, tm)
         sm = min(s + dd, S[i + 1])
         km = _kappa_at(S, kappa, dkappa, i, sm)
-        dm = _interp(S, dkappa, i, sm)
+        dm = _dkappa_at(S, kappa, dkappa, i, sm)
         lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
         hit = am >= him if upper else am <= lom
         if hit:
@@ -457,7 +478,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     cap = ot.shape[0]
     for _ in range(100000):
         k = _kappa_at(S, kappa, dkappa, i, s)
-        dk = _interp(S, dkappa, i, s)
+        dk = _dkappa_at(S, kappa, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
         vc = 0.0
         if in_cone:
@@ -477,6 +498,11 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             return 0, s, v, a, t, i, m, v - ve
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+        # The braking manoeuvre must keep the acceleration ellipse: a state
+        # above a ceiling that shrinks faster than the jerk lets a fall is
+        # unsafe (the greedy has to brake earlier).
+        if a > ahi + _CEIL_TOL * a_t:
+            return 1, s, v, a, t, i, m, a - ahi
         d = S[i + 1] - s
         u = ulo
         hold = a <= alo + 1e-12
@@ -498,6 +524,11 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
                     return 4, s, v, a, t, i, m, -1e3
+            _, v1, a1 = _advance(v, a, u, tau)
+            lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+            if a1 < lo1 - _CEIL_TOL * a_t:
+                # the deceleration ceiling rises faster than the jerk allows
+                return 1, s, v, a, t, i, m, lo1 - a1
         stall = False
         if not hold:
             # tighten the input with the bound at the end of the piece
@@ -506,8 +537,16 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 _, v1, a1 = _advance(v, a, u, tau)
                 lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
                 if lo1 > u:
-                    u = 0.5 * (u + lo1) if lo1 < uhi else uhi
+                    # the jerk ellipse must hold at the end of the piece too
+                    u = lo1 if lo1 < uhi else uhi
                     tau = time_for_distance(v, a, u, d)
+                    if tau >= 0.0:
+                        _, v1, a1 = _advance(v, a, u, tau)
+                        lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1],
+                                              j_r, j_t)
+                        if lo1 > u:
+                            u = lo1 if lo1 < uhi else uhi
+                            tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
                 # the speed would reach zero before the next sample: only an
                 # event before that can save the manoeuvre
@@ -665,7 +704,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
                 return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
         k = _kappa_at(S, kappa, dkappa, i, s)
-        dk = _interp(S, dkappa, i, s)
+        dk = _dkappa_at(S, kappa, dkappa, i, s)
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
         d = S[i + 1] - s
@@ -913,12 +952,18 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # (the envelope was built with a little less authority).
             d = S[i + 1] - s
             k = _kappa_at(S, kappa, dkappa, i, s)
-            dk = _interp(S, dkappa, i, s)
+            dk = _dkappa_at(S, kappa, dkappa, i, s)
             ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
             alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
             if a > alo + 1e-12 and ulo < 0.0:
                 # brake down to the deceleration ceiling first
                 te = (alo - a) / ulo
+                # the ceiling rises along the piece when the curvature grows:
+                # stop where a meets it, not where it was at the start
+                te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, ulo, te, a_t, a_r, j_r,
+                                     False)
+                if te2 > 0.0 and te2 < te:
+                    te = te2
                 dd, v1, a1 = _advance(v, a, ulo, te)
                 if s + dd < S[i + 1] and v1 > 0.0:
                     s += dd
@@ -1035,9 +1080,13 @@ def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop)
 
 
 @njit(cache=True, error_model="numpy")
-def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                   has_end, v_end, has_a_end, a_end):
     """The whole jerk-limited profile (steps 1 and 2) in one compiled call.
+
+    ``vscale`` (one factor per sample, <= 1) lowers the limit curve locally:
+    the verification-repair loop of the wrapper uses it where a pass came
+    out above the limits.
 
     Returns (status, t, s, v, a, last sample index).
     """
@@ -1046,6 +1095,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
     vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    for q in range(n):
+        vlim[q] *= vscale[q]
     # The boundary speeds passed the hard checks; the steady-jerk part of the
     # limit curve must not reject them (the profile leaves them at once).
     if v_start > vlim[0]:

@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import GeometryError, InfeasibleProfileError, LimitsError, MintrajError
 from ..limits import Limits
 from ..trajectory import Trajectory
+from . import _check as KC
 from . import _kernels as K
 
 __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
@@ -66,9 +67,11 @@ def sampled_arrays(path: Any, ds: float | None = None):
         if ds is not None:
             raise GeometryError("ds cannot be given with an already sampled path")
     try:
-        s = np.ascontiguousarray(sampled.s, dtype=float)
-        kappa = np.ascontiguousarray(sampled.curvature, dtype=float)
-        dkappa = np.ascontiguousarray(sampled.dcurvature, dtype=float)
+        # Writable float64 copies: read-only arrays (a frozen SampledPath's)
+        # would make numba compile every kernel a second time.
+        s = np.array(sampled.s, dtype=np.float64, order="C")
+        kappa = np.array(sampled.curvature, dtype=np.float64, order="C")
+        dkappa = np.array(sampled.dcurvature, dtype=np.float64, order="C")
     except AttributeError:
         raise GeometryError(
             f"path must be a Path or a SampledPath, got {type(path).__name__}"
@@ -102,7 +105,52 @@ def sampled_arrays(path: Any, ds: float | None = None):
             f"s = {where:.6g} m; jerk-limited motion would have to stop there (the path must "
             f"be curvature-continuous)"
         )
-    return sampled, s - s[0], kappa, dkappa
+    s, kappa, dkappa = _split_joints(sampled, s - s[0], kappa, dkappa)
+    return sampled, s, kappa, dkappa
+
+
+# Shortest piece kept in the output, s.
+_MIN_PIECE = 1e-5
+# Length of the extra interval at a joint where dkappa/ds jumps, m.
+_JOINT_EPS = 1e-6
+
+
+def _split_joints(sampled, s, kappa, dkappa):
+    """Give the kernels both one-sided dkappa/ds at a joint where it jumps.
+
+    A SampledPath holds one value at a joint sample (the side of larger
+    magnitude); the Hermite curvature between samples (kernels and
+    verification) then bends the wrong way on the other side.  The joint
+    sample keeps the left value and a sample _JOINT_EPS further holds the
+    right one.
+    """
+    geom = getattr(sampled, "path", None)
+    ji = getattr(sampled, "joint_indices", None)
+    segs = getattr(geom, "segments", None)
+    if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
+        return s, kappa, dkappa
+    at, right, left = [], [], []
+    for q in range(1, len(segs)):
+        j = int(ji[q])
+        if j <= 0 or j >= s.shape[0] - 1 or s[j + 1] - s[j] <= 4.0 * _JOINT_EPS:
+            continue
+        dl = float(segs[q - 1].evaluate(np.array([float(segs[q - 1].length)]))[4][0])
+        dr = float(segs[q].evaluate(np.array([0.0]))[4][0])
+        if abs(dl - dr) > 1e-9 * (1.0 + abs(dl) + abs(dr)):
+            at.append(j)
+            left.append(dl)
+            right.append(dr)
+    if not at:
+        return s, kappa, dkappa
+    at = np.array(at)
+    dkappa = dkappa.copy()
+    dkappa[at] = left
+    pos = at + 1
+    s = np.insert(s, pos, s[at] + _JOINT_EPS)
+    # mean slope = mean of the two one-sided values: no Hermite bulge
+    kappa = np.insert(kappa, pos, kappa[at] + 0.5 * (np.array(left) + np.array(right)) * _JOINT_EPS)
+    dkappa = np.insert(dkappa, pos, right)
+    return s, kappa, dkappa
 
 
 def _check_limits(limits) -> Limits:
@@ -156,10 +204,21 @@ def _internal(lim: Limits):
     )
 
 
+# Verification-repair: every pass is evaluated exactly (at the knots and
+# inside the pieces); where a value exceeds 1 + _REPAIR_TOL the limit curve is
+# lowered there and the pass is run again.
+_REPAIR_TOL = 1e-3
+_REPAIR_SPEED_TOL = 5e-7
+_REPAIR_MAX = 40
+
+
 def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end):
-    """The jerk-limited profile as knot arrays (t, s, v, a)."""
+    """The jerk-limited profile as knot arrays (t, s, v, a), verified.
+
+    Raises InfeasibleProfileError (naming the arc length) if the repair loop
+    cannot bring the exact constraint values under the limits.
+    """
     n = s.shape[0]
-    L = float(s[-1])
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
     lim_fwd = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
     # The envelope (step 1 and the cones) is built with a little less
@@ -167,8 +226,79 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     # get back under it after rounding.
     lim_env = np.array([a_t * _ENV_ACC, a_r * _ENV_ACC, j_r * _ENV_JERK, j_t * _ENV_JERK,
                         _ENV_TOL])
+    lim_true = np.array([lim.v_max, lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max])
+    vscale = np.ones(n)
+    vlim = None
+    e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
+    for it in range(_REPAIR_MAX):
+        ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale,
+                                    v_start, a_start, v_end, a_end)
+        KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
+        over = np.maximum(e_a, e_j) - 1.0
+        bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
+        if not bad.any():
+            return _drop_short_pieces(ot, os_, ov, oa)
+        if vlim is None:
+            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
+        _lower(s, vlim, vscale, os_, ov, bad, over, it >= _REPAIR_SCALED)
+    k = int(np.argmax(bad))
+    raise InfeasibleProfileError(
+        f"the speed profile could not be brought within the limits near arc length "
+        f"s = {s[k]:.6g} m (acceleration ellipse {e_a[k]:.6g}, jerk ellipse {e_j[k]:.6g} "
+        f"after {_REPAIR_MAX} repairs)"
+    )
+
+
+_REPAIR_HALF_WIDTH = 0.05  # m
+
+
+def _drop_short_pieces(ot, os_, ov, oa):
+    """Drop knots closer than _MIN_PIECE in time (e.g. across the extra
+    interval at a joint): a quintic Hermite piece that short is ill
+    conditioned (rounding of s / h^2 in the acceleration), and merging it
+    into its neighbour changes the motion only by O(h) in the jerk."""
+    gap = np.diff(ot)
+    if ot.shape[0] < 3 or gap.min() >= _MIN_PIECE:
+        return ot, os_, ov, oa
+    keep = np.ones(ot.shape[0], dtype=bool)
+    keep[1:-1] = gap[1:] >= _MIN_PIECE  # drop the knot that starts a short piece
+    return ot[keep], os_[keep], ov[keep], oa[keep]
+
+
+# Repairs before the dents become flat caps (see _lower).
+_REPAIR_SCALED = 12
+
+
+def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
+    """Lower the limit curve around the bad sample intervals (within
+    _REPAIR_HALF_WIDTH), below the speed the pass actually had there.
+
+    First a scaled copy of the pass's own speed (cheap in time); if that
+    keeps finding new violations nearby, a flat cap (robust)."""
+    v_here = np.interp(s, os_, ov)
+    idx = np.flatnonzero(bad)
+    f = 1.0 - np.clip(0.5 * over[idx], 0.002, 0.05)
+    target = np.full(s.shape[0], np.inf)
+    lo = np.searchsorted(s, s[idx] - _REPAIR_HALF_WIDTH)
+    hi = np.searchsorted(s, s[idx] + _REPAIR_HALF_WIDTH, side="right")
+    last = s.shape[0] - 1
+    for a_, b_, fk, k in zip(lo, hi, f, idx):
+        vk = max(v_here[k], v_here[min(k + 1, last)])
+        if flat:
+            cap = fk * vk
+        else:
+            cap = fk * np.maximum(v_here[a_:b_], 0.5 * vk)
+        np.minimum(target[a_:b_], cap, out=target[a_:b_])
+    new = np.minimum(1.0, target / np.maximum(vlim, 1e-300))
+    np.minimum(vscale, new, out=vscale)
+
+
+def _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
+              v_end, a_end):
+    n = s.shape[0]
+    L = float(s[-1])
     st, ot, os_, ov, oa, last = K.profile_knots(
-        s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+        s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
         v_end is not None, 0.0 if v_end is None else v_end,
         a_end is not None, 0.0 if a_end is None else a_end,
     )

@@ -1,0 +1,143 @@
+"""The fast profile respects its limits on tight curved paths.
+
+Oracle: mintraj.verify.check_trajectory, which differentiates the positions
+x(t), y(t) by finite differences (independent of the profile's own arrays).
+Required (issue 3): speed <= v_max (1 + 1e-6), acceleration and jerk
+ellipses <= 1.005, at every sampling step the optimisers use.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FsPath
+
+import pytest
+from hypothesis import HealthCheck, assume, given, seed, settings
+from hypothesis import strategies as st
+
+from mintraj import GeometryError, InfeasibleProfileError, Limits, check_trajectory, min_time_profile
+from mintraj.geometry import Line, Path, QuinticBezier
+
+DATA = FsPath(__file__).parent / "data"
+
+PAPER = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+WH_UNLOADED = Limits(2.25, 4.0, 2.0, 16.0, 16.0)
+WH_LOADED = Limits(1.0, 2.0, 1.0, 4.0, 4.0)
+
+# Paths on which the profile used to overshoot its limits at its own knots
+# (accel ellipse up to 1.058, jerk ellipse up to 1.22).  repro_wh_*.json are
+# legs of the warehouse study, repro_rt_22.json a racetrack-study path; copied
+# from /work/wt/repro/ (the reproducer of the profile-fix task).
+REPRO = [
+    ("repro_wh_F.json", WH_UNLOADED),
+    ("repro_wh_F.json", WH_LOADED),
+    ("repro_wh_N.json", WH_UNLOADED),
+    ("repro_rt_22.json", PAPER),
+]
+
+
+def _assert_within(traj, lim):
+    c = check_trajectory(traj, lim)
+    assert c.speed <= 1.0 + 1e-6, c
+    assert c.accel <= 1.005, c
+    assert c.jerk <= 1.005, c
+
+
+@pytest.mark.parametrize("ds", [0.005, 0.01, 0.02])
+@pytest.mark.parametrize("name,lim", REPRO)
+def test_regression_paths_within_limits(name, lim, ds):
+    path = Path.from_json(DATA / name)
+    traj = min_time_profile(path, lim, ds=ds)
+    _assert_within(traj, lim)
+
+
+def _turn(p0, heading, radius, angle, sign, d_frac):
+    """A construction Bézier turning by `angle` (kappa 0 at both ends)."""
+    c, s = math.cos(heading), math.sin(heading)
+    lx, ly = radius * math.sin(angle), sign * radius * (1.0 - math.cos(angle))
+    p5 = (p0[0] + c * lx - s * ly, p0[1] + s * lx + c * ly)
+    d = d_frac * radius * angle
+    seg = QuinticBezier.from_construction(
+        p0=p0, phi1=heading, d1=d, kappa0=0.0,
+        p5=p5, phi5=heading + sign * angle, d5=d, kappa5=0.0,
+    )
+    return seg, p5, heading + sign * angle
+
+
+@st.composite
+def chains(draw):
+    """A C2 chain of lines and curvature-0-ended Bézier turns (S-bends too)."""
+    segs = []
+    p = (0.0, 0.0)
+    h = draw(st.floats(-math.pi, math.pi))
+    for _ in range(draw(st.integers(1, 3))):
+        if draw(st.booleans()):
+            L = draw(st.floats(0.2, 2.0))
+            q = (p[0] + L * math.cos(h), p[1] + L * math.sin(h))
+            segs.append(Line(p, q))
+            p = q
+        for _b in range(draw(st.integers(1, 2))):
+            seg, p, h = _turn(p, h, draw(st.floats(0.35, 1.2)), draw(st.floats(0.5, 2.2)),
+                              draw(st.sampled_from([-1.0, 1.0])), draw(st.floats(0.2, 0.45)))
+            segs.append(seg)
+    L = draw(st.floats(0.2, 1.5))
+    segs.append(Line(p, (p[0] + L * math.cos(h), p[1] + L * math.sin(h))))
+    return Path(segs)
+
+
+@st.composite
+def limit_sets(draw):
+    a_t = draw(st.floats(0.5, 2.0))
+    ratio = draw(st.sampled_from([2.0, 2.0, 1.0, 1.5]))
+    return Limits(draw(st.floats(1.0, 2.25)), ratio * a_t, a_t,
+                  draw(st.floats(4.0, 16.0)), draw(st.floats(4.0, 16.0)))
+
+
+@seed(20261213)
+@settings(max_examples=30, deadline=None, derandomize=False,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(path=chains(), lim=limit_sets(), ds=st.floats(0.003, 0.03))
+def test_random_tight_chains_within_limits(path, lim, ds):
+    sp = path.sample(0.01)
+    kmax = float(max(abs(sp.curvature)))
+    assume(1.0 <= kmax <= 3.5)
+    assume(path.length / ds <= 4000)
+    try:
+        traj = min_time_profile(path, lim, ds=ds)
+    except GeometryError:
+        assume(False)
+    except InfeasibleProfileError:
+        # Refusing is allowed (a known weakness of the end cone on a few of
+        # these paths, see _KNOWN_REFUSAL); returning a violating profile is not.
+        return
+    _assert_within(traj, lim)
+
+
+def test_known_refusal_is_an_error_not_a_violation():
+    """A feasible path on which the end cone currently fails at some steps
+    (found by the property test above): the profile is refused, or correct."""
+    path = Path.from_json(DATA / "refusal_endcone.json")
+    for ds in (0.005, 0.01):
+        try:
+            traj = min_time_profile(path, _KNOWN_REFUSAL, ds=ds)
+        except InfeasibleProfileError as exc:
+            assert "end condition" in str(exc)
+            continue
+        _assert_within(traj, _KNOWN_REFUSAL)
+
+
+_KNOWN_REFUSAL = Limits(v_max=1.7049022219498977, a_r_max=3.9058902989260886,
+                        a_t_max=1.9529451494630443, j_r_max=4.499117480569299,
+                        j_t_max=13.832019938655257)
+
+
+def test_repair_failure_names_the_arc_length(monkeypatch):
+    """If the verification-repair loop cannot make a pass clean, the profile
+    is refused with the arc length, never returned."""
+    from mintraj.profile import core
+
+    monkeypatch.setattr(core, "_REPAIR_MAX", 1)
+    monkeypatch.setattr(core, "_REPAIR_TOL", -0.5)  # nothing can pass
+    path = Path.from_json(DATA / "repro_wh_F.json")
+    with pytest.raises(InfeasibleProfileError, match=r"arc length s = "):
+        min_time_profile(path, WH_UNLOADED, ds=0.02)
