@@ -18,14 +18,6 @@ from mintraj.cli import main
 from mintraj.scenarios.warehouse import CASES, default_layout, run_study
 from mintraj.verify import check_trajectory
 
-# Finite-difference check tolerance on the ellipse values (squared ratios).
-# The speed profile promises 0.5 % (TrajectoryCheck.ok); on the tight turns of
-# this study it currently overshoots by up to ~5 % (acceleration ellipse 1.046
-# just after the line/curve joint of path F driven empty; reported to the
-# profile's author), so this test allows 6 %: still far below what a wrong
-# limit set would give (loaded and empty limits differ by factors 2 to 4, the
-# squared ratios by 4 to 16).  The strict check is test_legs_strictly_...
-LIMIT_TOL = 1.06
 
 
 @pytest.fixture(scope="module")
@@ -43,23 +35,13 @@ def test_legs_satisfy_their_load_limits(study):
     for (a, b, turn, load), traj in study.legs.items():
         limits = lay.loaded if load == "loaded" else lay.unloaded
         rep = check_trajectory(traj, limits, dt=1e-3)
-        assert max(_report_values(rep)) <= LIMIT_TOL, (a, b, turn, load, rep)
+        # The profile's promise: speed within 1e-6, both ellipses within 0.5 %.
+        assert rep.ok(), (a, b, turn, load, rep)
         # The loaded legs would break the loaded limits if driven at empty speed:
         # make sure the study really drove them with their own limits.
         if load == "unloaded":
             rep_loaded = check_trajectory(traj, lay.loaded, dt=1e-3)
             assert max(_report_values(rep_loaded)) > 1.05
-
-
-def test_legs_strictly_satisfy_their_load_limits(study):
-    lay = study.layout
-    bad = []
-    for key, traj in study.legs.items():
-        limits = lay.loaded if key[3] == "loaded" else lay.unloaded
-        rep = check_trajectory(traj, limits, dt=1e-3)
-        if not rep.ok():
-            bad.append((key, rep))
-    assert not bad, bad
 
 
 def test_loaded_legs_go_from_pup_to_dop(study):
