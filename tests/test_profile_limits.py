@@ -94,7 +94,7 @@ def limit_sets(draw):
 
 
 @seed(20261213)
-@settings(max_examples=30, deadline=None, derandomize=False,
+@settings(max_examples=80, deadline=None, derandomize=False,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(path=chains(), lim=limit_sets(), ds=st.floats(0.003, 0.03))
 def test_random_tight_chains_within_limits(path, lim, ds):

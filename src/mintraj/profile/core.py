@@ -5,6 +5,14 @@ Public entry points: :func:`min_time_profile` (the jerk-limited profile as a
 duration) and :func:`accel_limited_speed` (step 1 alone: speed and
 acceleration limits, no jerk).  The algorithm is described in
 :mod:`mintraj.profile._kernels`.
+
+Guarantee: every pass of the kernels is verified exactly
+(:mod:`mintraj.profile._check`: speed, acceleration and jerk ellipses at the
+knots and inside every piece, with the kernels' Hermite curvature).  Where a
+value exceeds 1 + _REPAIR_TOL the limit curve is lowered locally (the
+paper's interval repair as an outer loop) and the pass is run again; a
+profile that cannot be made clean in _REPAIR_MAX passes is refused with an
+InfeasibleProfileError naming the arc length, never returned.
 """
 
 from __future__ import annotations
