@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import GeometryError, InfeasibleProfileError, LimitsError, MintrajError
+from ..geometry import Line
 from ..limits import Limits
 from ..trajectory import Trajectory
 from . import _check as KC
@@ -48,8 +49,12 @@ def _default_ds(length: float) -> float:
     return min(_DEFAULT_MAX_DS, length / _DEFAULT_MIN_STEPS)
 
 
-def sampled_arrays(path: Any, ds: float | None = None):
+def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True):
     """Sample a path (or accept a SampledPath) and validate its arrays.
+
+    With `split_joints`, a joint where dkappa/ds jumps gets an extra sample
+    1 um after it so that both one-sided values are present (the jerk
+    profile needs them; step 1 alone does not).
 
     Returns
     -------
@@ -113,7 +118,9 @@ def sampled_arrays(path: Any, ds: float | None = None):
             f"s = {where:.6g} m; jerk-limited motion would have to stop there (the path must "
             f"be curvature-continuous)"
         )
-    s, kappa, dkappa = _split_joints(sampled, s - s[0], kappa, dkappa)
+    s = s - s[0]
+    if split_joints:
+        s, kappa, dkappa = _split_joints(sampled, s, kappa, dkappa)
     return sampled, s, kappa, dkappa
 
 
@@ -137,13 +144,26 @@ def _split_joints(sampled, s, kappa, dkappa):
     segs = getattr(geom, "segments", None)
     if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
         return s, kappa, dkappa
+    ends = {}
+
+    def end_values(q):
+        # (dkappa/ds at the start, at the end) of segment q; one evaluation
+        if q not in ends:
+            seg = segs[q]
+            if isinstance(seg, Line):
+                ends[q] = (0.0, 0.0)
+            else:
+                d = seg.evaluate(np.array([0.0, float(seg.length)]))[4]
+                ends[q] = (float(d[0]), float(d[1]))
+        return ends[q]
+
     at, right, left = [], [], []
     for q in range(1, len(segs)):
         j = int(ji[q])
         if j <= 0 or j >= s.shape[0] - 1 or s[j + 1] - s[j] <= 4.0 * _JOINT_EPS:
             continue
-        dl = float(segs[q - 1].evaluate(np.array([float(segs[q - 1].length)]))[4][0])
-        dr = float(segs[q].evaluate(np.array([0.0]))[4][0])
+        dl = end_values(q - 1)[1]
+        dr = end_values(q)[0]
         if abs(dl - dr) > 1e-9 * (1.0 + abs(dl) + abs(dr)):
             at.append(j)
             left.append(dl)
@@ -474,7 +494,7 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
         Travel time with the trapezoid rule, s.
     """
     lim = _check_limits(limits)
-    sampled, s, kappa, dkappa = sampled_arrays(path, ds)
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds, split_joints=False)
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
     vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
     vlim[0] = max(vlim[0], float(v_start))
