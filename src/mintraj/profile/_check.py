@@ -59,14 +59,26 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
         v0 = ov[p]
         a0 = oa[p]
         u = (oa[p + 1] - a0) / h if h > 0.0 else 0.0
-        for c in range(_POINTS):
-            tau = h * c / (_POINTS - 1)
+        # the speed peaks (or dips) where a = 0 inside the piece
+        tpk = -a0 / u if u != 0.0 else -1.0
+        has_pk = tpk > 0.0 and tpk < h
+        for c in range(_POINTS + 1):
+            if c == _POINTS:
+                if not has_pk:
+                    break
+                tau = tpk
+            else:
+                tau = h * c / (_POINTS - 1)
             ds = tau * (v0 + tau * (0.5 * a0 + tau * u / 6.0))
             v = v0 + tau * (a0 + 0.5 * u * tau)
             a = a0 + u * tau
             s = os_[p] + ds
             if c == _POINTS - 1:
                 s = os_[p + 1]
+            elif c == _POINTS:
+                # back to the interval of this point (the pointer moved on)
+                while i > 0 and s < S[i]:
+                    i -= 1
             if s > S[n - 1]:
                 s = S[n - 1]
             while i < n - 2 and s > S[i + 1]:
