@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
@@ -122,7 +122,13 @@ def test_curve_vectorised_shapes():
     assert isinstance(curve.curvature(0.5), float)
 
 
+# A near-cusp (|dr/dlam| = 2e-4 at lam = 0.977) that uniform panels integrate badly.
+NEAR_CUSP = {"p0": (0.0, 0.0), "phi1": 0.0, "turn": 2.75, "dist": 1.0, "bearing": -0.625,
+             "d1f": 0.3125, "d5f": 0.15625, "kappa0": 0.0, "kappa5": 0.5, "dkappa0": 0.0}
+
+
 @given(construction)
+@example(NEAR_CUSP)
 def test_length_matches_scipy_quad(params):
     curve = build(params)[0]
     pts = curve.control_points

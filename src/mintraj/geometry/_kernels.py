@@ -62,13 +62,42 @@ def _integral(coef, a, b, nodes, weights):
 
 
 @njit(cache=True)
-def arclength_table(coef, n_panels, nodes, weights):
-    """Cumulative arc length at ``n_panels + 1`` uniform parameter knots."""
-    lam = np.linspace(0.0, 1.0, n_panels + 1)
-    s = np.zeros(n_panels + 1)
-    for k in range(n_panels):
-        s[k + 1] = s[k] + _integral(coef, lam[k], lam[k + 1], nodes, weights)
-    return lam, s
+def adaptive_arclength_table(coef, rtol, max_depth, nodes, weights):
+    """Cumulative arc length at adaptively chosen parameter knots.
+
+    A panel is split in two until its Gauss-Legendre value and the sum over
+    its halves agree to ``rtol`` times the curve's length, weighted by the
+    panel's width; near-cusps (|dr/dlam| close to zero) get small panels
+    where uniform panels would converge slowly.
+    """
+    estimate = 0.0
+    for k in range(8):
+        estimate += _integral(coef, k / 8.0, (k + 1) / 8.0, nodes, weights)
+    lam_out = [0.0]
+    s_out = [0.0]
+    # Stack of panels (a, b, depth); the left half is popped first, so the
+    # panels are accepted in order of increasing parameter.
+    stack_a = [0.0]
+    stack_b = [1.0]
+    stack_d = [0]
+    while len(stack_a) > 0:
+        a = stack_a.pop()
+        b = stack_b.pop()
+        d = stack_d.pop()
+        m = 0.5 * (a + b)
+        whole = _integral(coef, a, b, nodes, weights)
+        halves = _integral(coef, a, m, nodes, weights) + _integral(coef, m, b, nodes, weights)
+        if abs(whole - halves) <= rtol * estimate * (b - a) or d >= max_depth:
+            lam_out.append(b)
+            s_out.append(s_out[-1] + halves)
+        else:
+            stack_a.append(m)
+            stack_b.append(b)
+            stack_d.append(d + 1)
+            stack_a.append(a)
+            stack_b.append(m)
+            stack_d.append(d + 1)
+    return np.array(lam_out), np.array(s_out)
 
 
 @njit(cache=True)

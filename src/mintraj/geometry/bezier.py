@@ -26,10 +26,10 @@ _TO_POWER = np.array(
     dtype=float,
 )
 
-# Relative accuracy asked of the arc length; the quadrature is refined until
-# two successive estimates agree this closely.
-_LENGTH_RTOL = 1e-13
-_MAX_PANELS = 4096
+# Relative accuracy asked of the arc length: panels are split until a panel's
+# Gauss-Legendre value and the sum over its halves agree this closely.
+_LENGTH_RTOL = 1e-14
+_MAX_DEPTH = 40
 
 # Below this |sin(phi5 - phi1)| the two lines that locate P3 count as parallel.
 _PARALLEL_TOL = 1e-9
@@ -52,9 +52,10 @@ class QuinticBezier:
     Notes
     -----
     The curve is ``r(lam) = sum_i B_{i,5}(lam) P_i`` for ``lam`` in [0, 1]
-    (paper eq. 8).  Arc length is computed by composite Gauss-Legendre
-    quadrature refined until two estimates agree to 1e-13 relative, and
-    points at a given arc length by Newton's method on that integral.
+    (paper eq. 8).  Arc length is computed by adaptive Gauss-Legendre
+    quadrature (10 points a panel, panels split until they agree with their
+    halves to 1e-14 of the length), and points at a given arc length by
+    Newton's method on that integral.
     """
 
     __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length")
@@ -81,14 +82,9 @@ class QuinticBezier:
         self._build_length_table()
 
     def _build_length_table(self) -> None:
-        n = 8
-        lam, s = _k.arclength_table(self._coef, n, _k.GL_NODES, _k.GL_WEIGHTS)
-        while n < _MAX_PANELS:
-            lam2, s2 = _k.arclength_table(self._coef, 2 * n, _k.GL_NODES, _k.GL_WEIGHTS)
-            converged = abs(s2[-1] - s[-1]) <= _LENGTH_RTOL * s2[-1]
-            lam, s, n = lam2, s2, 2 * n
-            if converged:
-                break
+        lam, s = _k.adaptive_arclength_table(
+            self._coef, _LENGTH_RTOL, _MAX_DEPTH, _k.GL_NODES, _k.GL_WEIGHTS
+        )
         self._lam_knots = lam
         self._s_knots = s
         self._length = float(s[-1])
