@@ -178,3 +178,20 @@ def test_full_lap_of_aut():
     assert res.inside
     _assert_inside(tr, res.path, 0.0)
     assert math.isfinite(res.total_time_s)
+
+
+def test_shipped_tracks_load_by_name():
+    from mintraj.scenarios.racetrack.track import load_track, packaged_track_names
+
+    assert {"aut", "gbr"} <= set(packaged_track_names())
+    aut = load_track("aut")
+    assert aut.closed and 80.0 < aut.length < 110.0
+    assert load_track("default").name == "default"
+
+
+@pytest.mark.parametrize("value", ["no-such-track", "nowhere/x.csv"])
+def test_cli_rejects_an_unknown_track_with_one_line(tmp_path, value):
+    r = CliRunner().invoke(main, ["racetrack", "--track", value, "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2
+    assert f"track {value!r} is neither a file nor a shipped track" in r.output
+    assert len(r.output.strip().splitlines()) == 1

@@ -33,8 +33,9 @@ class _Progress:
 
 
 @main.command("racetrack")
-@click.option("--track", "track_file", type=click.Path(dir_okay=False), default=None,
-              help="Track CSV (TUM format: x, y, w_tr_right, w_tr_left in m). Default: the embedded track.")
+@click.option("--track", "track_file", type=str, default=None, metavar="FILE|NAME",
+              help="Track CSV (TUM format: x, y, w_tr_right, w_tr_left in m), or the name of a "
+                   "shipped track (default, aut, gbr). Default: the embedded track.")
 @click.option("--n-seg", type=click.IntRange(1, 3), default=3, show_default=True,
               help="Segments optimised together in each receding-horizon window.")
 @click.option("--n-free", type=click.Choice(["2", "5"]), default="5", show_default=True,

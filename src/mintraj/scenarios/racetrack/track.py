@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import io as _io
 import math
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from os import PathLike
@@ -601,11 +602,46 @@ def _stem(file) -> str:
     return base.rsplit(".", 1)[0] or base
 
 
+def packaged_track_names() -> list[str]:
+    """Names of the tracks shipped in ``mintraj/data/tracks/`` (e.g. ``["aut", "gbr"]``)."""
+    d = resources.files("mintraj").joinpath("data/tracks")
+    suffix = "_centerline.csv"
+    return sorted(f.name[: -len(suffix)] for f in d.iterdir() if f.name.endswith(suffix))
+
+
 def load_track(file: str | PathLike[str] | None = None, closed: bool | None = None) -> Track:
-    """Load a track file, or the embedded default track when `file` is None."""
+    """Load a track: a CSV file, the name of a shipped track, or the default.
+
+    Parameters
+    ----------
+    file : str or path-like, optional
+        A track CSV in the TUM format; or ``"default"`` or the name of a
+        track shipped with the package (:func:`packaged_track_names`, e.g.
+        ``"aut"``) when no such file exists; None gives the embedded default
+        track.
+    closed : bool, optional
+        Force the track open or closed (files only).
+
+    Raises
+    ------
+    TrackError
+        When `file` is neither a readable file nor a shipped track's name.
+    """
     if file is None:
         return default_track()
-    return Track.from_csv(file, closed=closed)
+    name = os.fspath(file)
+    if not os.path.exists(name):
+        if name == "default":
+            return default_track()
+        if name in packaged_track_names():
+            return packaged_track(name)
+        raise TrackError(
+            f"track {name!r} is neither a file nor a shipped track "
+            f"(shipped: default, {', '.join(packaged_track_names())})"
+        )
+    if os.path.isdir(name):
+        raise TrackError(f"track {name!r} is a directory, not a track CSV file")
+    return Track.from_csv(name, closed=closed)
 
 
 def default_track() -> Track:
