@@ -1,10 +1,16 @@
 """Speed of the racetrack study (issue 4), run by hand, not in CI.
 
-    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--table]
+    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--table] [--no-breakdown]
 
 Targets on a 2-core machine: the six runs of Table 1 on the default track
 <= 60 s together; a full lap of aut_centerline.csv with N_seg=3, N_free=5
 <= 120 s.  Numba compilation is warmed up first and not counted.
+
+For each run it prints the wall time and where it went: the speed profiles
+of the search (calls and total time), the corridor/curvature slacks (calls
+and time), and the rest (building the Beziers and paths, SLSQP itself, the
+final 5 mm profile and the independent limit check).  The breakdown wraps
+two library functions with timers (a few microseconds per call).
 """
 
 from __future__ import annotations
@@ -12,42 +18,91 @@ from __future__ import annotations
 import argparse
 import time
 
+import mintraj.profile as _profile
+from mintraj.scenarios.racetrack import corridor as _corridor
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
 from mintraj.scenarios.racetrack.study import run_racetrack, run_table, table_rows
 from mintraj.scenarios.racetrack.track import default_track, packaged_track
 
 
+class _Timer:
+    def __init__(self):
+        self.calls = 0
+        self.seconds = 0.0
+
+    def wrap(self, fn):
+        def inner(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                self.seconds += time.perf_counter() - t0
+                self.calls += 1
+        return inner
+
+    def reset(self):
+        self.calls, self.seconds = 0, 0.0
+
+
+PROFILE, SLACKS = _Timer(), _Timer()
+
+
+def _instrument() -> None:
+    _profile.min_time_profile = PROFILE.wrap(_profile.min_time_profile)
+    _corridor.CorridorSlacks.__call__ = SLACKS.wrap(_corridor.CorridorSlacks.__call__)
+
+
+def _breakdown(wall: float) -> str:
+    rest = wall - PROFILE.seconds - SLACKS.seconds
+    per = 1e3 * PROFILE.seconds / max(PROFILE.calls, 1)
+    return (f"profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s ({per:.2f} ms each), "
+            f"slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, rest {rest:.1f} s")
+
+
 def _warm_up() -> None:
     tr = default_track()
     seg = segment_track(tr)
-    small = Segmentation(track=tr, centerline=seg.centerline, gates=seg.gates[:2], closed=False)
-    run_racetrack(tr, n_seg=1, n_free=5, segmentation=small, max_iter=2)
+    small = Segmentation(track=tr, centerline=seg.centerline, gates=seg.gates[:3], closed=False)
+    run_racetrack(tr, n_seg=2, n_free=5, segmentation=small, max_iter=2)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--aut", action="store_true")
+    ap.add_argument("--no-breakdown", action="store_true")
     args = ap.parse_args()
     if not (args.table or args.aut):
         args.table = args.aut = True
     _warm_up()
+    if not args.no_breakdown:
+        _instrument()
     if args.table:
+        PROFILE.reset(), SLACKS.reset()
         t0 = time.perf_counter()
         results = run_table(default_track())
         wall = time.perf_counter() - t0
         header, rows = table_rows(results)
         print(" ".join(f"{h:>8}" for h in header))
         for r, res in zip(rows, results):
+            s = res.summary()
             print(" ".join(f"{v:>8}" for v in r), f"  ({res.runtime_s:.1f} s, "
-                  f"clearance {res.min_clearance:.3f} m)")
+                  f"{s['evaluations']} evaluations, clearance {res.min_clearance:.3f} m, "
+                  f"limits_ok {s['limits_ok']})")
         print(f"table: {wall:.1f} s for six runs (target <= 60 s)")
+        if not args.no_breakdown:
+            print("  " + _breakdown(wall))
     if args.aut:
+        PROFILE.reset(), SLACKS.reset()
         t0 = time.perf_counter()
         res = run_racetrack(packaged_track("aut"), n_seg=3, n_free=5)
         wall = time.perf_counter() - t0
+        s = res.summary()
         print(f"aut lap: {len(res.segment_times_s)} segments, total {res.total_time_s:.2f} s, "
-              f"clearance {res.min_clearance:.3f} m, {wall:.1f} s (target <= 120 s)")
+              f"clearance {res.min_clearance:.3f} m, {s['evaluations']} evaluations, "
+              f"limits_ok {s['limits_ok']}, {wall:.1f} s (target <= 120 s)")
+        if not args.no_breakdown:
+            print("  " + _breakdown(wall))
 
 
 if __name__ == "__main__":

@@ -234,3 +234,23 @@ def test_heuristic_clamps_to_the_inner_edge_and_stays_on_the_gate():
         cross = u[0] * v[1] - u[1] * v[0]
         assert abs(cross) < 1e-9 or nxt.p in (pytest.approx(lo), pytest.approx(hi))
         j = nxt
+
+
+def test_curvature_slacks_match_the_bezier_curvature():
+    from mintraj.geometry import QuinticBezier
+    from mintraj.scenarios.racetrack.corridor import CorridorSlacks
+
+    tr = default_track()
+    seg = segment_track(tr)
+    g0, g1 = seg.gates[0], seg.gates[1]
+    sl = CorridorSlacks(seg, 0.0, kappa_max=2.0)
+    m = sl.n_points[0]
+    lam = np.linspace(0.0, 1.0, m)
+    for d in (0.3, 1.0, 3.0):  # the largest d bends the curve sharply near its ends
+        bz = QuinticBezier.from_construction(g0.point, g0.heading, d, 0.0,
+                                             g1.point, g1.heading + 0.3, d, 0.5)
+        k = np.abs(bz.curvature(lam))
+        want = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
+        got = sl(0, [bz])[sl.chunks:]
+        np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9)
+    assert sl.per_segment == sl.chunks + sl.kappa_chunks

@@ -130,6 +130,12 @@ class ChainResult:
     feasible: bool = True
 
 
+def _lookahead_segment(gates: Sequence[Gate], guess: Guess, i: int, joint: Joint):
+    """The heuristic's segment i from `joint` (a fixed look-ahead for timing only)."""
+    nxt, g1, g5 = guess(i, joint)
+    return build_chain(gates[i:i + 2], [joint, nxt], [g1], [g5])[0]
+
+
 def _chord(gates: Sequence[Gate], i: int) -> float:
     return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
 
@@ -153,6 +159,7 @@ def optimize_chain(
     progress: Callable[[int, int, float], None] | None = None,
     initial: tuple[Sequence[Joint], Sequence[float], Sequence[float]] | None = None,
     verify: Callable[[int, object], float] | None = None,
+    lookahead: bool = False,
 ) -> ChainResult:
     """Optimise a chain of construction Beziers through `gates` in a receding horizon.
 
@@ -192,6 +199,14 @@ def optimize_chain(
         parameters, objective tolerance in s).
     progress : callable, optional
         ``progress(segments_done, n_segments, best_time_s)`` after each window.
+    lookahead : bool
+        Time each window with the heuristic's next segment appended (built
+        from the window's end joint by `guess`, fixed, not optimised), so that
+        a window's free end does not buy exit speed that the following turn
+        cannot use.  Of its slacks only the first counts (for
+        CorridorSlacks: the clearance of its first chunk), so that the
+        window's end joint leaves the next segment room to start inside.
+        Windows that end at the last gate have nothing to append.
     initial : (joints, d1, d5), optional
         Start the search from this chain instead of the heuristic (the joints
         are used when ``n_free == 5``; the first joint must equal `start`).
@@ -277,17 +292,26 @@ def optimize_chain(
 
             def build(x):
                 js, a1, a5 = unpack(x)
-                return Path(list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5),
-                            check=False)
+                segs = list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5)
+                if lookahead and k + h < n:
+                    segs.append(_lookahead_segment(gates, guess, k + h, js[-1]))
+                return Path(segs, check=False)
 
-            def slack_fn(path, x, npre=len(prefix)):
-                return slacks(k, path.segments[npre:], extra=extra)
+            look = lookahead and k + h < n
+
+            def slack_fn(path, x, npre=len(prefix), h=h):
+                out = slacks(k, path.segments[npre:npre + h], extra=extra)
+                if look:
+                    # The window's end state must let the next segment leave the joint
+                    # inside: the look-ahead's first slack (its start) counts too.
+                    out = np.concatenate([out, slacks(k + h, path.segments[npre + h:], extra=extra)[:1]])
+                return out
 
             prob = TravelTimeProblem(
                 build=build,
                 limits=limits,
                 slacks=slack_fn if slacks is not None else None,
-                n_slacks=n_slacks_per_segment * h if slacks is not None else 0,
+                n_slacks=(n_slacks_per_segment * h + int(look)) if slacks is not None else 0,
                 v_start=v0,
                 a_start=a0,
                 v_end=None,

@@ -55,10 +55,22 @@ class CorridorSlacks:
         Largest distance between sample points along a segment's chord, m.
     pad : float
         Corridor kept before and after the window, m.
+    kappa_max : float, optional
+        Largest |curvature| allowed anywhere on a segment, 1/m.  With it,
+        ``kappa_chunks`` more slacks per segment, ``0.1 m * (1 - |kappa| /
+        kappa_max)`` at the same sample points (so of the clearances' scale):
+        they keep the search away from near-cusps, whose curvature spike the
+        profile's coarse search sampling can miss, so that they would look fast
+        during the search and be slow when the final path is timed densely.
+    kappa_chunks : int
+        Curvature slacks per segment (when `kappa_max` is given).
     """
 
     def __init__(self, segmentation: Segmentation, margin: float = 0.0, *, chunks: int = 8,
-                 spacing: float = 0.04, pad: float = 1.5, safety: float = 0.005):
+                 spacing: float = 0.04, pad: float = 1.5, safety: float = 0.005,
+                 kappa_max: float | None = None, kappa_chunks: int = 4):
+        self.kappa_max = None if kappa_max is None else float(kappa_max)
+        self.kappa_chunks = int(kappa_chunks) if kappa_max is not None else 0
         self.seg = segmentation
         self.track = segmentation.track
         self.user_margin = float(margin)
@@ -71,6 +83,9 @@ class CorridorSlacks:
             chord = float(np.hypot(*(gates[i + 1].point - gates[i].point)))
             # Curves are longer than their chords: sample for 1.5 chords.
             m = max(2, int(math.ceil(1.5 * chord / spacing / self.chunks))) * self.chunks
+            if self.kappa_chunks:
+                m = int(math.ceil(m / math.lcm(self.chunks, self.kappa_chunks))) * math.lcm(
+                    self.chunks, self.kappa_chunks)
             self.n_points.append(m)
         self._basis: dict[int, np.ndarray] = {}
         self._windows: dict[tuple[int, int], tuple] = {}
@@ -78,12 +93,20 @@ class CorridorSlacks:
     @property
     def per_segment(self) -> int:
         """Number of slacks per segment."""
-        return self.chunks
+        return self.chunks + self.kappa_chunks
 
-    def _basis_for(self, m: int) -> np.ndarray:
-        if m not in self._basis:
-            self._basis[m] = bernstein_matrix(m)
-        return self._basis[m]
+    def _basis_for(self, m: int, degree: int = 5) -> np.ndarray:
+        if (m, degree) not in self._basis:
+            self._basis[(m, degree)] = bernstein_matrix(m, degree)
+        return self._basis[(m, degree)]
+
+    def _kappa_slacks(self, m: int, cp: np.ndarray) -> np.ndarray:
+        d1 = self._basis_for(m, 4) @ (5.0 * np.diff(cp, axis=0))
+        d2 = self._basis_for(m, 3) @ (20.0 * np.diff(cp, n=2, axis=0))
+        cross = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+        speed3 = np.maximum(np.hypot(d1[:, 0], d1[:, 1]) ** 3, 1e-300)
+        kap = cross / speed3
+        return (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
 
     def _local(self, i0: int, h: int):
         key = (i0, h)
@@ -144,6 +167,8 @@ class CorridorSlacks:
             pts = np.ascontiguousarray(self._basis_for(m) @ sg.control_points)
             c = _clearance(pts, right, left, poly) - (self.margin + extra)
             out.append(c.reshape(self.chunks, -1).min(axis=1))
+            if self.kappa_chunks:
+                out.append(self._kappa_slacks(m, sg.control_points))
         return np.concatenate(out)
 
     def verify(self, i: int, segment, spacing: float = 0.004) -> float:

@@ -182,6 +182,8 @@ def run_racetrack(
     ds_opt: float = 0.03,
     ds_final: float = 0.005,
     max_iter: int = 30,
+    prefix_segments: int = 2,
+    lookahead: bool = True,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
 ) -> RacetrackResult:
@@ -204,6 +206,12 @@ def run_racetrack(
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
         SLSQP iterations per window.
+    prefix_segments : int
+        Kept segments before each window that its profile includes (so the
+        window sees how fast it is entered).
+    lookahead : bool
+        Time each window with the heuristic's next segment appended (fixed;
+        see :func:`mintraj.optimize.receding.optimize_chain`).
     v_end : float or None
         Speed at the end of the final profile, m/s (0: stop; None: free).
     progress : callable, optional
@@ -234,7 +242,7 @@ def run_racetrack(
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
     heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
-    slacks = CorridorSlacks(seg, margin)
+    slacks = CorridorSlacks(seg, margin, kappa_max=2.0 * bounds.kappa_max)
     chain = optimize_chain(
         seg.gates,
         Joint(0.0, 0.0, 0.0),
@@ -247,6 +255,8 @@ def run_racetrack(
         bounds=bounds,
         ds=ds_opt,
         max_iter=max_iter,
+        prefix_segments=prefix_segments,
+        lookahead=lookahead,
         progress=progress,
         verify=slacks.verify,
     )
