@@ -85,9 +85,6 @@ def test_reduced_study_path_is_inside_and_c2(reduced_runs, nf):
     assert len(ts) == 2 and np.all(np.diff(ts) > 0) and ts[-1] == pytest.approx(res.total_time_s)
 
 
-@pytest.mark.xfail(reason="mintraj.profile.min_time_profile (fast) still exceeds the acceleration/"
-                   "jerk ellipse by a few per cent on these paths (independent check); "
-                   "a speed-profile issue, not the racetrack's", strict=False)
 @pytest.mark.parametrize("nf", [2, 5])
 def test_reduced_study_is_within_limits(reduced_runs, nf):
     chk = check_trajectory(reduced_runs[nf].trajectory, PAPER_LIMITS)
