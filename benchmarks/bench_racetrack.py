@@ -1,6 +1,6 @@
 """Speed of the racetrack study (issue 4), run by hand, not in CI.
 
-    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--table] [--no-breakdown]
+    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--table] [--no-breakdown] [--dump DIR]
 
 Targets on a 2-core machine: the six runs of Table 1 on the default track
 <= 60 s together; a full lap of aut_centerline.csv with N_seg=3, N_free=5
@@ -66,11 +66,24 @@ def _warm_up() -> None:
     run_racetrack(tr, n_seg=2, n_free=5, segmentation=small, max_iter=2)
 
 
+def _dump(res, out: str | None, name: str) -> None:
+    if out is None or res.summary()["limits_ok"]:
+        return
+    import os
+
+    os.makedirs(out, exist_ok=True)
+    f = os.path.join(out, f"{name}.json")
+    res.path.to_json(f)
+    print(f"  limits exceeded ({res.check}); path written to {f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--aut", action="store_true")
     ap.add_argument("--no-breakdown", action="store_true")
+    ap.add_argument("--dump", metavar="DIR", default=None,
+                    help="write path.json of every run whose final profile fails the limit check")
     args = ap.parse_args()
     if not (args.table or args.aut):
         args.table = args.aut = True
@@ -90,6 +103,8 @@ def main() -> None:
                   f"{s['evaluations']} evaluations, clearance {res.min_clearance:.3f} m, "
                   f"limits_ok {s['limits_ok']})")
         print(f"table: {wall:.1f} s for six runs (target <= 60 s)")
+        for res in results:
+            _dump(res, args.dump, f"default_nseg{res.n_seg}_nfree{res.n_free}")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
     if args.aut:
@@ -101,6 +116,7 @@ def main() -> None:
         print(f"aut lap: {len(res.segment_times_s)} segments, total {res.total_time_s:.2f} s, "
               f"clearance {res.min_clearance:.3f} m, {s['evaluations']} evaluations, "
               f"limits_ok {s['limits_ok']}, {wall:.1f} s (target <= 120 s)")
+        _dump(res, args.dump, "aut_nseg3_nfree5")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
 

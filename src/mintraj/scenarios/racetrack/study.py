@@ -181,7 +181,7 @@ def run_racetrack(
     segmentation: Segmentation | None = None,
     ds_opt: float = 0.03,
     ds_final: float = 0.005,
-    max_iter: int = 30,
+    max_iter: int = 15,
     prefix_segments: int = 2,
     lookahead: bool = True,
     v_end: float | None = 0.0,
@@ -205,7 +205,9 @@ def run_racetrack(
     ds_opt, ds_final : float
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
-        SLSQP iterations per window.
+        SLSQP iterations per window.  With the warm starts 15 are enough:
+        30 gave the same or slower final paths (Table 1 on the default track
+        and the aut lap) at twice the cost.
     prefix_segments : int
         Kept segments before each window that its profile includes (so the
         window sees how fast it is entered).
