@@ -6,7 +6,37 @@ construction parameters per segment), then times the whole final path with
 one minimum-time, jerk-limited profile (start and end at rest) and reads the
 segment times from it.  :func:`run_table` runs the six combinations of
 Table 1.  :func:`write_run` and :func:`write_table` write the results.
-"""
+
+Notes on the method and on Table 1
+----------------------------------
+Two additions to the paper's receding horizon (both on by default):
+
+* Look-ahead.  A window's profile ends free (no end speed), so a window
+  alone prefers end states that leave the window fast, even when the next
+  turn must brake that speed away again; with one segment per window this
+  made N_free = 5 slower than N_free = 2 (12.1 s against 11.3 s on the
+  default track).  Each window is therefore timed with the heuristic's next
+  segment appended (fixed, built from the window's end joint; its start must
+  be inside the corridor), a cheap estimate of what the end state costs
+  afterwards.  Windows that reach the last gate need none.
+* Curvature slacks.  The search times paths at ``ds_opt`` (3 cm); a curve
+  with a near-cusp (a curvature spike narrower than that) looks fast there
+  and is very slow when the final path is timed at 5 mm.  |curvature| <=
+  2 x the joints' curvature bound is therefore a constraint of the search
+  at the corridor check's sample points.
+
+With both, Table 1 on the default track (paper limits, 15 SLSQP
+iterations per window) reads, total times in s::
+
+    N_seg \ N_free     2       5
+    1               11.30   10.53
+    2               11.28   10.42
+    3               11.26   10.35
+
+so times fall as N_seg or N_free grow and (3, 5) is fastest, as in the
+paper.  The N_free = 2 rows barely differ: with the end joints fixed by the
+heuristic only d1 and d5 are free, and a longer window has little to trade.
+
 
 from __future__ import annotations
 
