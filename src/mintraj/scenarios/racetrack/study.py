@@ -28,15 +28,15 @@ Two additions to the paper's receding horizon (both on by default):
 With both, Table 1 on the default track (paper limits, 15 SLSQP
 iterations per window) reads, total times in s::
 
-    N_seg \ N_free     2       5
-    1               11.30   10.53
-    2               11.28   10.42
-    3               11.26   10.35
+    N_seg   N_free=2  N_free=5
+    1        11.30     10.53
+    2        11.28     10.42
+    3        11.26     10.35
 
 so times fall as N_seg or N_free grow and (3, 5) is fastest, as in the
 paper.  The N_free = 2 rows barely differ: with the end joints fixed by the
 heuristic only d1 and d5 are free, and a longer window has little to trade.
-
+"""
 
 from __future__ import annotations
 
