@@ -259,6 +259,9 @@ def run_racetrack(
         If the track is too narrow for the margin.
     MintrajError
         For invalid n_seg / n_free.
+    InfeasibleProfileError
+        If the final path cannot be timed from rest to `v_end` (no fallback:
+        the result is always the profile that was asked for).
     """
     from ...profile import min_time_profile
     from ...geometry import Path
@@ -318,28 +321,12 @@ def run_racetrack(
 
 
 def _final_profile(min_time_profile, path, limits, v_end, ds):
-    """One profile over the whole path, from rest to `v_end` (at zero acceleration).
-
-    The compiled profile can reject a rest-to-rest end on some samplings; then
-    the end acceleration is left free (still stopping at `v_end`), and then a
-    slightly coarser sampling is tried.  The settings used are returned.
-    """
-    from ...errors import InfeasibleProfileError
-
-    tries = []
-    for step in (ds, 1.5 * ds, 2.0 * ds):
-        tries.append((step, v_end, None if v_end is None else 0.0))
-        if v_end is not None:
-            tries.append((step, v_end, None))
-    last = None
-    for step, ve, ae in tries:
-        try:
-            traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=ve, a_end=ae,
-                                    ds=step)
-            return traj, {"ds_m": step, "v_end": ve, "a_end": ae}
-        except (InfeasibleProfileError, MintrajError) as exc:
-            last = exc
-    raise last
+    """One profile over the whole path at step `ds` (m), from rest to `v_end` (m/s)
+    at zero acceleration (a free end when `v_end` is None).  The settings are returned."""
+    a_end = None if v_end is None else 0.0
+    traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end, a_end=a_end,
+                            ds=ds)
+    return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
 
 
 def run_table(
