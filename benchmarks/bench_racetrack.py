@@ -77,6 +77,29 @@ def _dump(res, out: str | None, name: str) -> None:
     print(f"  limits exceeded ({res.check}); path written to {f}")
 
 
+def _dump_failed_final_profiles(out: str | None) -> None:
+    """Let a failing final profile leave its path behind as a reproducer."""
+    if out is None:
+        return
+    import os
+
+    from mintraj.scenarios.racetrack import study
+
+    orig = study._final_profile
+
+    def final(mtp, path, limits, v_end, ds):
+        try:
+            return orig(mtp, path, limits, v_end, ds)
+        except Exception:
+            os.makedirs(out, exist_ok=True)
+            f = os.path.join(out, f"final_profile_failed_{time.strftime('%H%M%S')}.json")
+            path.to_json(f)
+            print(f"  final profile failed; path written to {f}")
+            raise
+
+    study._final_profile = final
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--table", action="store_true")
@@ -88,6 +111,7 @@ def main() -> None:
     if not (args.table or args.aut):
         args.table = args.aut = True
     _warm_up()
+    _dump_failed_final_profiles(args.dump)
     if not args.no_breakdown:
         _instrument()
     if args.table:

@@ -26,16 +26,24 @@ Two additions to the paper's receding horizon (both on by default):
   at the corridor check's sample points.
 
 With both, Table 1 on the default track (paper limits, 15 SLSQP
-iterations per window) reads, total times in s::
+iterations per window, main's verified speed profile of 02:30 UTC) reads,
+total times in s::
 
     N_seg   N_free=2  N_free=5
-    1        11.30     10.53
-    2        11.28     10.42
-    3        11.26     10.35
+    1        11.38     10.97
+    2        11.32     10.93
+    3        11.34     10.92
 
-so times fall as N_seg or N_free grow and (3, 5) is fastest, as in the
-paper.  The N_free = 2 rows barely differ: with the end joints fixed by the
-heuristic only d1 and d5 are free, and a longer window has little to trade.
+(before these two changes: 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80).
+N_free = 5 is faster than N_free = 2 for every N_seg and (3, 5) is fastest,
+as in the paper.  Along N_seg the times fall from 1 to 2 in both columns;
+from 2 to 3 they fall by 0.01 s for N_free = 5 and rise by 0.02 s for
+N_free = 2, i.e. they are level within the search's resolution (windows are
+timed at 3 cm steps and stop after 15 iterations; the final path at 5 mm).
+With N_free = 2 the end joints are fixed by the heuristic and only d1, d5
+are free, so a longer window has little to trade; the paper's N_free = 2
+rows fall more, which we cannot check (its heuristic and track are not
+given exactly).
 """
 
 from __future__ import annotations
