@@ -6,6 +6,44 @@ construction parameters per segment), then times the whole final path with
 one minimum-time, jerk-limited profile (start and end at rest) and reads the
 segment times from it.  :func:`run_table` runs the six combinations of
 Table 1.  :func:`write_run` and :func:`write_table` write the results.
+
+Notes on the method and on Table 1
+----------------------------------
+Two additions to the paper's receding horizon (both on by default):
+
+* Look-ahead.  A window's profile ends free (no end speed), so a window
+  alone prefers end states that leave the window fast, even when the next
+  turn must brake that speed away again; with one segment per window this
+  made N_free = 5 slower than N_free = 2 (12.1 s against 11.3 s on the
+  default track).  Each window is therefore timed with the heuristic's next
+  segment appended (fixed, built from the window's end joint; its start must
+  be inside the corridor), a cheap estimate of what the end state costs
+  afterwards.  Windows that reach the last gate need none.
+* Curvature slacks.  The search times paths at ``ds_opt`` (3 cm); a curve
+  with a near-cusp (a curvature spike narrower than that) looks fast there
+  and is very slow when the final path is timed at 5 mm.  |curvature| <=
+  2 x the joints' curvature bound is therefore a constraint of the search
+  at the corridor check's sample points.
+
+With both, Table 1 on the default track (paper limits, 15 SLSQP
+iterations per window, main's verified speed profile of 02:30 UTC) reads,
+total times in s::
+
+    N_seg   N_free=2  N_free=5
+    1        11.38     10.97
+    2        11.32     10.93
+    3        11.34     10.92
+
+(before these two changes: 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80).
+N_free = 5 is faster than N_free = 2 for every N_seg and (3, 5) is fastest,
+as in the paper.  Along N_seg the times fall from 1 to 2 in both columns;
+from 2 to 3 they fall by 0.01 s for N_free = 5 and rise by 0.02 s for
+N_free = 2, i.e. they are level within the search's resolution (windows are
+timed at 3 cm steps and stop after 15 iterations; the final path at 5 mm).
+With N_free = 2 the end joints are fixed by the heuristic and only d1, d5
+are free, so a longer window has little to trade; the paper's N_free = 2
+rows fall more, which we cannot check (its heuristic and track are not
+given exactly).
 """
 
 from __future__ import annotations
@@ -181,7 +219,9 @@ def run_racetrack(
     segmentation: Segmentation | None = None,
     ds_opt: float = 0.03,
     ds_final: float = 0.005,
-    max_iter: int = 30,
+    max_iter: int = 15,
+    prefix_segments: int = 2,
+    lookahead: bool = True,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
 ) -> RacetrackResult:
@@ -203,7 +243,15 @@ def run_racetrack(
     ds_opt, ds_final : float
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
-        SLSQP iterations per window.
+        SLSQP iterations per window.  With the warm starts 15 are enough:
+        30 gave the same or slower final paths (Table 1 on the default track
+        and the aut lap) at twice the cost.
+    prefix_segments : int
+        Kept segments before each window that its profile includes (so the
+        window sees how fast it is entered).
+    lookahead : bool
+        Time each window with the heuristic's next segment appended (fixed;
+        see :func:`mintraj.optimize.receding.optimize_chain`).
     v_end : float or None
         Speed at the end of the final profile, m/s (0: stop; None: free).
     progress : callable, optional
@@ -219,6 +267,9 @@ def run_racetrack(
         If the track is too narrow for the margin.
     MintrajError
         For invalid n_seg / n_free.
+    InfeasibleProfileError
+        If the final path cannot be timed from rest to `v_end` (no fallback:
+        the result is always the profile that was asked for).
     """
     from ...profile import min_time_profile
     from ...geometry import Path
@@ -234,7 +285,7 @@ def run_racetrack(
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
     heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
-    slacks = CorridorSlacks(seg, margin)
+    slacks = CorridorSlacks(seg, margin, kappa_max=2.0 * bounds.kappa_max)
     chain = optimize_chain(
         seg.gates,
         Joint(0.0, 0.0, 0.0),
@@ -247,6 +298,8 @@ def run_racetrack(
         bounds=bounds,
         ds=ds_opt,
         max_iter=max_iter,
+        prefix_segments=prefix_segments,
+        lookahead=lookahead,
         progress=progress,
         verify=slacks.verify,
     )
@@ -276,28 +329,12 @@ def run_racetrack(
 
 
 def _final_profile(min_time_profile, path, limits, v_end, ds):
-    """One profile over the whole path, from rest to `v_end` (at zero acceleration).
-
-    The compiled profile can reject a rest-to-rest end on some samplings; then
-    the end acceleration is left free (still stopping at `v_end`), and then a
-    slightly coarser sampling is tried.  The settings used are returned.
-    """
-    from ...errors import InfeasibleProfileError
-
-    tries = []
-    for step in (ds, 1.5 * ds, 2.0 * ds):
-        tries.append((step, v_end, None if v_end is None else 0.0))
-        if v_end is not None:
-            tries.append((step, v_end, None))
-    last = None
-    for step, ve, ae in tries:
-        try:
-            traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=ve, a_end=ae,
-                                    ds=step)
-            return traj, {"ds_m": step, "v_end": ve, "a_end": ae}
-        except (InfeasibleProfileError, MintrajError) as exc:
-            last = exc
-    raise last
+    """One profile over the whole path at step `ds` (m), from rest to `v_end` (m/s)
+    at zero acceleration (a free end when `v_end` is None).  The settings are returned."""
+    a_end = None if v_end is None else 0.0
+    traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end, a_end=a_end,
+                            ds=ds)
+    return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
 
 
 def run_table(
