@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import example, given
+from hypothesis import assume, example, given
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
@@ -79,7 +79,12 @@ def build(params):
     return curve, p0, p5, phi5, d1, d5
 
 
+NEAR_PARALLEL = {"p0": (0.0, 10.0), "phi1": 0.5, "turn": 2.96875, "dist": 1.0, "bearing": 0.8515625,
+                 "d1f": 0.25, "d5f": 0.1015625, "kappa0": 0.0, "kappa5": 0.0, "dkappa0": 0.0}
+
+
 @given(construction)
+@example(NEAR_PARALLEL)
 def test_construction_reproduces_its_parameters(params):
     curve, p0, p5, phi5, d1, d5 = build(params)
     pts = curve.control_points
@@ -96,9 +101,13 @@ def test_construction_reproduces_its_parameters(params):
     # The paper's distances: |P0 P1| = d1, |P4 P5| = d5.
     assert math.hypot(*(pts[1] - pts[0])) == pytest.approx(d1, rel=1e-12)
     assert math.hypot(*(pts[5] - pts[4])) == pytest.approx(d5, rel=1e-12)
-    # The curve's own end queries agree with the oracle.
-    assert curve.curvature(0.0) == pytest.approx(k0, rel=1e-8, abs=1e-10)
-    assert curve.curvature(1.0) == pytest.approx(k1, rel=1e-8, abs=1e-10)
+    # The curve's own end queries agree with the oracle, whose rounding error
+    # grows with the size of the control polygon (P3 runs far out when the
+    # two lines of P3 are nearly parallel).
+    extent = float(np.abs(pts - pts[0]).max())
+    k_tol = 1e-10 + 1e-13 * extent / min(d1, d5) ** 2
+    assert curve.curvature(0.0) == pytest.approx(k0, rel=1e-8, abs=k_tol)
+    assert curve.curvature(1.0) == pytest.approx(k1, rel=1e-8, abs=k_tol)
     assert curve.curvature_derivative(0.0) * sp0 == pytest.approx(dk0, rel=1e-7, abs=1e-8)
 
 
@@ -129,6 +138,8 @@ NEAR_CUSP = {"p0": (0.0, 0.0), "phi1": 0.0, "turn": 2.75, "dist": 1.0, "bearing"
 
 @given(construction)
 @example(NEAR_CUSP)
+@example({"p0": (0.0, 0.0), "phi1": 0.0, "turn": -2.96875, "dist": 4.0, "bearing": 1.0,
+          "d1f": 0.375, "d5f": 0.25, "kappa0": 0.0, "kappa5": 0.0, "dkappa0": -2.0})
 def test_length_matches_scipy_quad(params):
     curve = build(params)[0]
     pts = curve.control_points
@@ -151,6 +162,9 @@ def test_dkappa_ds_matches_finite_differences_of_curvature(params, lam):
     def kappa(t):
         return oracle_frame(pts, t)[2]
 
+    # Near a cusp curvature varies on scales far below h and a central
+    # difference is no oracle; such curves (radius < 2 cm) are left out here.
+    assume(abs(kappa(lam)) < 50.0)
     dk_dlam = (kappa(lam + h) - kappa(lam - h)) / (2 * h)
     ds_dlam = math.hypot(*_hodo(pts, lam))
     expected = dk_dlam / ds_dlam
