@@ -221,7 +221,7 @@ def test_heuristic_clamps_to_the_inner_edge_and_stays_on_the_gate():
     h = Heuristic(seg, b.p, edge_fraction=1.0)
     j = Joint(0.0, 0.0, 0.0)
     for i in range(seg.n_segments):
-        nxt, d1, d5 = h(i, j)
+        nxt, d1, d5 = h.paper_guess(i, j)
         lo, hi = b.p(seg.gates[i + 1])
         assert lo - 1e-12 <= nxt.p <= hi + 1e-12
         assert abs(nxt.phi) <= b.phi_max + 1e-12
@@ -234,6 +234,43 @@ def test_heuristic_clamps_to_the_inner_edge_and_stays_on_the_gate():
         cross = u[0] * v[1] - u[1] * v[0]
         assert abs(cross) < 1e-9 or nxt.p in (pytest.approx(lo), pytest.approx(hi))
         j = nxt
+
+
+def test_unusable_heuristic_guesses_fall_back_to_the_centerline():
+    """On the aut lap the paper's guess loops on some segments; the checked
+    guess replaces those by a centerline start, and the chain of checked
+    guesses is a path the speed profile (an independent module) can time."""
+    from mintraj.geometry import Path as BPath, QuinticBezier
+    from mintraj.limits import Limits
+    from mintraj.profile import min_time_profile
+
+    seg = segment_track(packaged_track("aut"))
+    b = default_bounds(seg, margin=0.0)
+    h = Heuristic(seg, b.p, phi_max=b.phi_max, kappa_max=b.kappa_max)
+    j = Joint(0.0, 0.0, 0.0)
+    segs, looped = [], []
+    for i in range(seg.n_segments):
+        ga, gb = seg.gates[i], seg.gates[i + 1]
+        pn, p1, p5 = h.paper_guess(i, j)
+        raw = QuinticBezier.from_construction(j.point(ga), j.heading(ga), p1, j.kappa,
+                                              pn.point(gb), pn.heading(gb), p5, pn.kappa)
+        if np.abs(raw.curvature(np.linspace(0.0, 1.0, 1001))).max() > 10.0 * h.curve_kappa_max:
+            looped.append(i)  # a loop or cusp, far beyond what the corridor allows
+        nxt, d1, d5 = h(i, j)
+        bz = QuinticBezier.from_construction(j.point(ga), j.heading(ga), d1, j.kappa,
+                                             nxt.point(gb), nxt.heading(gb), d5, nxt.kappa)
+        chord = float(np.hypot(*(nxt.point(gb) - j.point(ga))))
+        assert bz.length <= 2.5 * chord
+        assert np.abs(bz.curvature(np.linspace(0.0, 1.0, 1001))).max() <= h.curve_kappa_max * 1.05
+        if i in h.fallbacks:
+            assert (nxt.p, nxt.phi) == (0.0, 0.0)
+            assert abs(nxt.kappa) <= b.kappa_max
+        segs.append(bz)
+        j = nxt
+    assert looped and set(looped) <= set(h.fallbacks)
+    lim = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+    traj = min_time_profile(BPath(segs, check=True), lim, ds=0.02)
+    assert math.isfinite(traj.duration) and traj.duration > 0.0
 
 
 def test_curvature_slacks_match_the_bezier_curvature():

@@ -7,6 +7,19 @@ end gate, and leaves it along the centerline tangent).  Where l meets m_{i+1} is
 (clamped into the corridor), the direction of l relative to the centerline
 tangent at C_{i+1} is phi5, the centerline curvature at C_{i+1} is kappa5,
 and d1, d5 are a fixed fraction of |P0 P5|.
+
+The construction does not guarantee that this guess is a usable curve: on
+real tracks (e.g. the aut lap) the line l can point far off the corridor
+and the resulting Bezier loops (tens of metres long, curvature ~1e3 1/m).
+The speed profile rightly rejects such a path and the search, started
+from a point it cannot time, keeps it.  So each guess is checked: it is
+rejected when its length exceeds ``length_ratio`` times |P0 P5| or its
+largest |curvature| exceeds ``curve_kappa_max`` (the corridor's curvature
+bound), and the guess then falls back to a safe start that follows the
+centerline: p5 = 0 (C_{i+1}), phi5 = 0 (along the centerline tangent),
+kappa5 = the centerline curvature at C_{i+1} (clipped to ``kappa_max``),
+and d1 = d5 = a fraction of the chord (the first of ``fallback_fractions``
+that gives a usable curve).
 """
 
 from __future__ import annotations
@@ -17,6 +30,9 @@ import numpy as np
 
 from ...optimize.gates import Joint, wrap_angle
 from .segmentation import Segmentation
+
+#: Curve parameters at which a guess's curvature is checked.
+_LAM = np.linspace(0.0, 1.0, 201)
 
 __all__ = ["Heuristic"]
 
@@ -43,13 +59,61 @@ class Heuristic:
 
     def __init__(self, segmentation: Segmentation, p_limit, d_fraction: float = 0.3,
                  phi_max: float = math.radians(60.0), kappa_max: float = 3.0,
-                 edge_fraction: float = 0.8):
+                 edge_fraction: float = 0.8, length_ratio: float = 2.5,
+                 curve_kappa_max: float | None = None,
+                 fallback_fractions=(0.3, 0.2, 0.4, 0.1)):
         self.seg = segmentation
         self.p_limit = p_limit
         self.d_fraction = d_fraction
         self.phi_max = phi_max
         self.kappa_max = kappa_max
         self.edge_fraction = edge_fraction
+        self.length_ratio = float(length_ratio)
+        self.curve_kappa_max = 2.0 * kappa_max if curve_kappa_max is None else float(curve_kappa_max)
+        self.fallback_fractions = tuple(float(f) for f in fallback_fractions)
+        self.fallbacks: list[int] = []
+
+    def usable(self, i: int, joint: Joint, nxt: Joint, d1: float, d5: float) -> bool:
+        """Whether the guess (`nxt`, `d1`, `d5`) from `joint` gives a usable segment i.
+
+        Usable: it can be constructed, is no longer than ``length_ratio``
+        times its chord, and its |curvature| stays within ``curve_kappa_max``.
+        """
+        from ...geometry import QuinticBezier
+        from ...errors import MintrajError
+
+        ga, gb = self.seg.gates[i], self.seg.gates[i + 1]
+        p0, p5 = joint.point(ga), nxt.point(gb)
+        chord = float(np.hypot(*(p5 - p0)))
+        if not (d1 > 0.0 and d5 > 0.0 and chord > 0.0):
+            return False
+        try:
+            bz = QuinticBezier.from_construction(p0, joint.heading(ga), d1, joint.kappa,
+                                                 p5, nxt.heading(gb), d5, nxt.kappa)
+            length = float(bz.length)
+            kap = np.asarray(bz.curvature(_LAM), dtype=float)
+        except (MintrajError, FloatingPointError, ZeroDivisionError):
+            return False
+        if not (math.isfinite(length) and np.all(np.isfinite(kap))):
+            return False
+        return length <= self.length_ratio * chord and float(np.max(np.abs(kap))) <= self.curve_kappa_max
+
+    def __call__(self, i: int, joint: Joint) -> tuple[Joint, float, float]:
+        nxt, d1, d5 = self.paper_guess(i, joint)
+        if self.usable(i, joint, nxt, d1, d5):
+            return nxt, d1, d5
+        self.fallbacks.append(i)
+        gates = self.seg.gates
+        gb = gates[i + 1]
+        safe = Joint(0.0, 0.0, float(np.clip(gb.curvature, -self.kappa_max, self.kappa_max)))
+        chord = float(np.hypot(*(safe.point(gb) - joint.point(gates[i]))))
+        for f in self.fallback_fractions:
+            if self.usable(i, joint, safe, f * chord, f * chord):
+                return safe, f * chord, f * chord
+        # No fraction gives a usable curve (the incoming joint itself is bad):
+        # still the centerline start, which the search can move from.
+        f = self.fallback_fractions[0]
+        return safe, f * chord, f * chord
 
     def target(self, i: int) -> np.ndarray:
         """The inner edge point that line l of segment i passes through, m."""
@@ -61,7 +125,8 @@ class Heuristic:
         p = hi if side > 0 else lo
         return g.position(self.edge_fraction * p)
 
-    def __call__(self, i: int, joint: Joint) -> tuple[Joint, float, float]:
+    def paper_guess(self, i: int, joint: Joint) -> tuple[Joint, float, float]:
+        """The paper's figure-5 guess, unchecked (see the module docstring)."""
         gates = self.seg.gates
         ga, gb = gates[i], gates[i + 1]
         p0 = joint.point(ga)
