@@ -5,10 +5,11 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+import tomllib
 from os import PathLike
 from typing import IO, Iterator
 
-__all__ = ["atomic_write"]
+__all__ = ["atomic_write", "read_toml"]
 
 
 @contextlib.contextmanager
@@ -37,3 +38,14 @@ def atomic_write(
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def read_toml(file: str | PathLike[str], kind: str, error: type[Exception]) -> dict:
+    """Parse a TOML file, or raise `error` saying which `kind` of file failed and why."""
+    try:
+        with open(file, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise error(f"cannot read {kind} file {str(file)!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{kind} file {str(file)!r} is not valid TOML: {exc}") from None

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 import numbers
-import tomllib
 from dataclasses import dataclass, fields
 from os import PathLike
 from typing import Any, Mapping
 
 from .errors import LimitsError
+from .io import read_toml
 
 __all__ = ["Limits", "PAPER_RACETRACK_LIMITS"]
 
@@ -93,13 +93,7 @@ class Limits:
         LimitsError
             If the file cannot be read or parsed, or the values are invalid.
         """
-        try:
-            with open(file, "rb") as fh:
-                doc = tomllib.load(fh)
-        except OSError as exc:
-            raise LimitsError(f"cannot read limits file {str(file)!r}: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise LimitsError(f"limits file {str(file)!r} is not valid TOML: {exc}") from None
+        doc = read_toml(file, "limits", LimitsError)
         if table is not None:
             if table not in doc or not isinstance(doc[table], dict):
                 raise LimitsError(f"limits file {str(file)!r} has no table [{table}]")

@@ -60,7 +60,7 @@ import numpy as np
 
 from ...errors import MintrajError, TrackError
 from ...io import atomic_write
-from ...limits import Limits
+from ...limits import PAPER_RACETRACK_LIMITS, Limits
 from ...optimize.gates import Gate, Joint
 from ...optimize.receding import ChainBounds, ChainResult, optimize_chain
 from .corridor import CorridorSlacks
@@ -79,7 +79,7 @@ __all__ = [
 ]
 
 #: The limits of the paper's section 6.1.
-PAPER_LIMITS = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+PAPER_LIMITS = PAPER_RACETRACK_LIMITS
 
 #: The six (n_seg, n_free) combinations of Table 1, in the paper's order.
 TABLE_RUNS = ((1, 2), (1, 5), (2, 2), (2, 5), (3, 2), (3, 5))

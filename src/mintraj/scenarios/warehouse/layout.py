@@ -57,6 +57,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ...errors import LayoutError, LimitsError
+from ...io import read_toml
 from ...limits import Limits
 
 __all__ = [
@@ -605,13 +606,7 @@ def load_layout(file: str | PathLike[str]) -> Layout:
     LayoutError
         If the file cannot be read, is not TOML, or describes a bad layout.
     """
-    try:
-        with open(file, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise LayoutError(f"cannot read layout file {str(file)!r}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise LayoutError(f"layout file {str(file)!r} is not valid TOML: {exc}") from None
+    doc = read_toml(file, "layout", LayoutError)
     try:
         return layout_from_mapping(doc)
     except LayoutError as exc:
