@@ -106,24 +106,33 @@ def test_random_tight_chains_within_limits(path, lim, ds):
         traj = min_time_profile(path, lim, ds=ds)
     except GeometryError:
         assume(False)
-    except InfeasibleProfileError:
-        # Refusing is allowed (a known weakness of the end cone on a few of
-        # these paths, see _KNOWN_REFUSAL); returning a violating profile is not.
-        return
+    # A rest-to-rest motion exists on every such path (slow enough, every
+    # limit holds), so a refusal is a failure too.
     _assert_within(traj, lim)
 
 
-def test_known_refusal_is_an_error_not_a_violation():
-    """A feasible path on which the end cone currently fails at some steps
-    (found by the property test above): the profile is refused, or correct."""
+def test_former_refusal_end_cone():
+    """A path on which the end cone used to fail (found by the property test
+    above): the pass now recovers by lowering the limit curve locally."""
     path = Path.from_json(DATA / "refusal_endcone.json")
     for ds in (0.005, 0.01):
-        try:
-            traj = min_time_profile(path, _KNOWN_REFUSAL, ds=ds)
-        except InfeasibleProfileError as exc:
-            assert "end condition" in str(exc)
-            continue
-        _assert_within(traj, _KNOWN_REFUSAL)
+        _assert_within(min_time_profile(path, _KNOWN_REFUSAL, ds=ds), _KNOWN_REFUSAL)
+
+
+# Random chains (seeded survey of 60 chains x 3 limit sets) on which a pass
+# used to give up: the end cone stalled (48, 51) or the forward pass stalled
+# (18, 39, 52).
+@pytest.mark.parametrize("name,lim", [
+    ("refusal_chain48.json", WH_LOADED),
+    ("refusal_chain51.json", WH_UNLOADED),
+    ("refusal_chain51.json", WH_LOADED),
+    ("refusal_chain52.json", WH_LOADED),
+    ("refusal_chain18.json", WH_LOADED),
+    ("refusal_chain39.json", WH_LOADED),
+])
+def test_former_refusals_recover(name, lim):
+    path = Path.from_json(DATA / name)
+    _assert_within(min_time_profile(path, lim, ds=min(0.01, path.length / 300)), lim)
 
 
 _KNOWN_REFUSAL = Limits(v_max=1.7049022219498977, a_r_max=3.9058902989260886,

@@ -148,6 +148,23 @@ class Trajectory:
         self._source = _source
         self._cache: dict[str, np.ndarray] = {}
 
+    @classmethod
+    def _from_kernel(cls, path, t, s, v, a_t, limits) -> "Trajectory":
+        """A Trajectory from the profile kernels' knots (float64 arrays that
+        the kernels and the verification already hold to every invariant the
+        constructor checks): skips the checks, which cost as much as a
+        quarter of a thousand-sample profile."""
+        self = cls.__new__(cls)
+        for a in (t, s, v, a_t):
+            a.setflags(write=False)
+        self._path = path
+        self._geom = _geometry_of(path)
+        self._t, self._s, self._v, self._a = t, s, v, a_t
+        self.limits = limits
+        self._source = None
+        self._cache = {}
+        return self
+
     # ----------------------------------------------------------- basics
     @property
     def path(self):

@@ -55,6 +55,9 @@ class SampledPath:
         Sample index of every segment boundary, first and last included.
     path : Path
         The path that was sampled.
+    joint_dcurvature : numpy.ndarray, shape (n_segments + 1, 2), or None
+        dkappa/ds on the incoming and the outgoing side of every segment
+        boundary, 1/m^2 (at the two ends both columns hold the one value).
     """
 
     s: np.ndarray
@@ -65,6 +68,7 @@ class SampledPath:
     dcurvature: np.ndarray
     joint_indices: np.ndarray
     path: "Path"
+    joint_dcurvature: np.ndarray | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -206,6 +210,7 @@ class Path:
         s = np.empty(total)
         cols = [np.empty(total) for _ in range(5)]
         joints = np.empty(len(self._segments) + 1, dtype=np.int64)
+        joint_dk = np.empty((len(self._segments) + 1, 2))
         start = 0
         prev_dk_end = 0.0
         for i, (seg, n) in enumerate(zip(self._segments, counts)):
@@ -222,10 +227,14 @@ class Path:
                 if abs(prev_dk_end) > abs(dk_start):
                     cols[4][start] = prev_dk_end
                 cols[3][start] = 0.5 * (prev_curv_end + values[3][0])
+            joint_dk[i, 1] = values[4][0]
+            joint_dk[i + 1, 0] = values[4][-1]
             prev_dk_end = values[4][-1]
             prev_curv_end = values[3][-1]
             start += n
         joints[-1] = total - 1
+        joint_dk[0, 0] = joint_dk[0, 1]
+        joint_dk[-1, 1] = joint_dk[-1, 0]
         s[-1] = self.length
         x, y, heading, curvature, dcurvature = cols
         if not (np.all(np.isfinite(curvature)) and np.all(np.isfinite(dcurvature))):
@@ -233,9 +242,9 @@ class Path:
             raise GeometryError(
                 f"the path has a cusp (infinite curvature) at arc length {s[k]:.6g} m"
             )
-        for arr in (s, x, y, heading, curvature, dcurvature, joints):
+        for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk):
             arr.setflags(write=False)
-        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self)
+        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk)
 
     # ------------------------------------------------------------------ files
     def to_dict(self) -> dict:

@@ -46,6 +46,8 @@ ERR_STALL = 4  # speed fell to zero in the interior
 ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
+# Longest run of greedy steps between two braking tests (see greedy()).
+_LAZY_MAX = 16
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
 
@@ -688,7 +690,18 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     on_count = 0
     s_prev = -1.0
     stuck = 0
+    # Lazy braking tests: a step is committed untested while a later state
+    # of the same pass passes the test (that state's braking manoeuvre is
+    # then a safe continuation of every state before it).  A failing test
+    # rolls the pass back to the last tested state and repeats the steps
+    # one by one up to where it failed.
+    pending = 0
+    stride = 1
+    careful_to = -1
+    ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
     while i < n - 1:
+        if pending == 0:
+            ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
         if s <= s_prev:
             stuck += 1
             if stuck > 200:
@@ -804,8 +817,38 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:
-            ok = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                       s1, v1, a1, t + tau, i1, dummy)
+            if (pending + 1 < stride and i1 > careful_to and s1 < cone_s0
+                    and not (stop_on_envelope and on_count > 0)):
+                ok = True
+                pending += 1
+            else:
+                ok = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                           s1, v1, a1, t + tau, i1, dummy)
+                if ok:
+                    pending = 0
+                    if stride < _LAZY_MAX:
+                        stride *= 2
+                elif pending > 0:
+                    for q in range(ck_i + 1, i + 1):
+                        vs[q] = math.inf
+                    careful_to = i1
+                    s, v, a, t, i, m, on_count = ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on
+                    s_prev = -1.0
+                    pending = 0
+                    stride = 1
+                    continue
+                else:
+                    stride = 1
+        elif pending > 0:
+            # the end is never tested: the steps before it must be
+            for q in range(ck_i + 1, i + 1):
+                vs[q] = math.inf
+            careful_to = n
+            s, v, a, t, i, m, on_count = ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on
+            s_prev = -1.0
+            pending = 0
+            stride = 1
+            continue
         else:
             ok = True
         if ok:
@@ -1156,10 +1199,11 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         else:
             lo, hi = accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
             a_rev = hi
-        st, ot, os_, ov, oa, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty,
-                                                 0, lim_env, 0, v_end, a_rev, True)
+        st, ot, os_, ov, oa, vs, last_rev = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty,
+                                                        empty, 0, lim_env, 0, v_end, a_rev, True)
         if st != OK:
-            return ERR_END_CONE, empty, empty, empty, empty, n - 1
+            # the sample where the backward pass gave up, in driving order
+            return ERR_END_CONE, empty, empty, empty, empty, max(n - 1 - last_rev, 0)
         nc = ot.shape[0]
         T = ot[nc - 1]
         cs = np.empty(nc)

@@ -28,6 +28,7 @@ from ..limits import Limits
 from ..trajectory import Trajectory
 from . import _check as KC
 from . import _kernels as K
+from . import _samples as KS
 
 __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
 
@@ -92,24 +93,17 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
     n = s.shape[0]
     if n < 2 or kappa.shape != (n,) or dkappa.shape != (n,):
         raise GeometryError(f"a sampled path needs at least 2 samples, got {n}")
-    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(kappa)) and np.all(np.isfinite(dkappa))):
-        raise GeometryError("the sampled path has non-finite arc length or curvature")
-    steps = np.diff(s)
-    if np.any(steps <= 0.0):
-        k = int(np.argmax(steps <= 0.0))
-        raise GeometryError(f"arc length must increase strictly; sample {k + 1} at s = {s[k + 1]!r} m")
-    if s[-1] - s[0] <= 0.0:
-        raise GeometryError("the path has zero length")
-    # A curvature change not explained by dkappa/ds is a jump: a jerk-limited
-    # motion would have to stop there.
-    dk_max = np.maximum(np.abs(dkappa[1:]), np.abs(dkappa[:-1]))
-    jump = np.abs(np.diff(kappa)) - 2.0 * dk_max * steps
-    allowed = 1e-4 * np.maximum(1.0, np.abs(kappa[1:])) + 1e-3 * steps
-    bad = jump > allowed
-    if np.any(bad):
-        k = int(np.argmax(bad))
-        if k + 1 < bad.shape[0] and bad[k + 1]:
-            # a joint sample holding the mean curvature splits the jump in two
+    status, k = KS.check_samples(s, kappa, dkappa)
+    if status == KS.NOT_FINITE:
+        raise GeometryError(
+            f"the sampled path has a non-finite arc length or curvature at sample {k}"
+        )
+    if status == KS.NOT_INCREASING:
+        raise GeometryError(f"arc length must increase strictly; sample {k} at s = {s[k]!r} m")
+    if status in (KS.CURVATURE_JUMP, KS.CURVATURE_JUMP_SPLIT):
+        # A curvature change not explained by dkappa/ds: a jerk-limited
+        # motion would have to stop there.
+        if status == KS.CURVATURE_JUMP_SPLIT:
             k0, k1, where = k, k + 2, s[k + 1]
         else:
             k0, k1, where = k, k + 1, 0.5 * (s[k] + s[k + 1])
@@ -118,7 +112,8 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
             f"s = {where:.6g} m; jerk-limited motion would have to stop there (the path must "
             f"be curvature-continuous)"
         )
-    s = s - s[0]
+    if s[0] != 0.0:
+        s -= s[0]
     if split_joints:
         s, kappa, dkappa = _split_joints(sampled, s, kappa, dkappa)
     return sampled, s, kappa, dkappa
@@ -144,41 +139,36 @@ def _split_joints(sampled, s, kappa, dkappa):
     segs = getattr(geom, "segments", None)
     if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
         return s, kappa, dkappa
-    ends = {}
-
-    def end_values(q):
-        # (dkappa/ds at the start, at the end) of segment q; one evaluation
-        if q not in ends:
-            seg = segs[q]
-            if isinstance(seg, Line):
-                ends[q] = (0.0, 0.0)
-            else:
-                d = seg.evaluate(np.array([0.0, float(seg.length)]))[4]
-                ends[q] = (float(d[0]), float(d[1]))
-        return ends[q]
-
-    at, right, left = [], [], []
-    for q in range(1, len(segs)):
-        j = int(ji[q])
-        if j <= 0 or j >= s.shape[0] - 1 or s[j + 1] - s[j] <= 4.0 * _JOINT_EPS:
-            continue
-        dl = end_values(q - 1)[1]
-        dr = end_values(q)[0]
-        if abs(dl - dr) > 1e-9 * (1.0 + abs(dl) + abs(dr)):
-            at.append(j)
-            left.append(dl)
-            right.append(dr)
-    if not at:
+    joint_dk = getattr(sampled, "joint_dcurvature", None)
+    if joint_dk is None or joint_dk.shape != (len(segs) + 1, 2):
+        joint_dk = _joint_dcurvature(segs)
+    j = np.asarray(ji[1:-1], dtype=np.int64)
+    dl = joint_dk[1:-1, 0]
+    dr = joint_dk[1:-1, 1]
+    n = s.shape[0]
+    inside = (j > 0) & (j < n - 1)
+    j, dl, dr = j[inside], dl[inside], dr[inside]
+    split = (s[j + 1] - s[j] > 4.0 * _JOINT_EPS) & (
+        np.abs(dl - dr) > 1e-9 * (1.0 + np.abs(dl) + np.abs(dr)))
+    if not split.any():
         return s, kappa, dkappa
-    at = np.array(at)
-    dkappa = dkappa.copy()
-    dkappa[at] = left
-    pos = at + 1
-    s = np.insert(s, pos, s[at] + _JOINT_EPS)
-    # mean slope = mean of the two one-sided values: no Hermite bulge
-    kappa = np.insert(kappa, pos, kappa[at] + 0.5 * (np.array(left) + np.array(right)) * _JOINT_EPS)
-    dkappa = np.insert(dkappa, pos, right)
-    return s, kappa, dkappa
+    return KS.insert_after(s, kappa, dkappa, j[split], np.ascontiguousarray(dl[split]),
+                           np.ascontiguousarray(dr[split]), _JOINT_EPS)
+
+
+def _joint_dcurvature(segs):
+    """dkappa/ds on both sides of every segment boundary (see SampledPath)."""
+    out = np.empty((len(segs) + 1, 2))
+    for q, seg in enumerate(segs):
+        if isinstance(seg, Line):
+            d = (0.0, 0.0)
+        else:
+            d = seg.evaluate(np.array([0.0, float(seg.length)]))[4]
+        out[q, 1] = d[0]
+        out[q + 1, 0] = d[1]
+    out[0, 0] = out[0, 1]
+    out[-1, 1] = out[-1, 0]
+    return out
 
 
 def _check_limits(limits) -> Limits:
@@ -258,13 +248,27 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     vscale = np.ones(n)
     vlim = None
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
+    stuck = 0
     for it in range(_REPAIR_MAX):
-        ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale,
-                                    v_start, a_start, v_end, a_end)
+        st, last, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
+                                              vscale, v_start, a_start, v_end, a_end)
+        if st != K.OK:
+            if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
+                _raise_status(st, last, s, v_start, a_start, v_end, a_end)
+            # The pass could not follow the envelope through a dip (it
+            # stalled, or missed the end state): lower the limit curve
+            # around the place, more widely on every attempt, and retry.
+            stuck += 1
+            if vlim is None:
+                vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
+            _lower_around(s, vlim, vscale, last, stuck)
+            continue
         KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if not bad.any():
+            if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum()):
+                raise MintrajError("internal error: the speed profile has a non-finite knot")
             return _drop_short_pieces(ot, os_, ov, oa)
         if vlim is None:
             vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
@@ -321,15 +325,26 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
     np.minimum(vscale, new, out=vscale)
 
 
-def _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
-              v_end, a_end):
+# Failures of a pass that a locally lower limit curve can cure, and how
+# many such retries a profile gets (each widens and deepens the dent).
+_RECOVERABLE = (K.ERR_STALL, K.ERR_END_CONE, K.ERR_END)
+_RECOVER_MAX = 8
+_RECOVER_HALF_WIDTH = 0.15  # m, times the attempt number
+_RECOVER_FACTOR = 0.9  # speed factor, to the power of the attempt number
+
+
+def _lower_around(s, vlim, vscale, k, attempt):
+    """Lower the limit curve around sample k (the place a pass gave up)."""
+    half = _RECOVER_HALF_WIDTH * attempt
+    lo = np.searchsorted(s, s[k] - half)
+    hi = np.searchsorted(s, s[k] + half, side="right")
+    np.minimum(vscale[lo:hi], _RECOVER_FACTOR ** attempt, out=vscale[lo:hi])
+
+
+def _raise_status(st, last, s, v_start, a_start, v_end, a_end):
+    """The error for a failed pass (status codes of _kernels)."""
     n = s.shape[0]
     L = float(s[-1])
-    st, ot, os_, ov, oa, last = K.profile_knots(
-        s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
-        v_end is not None, 0.0 if v_end is None else v_end,
-        a_end is not None, 0.0 if a_end is None else a_end,
-    )
     if st == K.ERR_V_START:
         raise InfeasibleProfileError(
             f"v_start = {v_start!r} m/s cannot be braked down in time for the end condition "
@@ -361,8 +376,20 @@ def _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale, v_start, a
             f"the speed falls to zero at s = {s[min(last, n - 1)]:.6g} m; the limits cannot "
             f"be kept beyond it"
         )
+    raise MintrajError(f"internal error: speed profile status {st}")
+
+
+def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
+              v_end, a_end):
+    """One run of the kernels; returns (status, last sample, t, s, v, a)."""
+    L = float(s[-1])
+    st, ot, os_, ov, oa, last = K.profile_knots(
+        s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
+        v_end is not None, 0.0 if v_end is None else v_end,
+        a_end is not None, 0.0 if a_end is None else a_end,
+    )
     if st != K.OK:
-        raise MintrajError(f"internal error: speed profile status {st}")
+        return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
     # drop knots closer than rounding in time
     keep = np.empty(ot.shape[0], dtype=bool)
     keep[0] = True
@@ -379,7 +406,7 @@ def _one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale, v_start, a
         ov[-1] = v_end
         if a_end is not None:
             oa[-1] = a_end
-    return ot, os_, ov, oa
+    return st, last, ot, os_, ov, oa
 
 
 def min_time_profile(
@@ -467,7 +494,7 @@ def min_time_profile(
         return solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
                                  v_end=v_end, a_end=a_end)
     t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end)
-    return Trajectory(sampled, t, s_k, v, a, lim)
+    return Trajectory._from_kernel(sampled, t, s_k, v, a, lim)
 
 
 def travel_time(path, limits: Limits, **kwargs) -> float:
