@@ -111,6 +111,33 @@ def test_sample_curvature_matches_segments_and_dkappa_takes_larger_side():
     assert abs(sp.dcurvature[j]) > 0
 
 
+def test_joint_dcurvature_holds_both_sides():
+    path = demo_path()
+    sp = path.sample(0.05)
+    for q, seg in enumerate(path.segments):
+        d = seg.evaluate(np.array([0.0, seg.length]))[4]
+        assert sp.joint_dcurvature[q, 1] == pytest.approx(d[0], abs=1e-12)
+        assert sp.joint_dcurvature[q + 1, 0] == pytest.approx(d[1], abs=1e-12)
+
+
+def test_line_ds_samples_lines_coarser_but_never_curves():
+    path = demo_path()
+    fine = path.sample(0.005)
+    coarse = path.sample(0.005, line_ds=0.05)
+    for q, seg in enumerate(path.segments):
+        n_fine = np.diff(fine.joint_indices)[q]
+        n_coarse = np.diff(coarse.joint_indices)[q]
+        if isinstance(seg, Line):
+            assert n_coarse == min(n_fine, max(50, math.ceil(seg.length / 0.05 - 1e-9)))
+        else:
+            assert n_coarse == n_fine
+    # curve samples are the same points
+    x, y, *_ = path.evaluate(coarse.s)
+    np.testing.assert_allclose(coarse.x, x, atol=1e-9)
+    with pytest.raises(GeometryError, match=r"line_ds must be a number >= ds = 0\.005 m, got 0\.001"):
+        path.sample(0.005, line_ds=0.001)
+
+
 def test_demo_path_headings_and_curvature_sign():
     sp = demo_path().sample(0.01)
     assert sp.curvature.max() > 0.5 and sp.curvature.min() < -0.5

@@ -180,7 +180,7 @@ class Path:
                 dst[mask] = src
         return tuple(out)
 
-    def sample(self, ds: float) -> SampledPath:
+    def sample(self, ds: float, *, line_ds: float | None = None) -> SampledPath:
         """Sample the path at (nearly) uniform arc-length steps.
 
         Each segment of length L is split into ``ceil(L / ds)`` equal steps,
@@ -190,17 +190,30 @@ class Path:
         ----------
         ds : float
             Largest arc-length step, m (> 0).
+        line_ds : float, optional
+            Largest step on straight lines, m (>= `ds`; a line is still split
+            into at least 50 steps, or ``ceil(L / ds)`` if fewer).  Their
+            curvature is zero everywhere, so finer samples add nothing to a
+            speed profile but its cost.  Default: `ds`.
 
         Returns
         -------
         SampledPath
         """
+
         if isinstance(ds, bool) or not isinstance(ds, (int, float, np.floating, np.integer)):
             raise GeometryError(f"sampling step ds must be a number, got {ds!r}")
         ds = float(ds)
         if not math.isfinite(ds) or ds <= 0.0:
             raise GeometryError(f"sampling step ds must be finite and > 0, got {ds!r} m")
         counts = [max(1, math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
+        if line_ds is not None:
+            if (isinstance(line_ds, bool) or not isinstance(line_ds, (int, float, np.floating))
+                    or not math.isfinite(line_ds) or line_ds < ds):
+                raise GeometryError(f"line_ds must be a number >= ds = {ds!r} m, got {line_ds!r}")
+            counts = [min(c, max(50, math.ceil(seg.length / line_ds - 1e-9)))
+                      if isinstance(seg, Line) else c
+                      for c, seg in zip(counts, self._segments)]
         total = sum(counts) + 1
         if total > MAX_SAMPLES:
             raise GeometryError(

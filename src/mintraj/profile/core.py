@@ -41,17 +41,31 @@ _ENV_TOL = 1e-9
 _ENV_ACC = 1.0 - 2e-4
 _ENV_JERK = 1.0 - 1e-3
 
-# Default sampling: steps of at most 5 mm and at least 1000 steps.
+# Default sampling: steps of at most 5 mm and at least 1000 steps.  On
+# straight lines the cost grows with the samples a braking test spans while
+# the curvature needs none, so they get steps of up to 2 cm and a tenth of
+# v_max a_t_max / j_t_max (finer than the motion's own length scale, so the
+# greedy's switches lose nothing: on 600 random lines the durations against
+# Ruckig are the same as with 5 mm steps), and at least 50 steps a line.
 _DEFAULT_MAX_DS = 0.005
 _DEFAULT_MIN_STEPS = 1000
+_DEFAULT_LINE_DS = 0.02
+
+
+def _default_line_ds(lim: Limits) -> float:
+    return min(_DEFAULT_LINE_DS, 0.1 * lim.v_max * lim.a_t_max / lim.j_t_max)
 
 
 def _default_ds(length: float) -> float:
     return min(_DEFAULT_MAX_DS, length / _DEFAULT_MIN_STEPS)
 
 
-def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True):
+def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True,
+                   line_ds: float | None = None):
     """Sample a path (or accept a SampledPath) and validate its arrays.
+
+    With the default `ds`, straight lines are sampled with steps of up to
+    `line_ds` (m; default: like the curves).
 
     With `split_joints`, a joint where dkappa/ds jumps gets an extra sample
     1 um after it so that both one-sided values are present (the jerk
@@ -75,7 +89,9 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
             raise GeometryError(f"the path has zero length ({length!r} m)")
         if ds is None:
             ds = _default_ds(length)
-        sampled = path.sample(ds)
+            sampled = path.sample(ds, line_ds=None if line_ds is None else max(ds, line_ds))
+        else:
+            sampled = path.sample(ds)
     else:
         sampled = path
         if ds is not None:
@@ -442,7 +458,9 @@ def min_time_profile(
         `v_end` lets the final acceleration be anything down to the hardest
         braking the limits allow.
     ds : float, optional
-        Sampling step of a Path, m.  Default: ``min(0.005, length/1000)``.
+        Sampling step of a Path, m.  Default: ``min(0.005, length/1000)``,
+        with longer steps on straight lines (up to 2 cm and a tenth of
+        ``v_max a_t_max / j_t_max``, at least 50 steps a line).
     method : {"fast", "nlp"}
         ``"fast"``: the compiled two-step algorithm (about a millisecond per
         thousand samples).  ``"nlp"``: the CasADi/IPOPT reference solver
@@ -475,7 +493,7 @@ def min_time_profile(
         raise InfeasibleProfileError(
             f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
         )
-    sampled, s, kappa, dkappa = sampled_arrays(path, ds)
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim))
     _check_speed("v_start", v_start, float(kappa[0]), lim)
     _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
     if v_start == 0.0 and a_start < 0.0:
