@@ -119,9 +119,9 @@ def test_former_refusal_end_cone():
         _assert_within(min_time_profile(path, _KNOWN_REFUSAL, ds=ds), _KNOWN_REFUSAL)
 
 
-# Random chains (seeded survey of 60 chains x 3 limit sets) on which a pass
-# used to give up: the end cone stalled (48, 51) or the forward pass stalled
-# (18, 39, 52).
+# Random chains (seeded survey of 60 chains x 3 limit sets at ds = L/300)
+# on which a pass used to give up: the end cone stalled (48, 51) or the
+# forward pass stalled (18, 39, 52).  Checked at the default sampling.
 @pytest.mark.parametrize("name,lim", [
     ("refusal_chain48.json", WH_LOADED),
     ("refusal_chain51.json", WH_UNLOADED),
@@ -132,7 +132,7 @@ def test_former_refusal_end_cone():
 ])
 def test_former_refusals_recover(name, lim):
     path = Path.from_json(DATA / name)
-    _assert_within(min_time_profile(path, lim, ds=min(0.01, path.length / 300)), lim)
+    _assert_within(min_time_profile(path, lim), lim)
 
 
 _KNOWN_REFUSAL = Limits(v_max=1.7049022219498977, a_r_max=3.9058902989260886,

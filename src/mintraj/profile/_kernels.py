@@ -817,8 +817,16 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:
-            if (pending + 1 < stride and i1 > careful_to and s1 < cone_s0
-                    and not (stop_on_envelope and on_count > 0)):
+            lazy = (pending + 1 < stride and i1 > careful_to and s1 < cone_s0
+                    and not (stop_on_envelope and on_count > 0))
+            if lazy:
+                # the checks the braking test makes at its very first state
+                ve1 = _env_v(S, wE, i1, s1) * (1.0 + tol) + 1e-12
+                k1 = _kappa_at(S, kappa, dkappa, i1, s1)
+                dk1 = _dkappa_at(S, kappa, dkappa, i1, s1)
+                _, ahi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
+                lazy = v1 <= ve1 and a1 <= ahi1
+            if lazy:
                 ok = True
                 pending += 1
             else:

@@ -344,17 +344,23 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
 # Failures of a pass that a locally lower limit curve can cure, and how
 # many such retries a profile gets (each widens and deepens the dent).
 _RECOVERABLE = (K.ERR_STALL, K.ERR_END_CONE, K.ERR_END)
-_RECOVER_MAX = 8
+_RECOVER_MAX = 12
+_RECOVER_LOCAL = 4
+_RECOVER_GLOBAL = 0.97
 _RECOVER_HALF_WIDTH = 0.15  # m, times the attempt number
 _RECOVER_FACTOR = 0.9  # speed factor, to the power of the attempt number
 
 
 def _lower_around(s, vlim, vscale, k, attempt):
-    """Lower the limit curve around sample k (the place a pass gave up)."""
+    """Lower the limit curve around sample k (the place a pass gave up);
+    from the _RECOVER_LOCAL-th attempt on, a little everywhere too (the
+    trouble may come from how fast the pass arrives, far upstream)."""
     half = _RECOVER_HALF_WIDTH * attempt
     lo = np.searchsorted(s, s[k] - half)
     hi = np.searchsorted(s, s[k] + half, side="right")
     np.minimum(vscale[lo:hi], _RECOVER_FACTOR ** attempt, out=vscale[lo:hi])
+    if attempt > _RECOVER_LOCAL:
+        vscale *= _RECOVER_GLOBAL
 
 
 def _raise_status(st, last, s, v_start, a_start, v_end, a_end):
