@@ -48,6 +48,9 @@ ERR_STUCK = 5  # no progress (numerical trouble)
 _BISECT = 48
 # Longest run of greedy steps between two braking tests (see greedy()).
 _LAZY_MAX = 16
+# Iterations without progress before the greedy stops switching and follows
+# the boundary of the safe set with a constant input (see greedy()).
+_ZENO = 8
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
 
@@ -699,7 +702,16 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     stride = 1
     careful_to = -1
     ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
+    zeno = 0
+    s_iter = -1.0
     while i < n - 1:
+        # Iterations that advance by rounding only (a switch found at the
+        # boundary of the safe set, again and again): see below.
+        if 0.0 <= s - s_iter < 1e-10:
+            zeno += 1
+        else:
+            zeno = 0
+        s_iter = s
         if pending == 0:
             ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
         if s <= s_prev:
@@ -915,7 +927,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 side = 1
             if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
                 break
-        if tl <= 1e-9 * tau and reached:
+        if (tl <= 1e-9 * tau or zeno >= _ZENO) and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
             ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
