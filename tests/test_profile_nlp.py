@@ -357,6 +357,7 @@ def test_missing_casadi_gives_install_hint(monkeypatch):
 FAST_CASES = [
     ("demo", "paper"),
     ("demo", "unloaded"),
+    ("demo", "loaded"),
     ("chain", "paper"),
     ("sharp", "paper"),
     ("hairpin", "paper"),

@@ -143,11 +143,37 @@ def input_bounds(v, a, k, dk, j_r, j_t):
     return c - JT, c + JT
 
 
+# Limit curve: share of the steady-state tangential jerk v^3 kappa^2 <= j_T,max,
+# and share of the (already reserved) radial jerk that the acceleration window
+# of accel_bounds must leave open at the limit speed.
+_LC_JT = 0.965
+_LC_JR = 0.95
+
+
 @njit(cache=True, error_model="numpy")
-def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
-    """Speed limit from v_max, the radial acceleration and steady-state jerk."""
+def _window_gap(v, k, dk, a_t, a_r, jr):
+    """> 0 when no tangential acceleration keeps |j_R| <= jr at speed v:
+    v^3 |dk| - jr - 3 v |k| A(v), A the acceleration-ellipse bound."""
+    r = v * v * k / a_r
+    A = a_t * math.sqrt(1.0 - r * r) if r < 1.0 else 0.0
+    return v * v * v * dk - jr - 3.0 * v * k * A
+
+
+@njit(cache=True, error_model="numpy")
+def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t):
+    """Speed limit from v_max, the radial acceleration and the jerk.
+
+    Tangential jerk: holding a speed needs u = v^3 kappa^2, kept a share
+    _LC_JT of the limit (near a speed minimum u > 0 helps, elsewhere the
+    margin is needed to change speed).  Radial jerk j_R = 3 v a kappa +
+    v^3 dkappa/ds: some tangential acceleration a must keep it within the
+    limit; decelerating into a curve (and accelerating out of it) cancels
+    the v^3 dkappa/ds term, so only the existence of such an a is required,
+    not |v^3 dkappa/ds| <= j_R,max at constant speed.
+    """
     n = kappa.shape[0]
     out = np.empty(n)
+    jr = 0.95 * _LC_JR * j_r
     for i in range(n):
         v = v_max
         k = abs(kappa[i])
@@ -155,13 +181,23 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t):
             va = math.sqrt(a_r / k)
             if va < v:
                 v = va
-        q = (dkappa[i] / j_r) ** 2 + (kappa[i] * kappa[i] / j_t) ** 2
-        if q > 0.0:
-            # Holding a constant speed still needs |j_T| = v^3 k^2 and
-            # |j_R| = v^3 |dk|; leave 10 % of the ellipse to change speed.
-            vj = 0.965 * q ** (-1.0 / 6.0)
-            if vj < v:
-                v = vj
+            vk = _LC_JT * (j_t / (k * k)) ** (1.0 / 3.0)
+            if vk < v:
+                v = vk
+        dk = abs(dkappa[i])
+        if dk > 0.0 and _window_gap(v, k, dk, a_t, a_r, jr) > 0.0:
+            # g(0) = -jr < 0 < g(v): bisect for the largest admissible speed
+            lo = 0.0
+            hi = v
+            for _b in range(40):
+                mid = 0.5 * (lo + hi)
+                if _window_gap(mid, k, dk, a_t, a_r, jr) > 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+                if hi - lo <= 1e-9 * hi:
+                    break
+            v = lo
         out[i] = v
     return out
 
@@ -171,6 +207,12 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
 
     w_end < 0 leaves the end free.  Returns w at the samples.
+
+    The acceleration window of accel_bounds may exclude a = 0 where the
+    radial jerk's v^3 dkappa/ds term must be cancelled (decelerate into a
+    tightening curve, accelerate out of an opening one); the passes keep
+    that sign instead of clamping to a = 0, so the envelope carries the
+    forced slopes the jerk step then follows.
     """
     n = S.shape[0]
     w = np.empty(n)
@@ -181,13 +223,11 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     for i in range(n - 1):
         ds = S[i + 1] - S[i]
         lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
-        if hi < 0.0:
-            hi = 0.0
-        wt = w[i] + 2.0 * hi * ds
+        wt = max(w[i] + 2.0 * hi * ds, 0.0)
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         if hi2 < hi:
-            hi = max(hi2, 0.0)
-        wt = w[i] + 2.0 * hi * ds
+            hi = hi2
+        wt = max(w[i] + 2.0 * hi * ds, 0.0)
         if wt < w[i + 1]:
             w[i + 1] = wt
     if w_end >= 0.0 and w_end < w[n - 1]:
@@ -195,13 +235,11 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     for i in range(n - 1, 0, -1):
         ds = S[i] - S[i - 1]
         lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
-        if lo > 0.0:
-            lo = 0.0
-        wt = w[i] - 2.0 * lo * ds
+        wt = max(w[i] - 2.0 * lo * ds, 0.0)
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i - 1], dkappa[i - 1], a_t, a_r, j_r)
         if lo2 > lo:
-            lo = min(lo2, 0.0)
-        wt = w[i] - 2.0 * lo * ds
+            lo = lo2
+        wt = max(w[i] - 2.0 * lo * ds, 0.0)
         if wt < w[i - 1]:
             w[i - 1] = wt
     return w
@@ -752,6 +790,11 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             tau = time_for_distance(v, a, u, d)
             if tau < 0.0:
                 return ERR_STALL, m, i
+        elif lo1 > u and lo1 < uhi:
+            u = lo1
+            tau = time_for_distance(v, a, u, d)
+            if tau < 0.0:
+                return ERR_STALL, m, i
         reached = True
         # acceleration ceiling
         _, v1, a1 = _advance(v, a, u, tau)
@@ -1094,7 +1137,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     L = S[n - 1]
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
-    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t)
     for q in range(n):
         vlim[q] *= vscale[q]
     # The boundary speeds passed the hard checks; the steady-jerk part of the
