@@ -223,9 +223,11 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     for i in range(n - 1):
         ds = S[i + 1] - S[i]
         lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
-        wt = max(w[i] + 2.0 * hi * ds, 0.0)
+        # the bound ahead at a speed the limit curve admits there (above it
+        # the radial-jerk window may be empty)
+        wt = min(max(w[i] + 2.0 * hi * ds, 0.0), w[i + 1])
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
-        if hi2 < hi:
+        if hi2 < hi and hi2 >= lo2:
             hi = hi2
         wt = max(w[i] + 2.0 * hi * ds, 0.0)
         if wt < w[i + 1]:
@@ -235,9 +237,9 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     for i in range(n - 1, 0, -1):
         ds = S[i] - S[i - 1]
         lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
-        wt = max(w[i] - 2.0 * lo * ds, 0.0)
+        wt = min(max(w[i] - 2.0 * lo * ds, 0.0), w[i - 1])
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i - 1], dkappa[i - 1], a_t, a_r, j_r)
-        if lo2 > lo:
+        if lo2 > lo and lo2 <= hi2:
             lo = lo2
         wt = max(w[i] - 2.0 * lo * ds, 0.0)
         if wt < w[i - 1]:
