@@ -370,10 +370,18 @@ def _time_for_distance_robust(v, a, u, d):
 
 # ----------------------------------------------------------------- envelope
 @njit(cache=True, error_model="numpy")
-def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
+def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     """At every sample: the largest acceleration from which a state on the
     envelope can still bend down fast enough to stay under it later
-    (linear between samples, so the threshold is continuous in s)."""
+    (linear between samples, so the threshold is continuous in s).
+
+    The acceleration ceiling at the envelope speed (where the radial-jerk
+    window closes from above it can fall faster than the jerk lets a
+    follow) enters the same backward recursion: a state at the threshold
+    gets under every ceiling ahead in time.  The ceiling is taken at the
+    envelope speed; below the envelope it usually lies higher (a heuristic
+    for where to start braking; the limits themselves are checked by the
+    braking test and the verification pass)."""
     n = S.shape[0]
     aF = np.empty(n)
     aE = np.empty(n)
@@ -392,6 +400,9 @@ def follow_threshold(S, kappa, dkappa, wE, j_r, j_t):
         tau = ds / vm if vm > 1e-9 else 1e9
         nxt = aF[i + 1] + jb * tau
         aF[i] = aE[i] if aE[i] < nxt else nxt
+        _, ahi = accel_bounds(math.sqrt(wE[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        if ahi < aF[i]:
+            aF[i] = ahi
     return aF
 
 
@@ -1108,7 +1119,7 @@ ERR_END_CONE = 8  # the end state cannot be reached backwards
 @njit(cache=True, error_model="numpy")
 def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop):
     n = S.shape[0]
-    aF = follow_threshold(S, kappa, dkappa, wE, lim[2], lim[3])
+    aF = follow_threshold(S, kappa, dkappa, wE, lim[0], lim[1], lim[2], lim[3])
     cap = 4 * n + 64
     while True:
         ot = np.empty(cap)
