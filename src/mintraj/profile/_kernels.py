@@ -48,6 +48,11 @@ ERR_STUCK = 5  # no progress (numerical trouble)
 _BISECT = 48
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
+# A minimum of U below the limit curve gets a cone when d(a_env)/dt across
+# +-_CONE_REACH samples exceeds _CONE_SHARP j_T,max (smooth minima the
+# greedy follows by itself are left alone: each cone costs two short passes).
+_CONE_REACH = 3
+_CONE_SHARP = 0.25
 
 
 @njit(cache=True, error_model="numpy")
@@ -1177,12 +1182,23 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         DKr[q] = dkappa[n - 1 - q]
     wE = U.copy()
     wr = np.empty(n)
-    # cones from the minima of U where it touches the limit curve, last first
+    # Cones from the minima of U, last first: where U touches the limit
+    # curve, and where its slope turns from falling to rising faster than
+    # the jerk can turn the acceleration (e.g. after a curvature peak whose
+    # radial jerk forces a > 0, a minimum step 1 makes below the curve).
     for c in range(n - 2, 0, -1):
-        if not (U[c] < U[c - 1] and U[c] <= U[c + 1]
-                and U[c] >= vlim[c] * vlim[c] * (1.0 - 1e-9)):
+        if not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
             continue
         vc = math.sqrt(U[c])
+        if U[c] < vlim[c] * vlim[c] * (1.0 - 1e-9):
+            l_ = c - _CONE_REACH if c - _CONE_REACH > 0 else 1
+            h_ = c + _CONE_REACH if c + _CONE_REACH < n - 1 else n - 2
+            if h_ <= l_:
+                continue
+            a_l = (U[l_ + 1] - U[l_ - 1]) / (2.0 * (S[l_ + 1] - S[l_ - 1]))
+            a_h = (U[h_ + 1] - U[h_ - 1]) / (2.0 * (S[h_ + 1] - S[h_ - 1]))
+            if (a_h - a_l) / (S[h_] - S[l_]) * vc < _CONE_SHARP * j_t:
+                continue
         for q in range(n):
             wr[q] = wE[n - 1 - q]
         st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
