@@ -276,7 +276,8 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             # around the place, more widely on every attempt, and retry.
             stuck += 1
             if vlim is None:
-                vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
+                vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3],
+                                     lim_env[0])
             _lower_around(s, vlim, vscale, last, stuck)
             continue
         KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
