@@ -160,6 +160,7 @@ def optimize_chain(
     initial: tuple[Sequence[Joint], Sequence[float], Sequence[float]] | None = None,
     verify: Callable[[int, object], float] | None = None,
     lookahead: bool = False,
+    search_repairs: int | None = 0,
 ) -> ChainResult:
     """Optimise a chain of construction Beziers through `gates` in a receding horizon.
 
@@ -207,6 +208,12 @@ def optimize_chain(
         CorridorSlacks: the clearance of its first chunk), so that the
         window's end joint leaves the next segment room to start inside.
         Windows that end at the last gate have nothing to append.
+    search_repairs : int or None
+        Objective of the window searches (see
+        :class:`mintraj.optimize.travel_time.TravelTimeProblem`): the
+        unverified first pass of the profile (0, default), after at most k
+        repairs (k), or the verified profile (None).  Each window's result
+        is timed with the verified profile either way.
     initial : (joints, d1, d5), optional
         Start the search from this chain instead of the heuristic (the joints
         are used when ``n_free == 5``; the first joint must equal `start`).
@@ -317,6 +324,7 @@ def optimize_chain(
                 v_end=None,
                 a_end=None,
                 ds=ds,
+                search_repairs=search_repairs,
             )
             res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps,
                                        ftol=ftol)

@@ -10,6 +10,11 @@ Evaluations whose path cannot be built or timed (GeometryError,
 InfeasibleProfileError) return a large travel time and negative slacks rather
 than stopping the search; the best *feasible* point ever evaluated is
 returned, so the result is never worse than a feasible start.
+
+By default the search times candidates with the cheap, unverified
+:func:`mintraj.profile.search.search_travel_time` (the kernels' first pass);
+the returned point is then timed again with the verified
+:func:`mintraj.min_time_profile`, and its verified time is the one reported.
 """
 
 from __future__ import annotations
@@ -55,7 +60,14 @@ class TravelTimeProblem:
         Arc-length step of the speed profile during the search, m.
     time_of : callable, optional
         ``time_of(trajectory, path) -> float``: the quantity minimised, s;
-        default the trajectory's duration.
+        default the trajectory's duration.  Needs the verified profile (so
+        `search_repairs` is ignored when it is given).
+    search_repairs : int or None
+        Objective of the search: None times every candidate with the
+        verified :func:`mintraj.min_time_profile`; an integer k >= 0 uses
+        :func:`mintraj.profile.search.search_travel_time` with at most k
+        repairs (0: the first pass, several times cheaper on awkward paths).
+        The result is timed with the verified profile either way.
     """
 
     build: Callable[[np.ndarray], Any]
@@ -68,6 +80,7 @@ class TravelTimeProblem:
     a_end: float | None = None
     ds: float = 0.03
     time_of: Callable[[Any, Any], float] | None = None
+    search_repairs: int | None = 0
 
 
 @dataclass
@@ -80,7 +93,8 @@ class TravelTimeResult:
         Best feasible parameters found (the start when none was feasible:
         then `feasible` is False and `x` is the least infeasible point).
     time : float
-        Travel time at `x`, s.
+        Travel time at `x`, s, of the verified profile (unless `verified`
+        is False: then the search objective's).
     feasible : bool
         Whether every slack at `x` is >= 0.
     n_eval : int
@@ -91,6 +105,14 @@ class TravelTimeResult:
         The scipy optimiser's message.
     runtime_s : float
         Wall time, s.
+    worst_slack : float
+        Smallest slack at `x`.
+    failures : dict
+        Exception name -> number of candidate evaluations that raised it.
+    time_search : float
+        The search objective at `x`, s (equal to `time` without a search objective).
+    verified : bool
+        Whether `time` is the verified profile's.
     """
 
     x: np.ndarray
@@ -102,6 +124,8 @@ class TravelTimeResult:
     runtime_s: float
     worst_slack: float = 0.0
     failures: dict = field(default_factory=dict)
+    time_search: float = math.nan
+    verified: bool = True
 
 
 class _Evaluator:
@@ -117,6 +141,9 @@ class _Evaluator:
         self.least_bad = -math.inf
         self.n_eval = 0
         self.failures: dict[str, int] = {}
+        # (search time, x) of every feasible evaluation, for the final verification
+        self.feasible: list[tuple[float, np.ndarray]] = []
+        self.search = problem.search_repairs is not None and problem.time_of is None
 
     def __call__(self, x: np.ndarray) -> tuple[float, np.ndarray]:
         key = np.asarray(x, dtype=np.float64).tobytes()
@@ -125,22 +152,11 @@ class _Evaluator:
             return hit
         self.n_eval += 1
         p = self.p
-        from ..profile import min_time_profile
-
         m = p.n_slacks
         try:
             path = p.build(np.asarray(x, dtype=np.float64))
             sl = np.asarray(p.slacks(path, x), dtype=np.float64) if p.slacks else np.zeros(0)
-            traj = min_time_profile(
-                path,
-                p.limits,
-                v_start=p.v_start,
-                a_start=p.a_start,
-                v_end=p.v_end,
-                a_end=p.a_end,
-                ds=p.ds,
-            )
-            t = float(p.time_of(traj, path)) if p.time_of else float(traj.duration)
+            t = self.time(path, search=self.search)
             if not math.isfinite(t):
                 raise InfeasibleProfileError("travel time is not finite")
         except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
@@ -151,15 +167,48 @@ class _Evaluator:
             t = self.penalty_time
             sl = np.full(m, -1.0)
         worst = float(sl.min()) if sl.size else 0.0
-        if t < self.penalty_time and worst >= 0.0 and t < self.best_t:
-            self.best_t = t
-            self.best_x = np.array(x, dtype=np.float64)
+        if t < self.penalty_time and worst >= 0.0:
+            self.feasible.append((t, np.array(x, dtype=np.float64)))
+            if t < self.best_t:
+                self.best_t = t
+                self.best_x = self.feasible[-1][1]
         if t < self.penalty_time and worst > self.least_bad:
             self.least_bad = worst
             self.least_bad_x = np.array(x, dtype=np.float64)
         out = (t, sl)
         self.cache[key] = out
         return out
+
+    def time(self, path, search: bool) -> float:
+        """Travel time of `path`, s: the search objective or the verified profile's."""
+        p = self.p
+        kw = dict(v_start=p.v_start, a_start=p.a_start, v_end=p.v_end, a_end=p.a_end, ds=p.ds)
+        if search:
+            from ..profile.search import search_travel_time
+
+            return float(search_travel_time(path, p.limits, repairs=p.search_repairs, **kw))
+        from ..profile import min_time_profile
+
+        traj = min_time_profile(path, p.limits, **kw)
+        return float(p.time_of(traj, path)) if p.time_of else float(traj.duration)
+
+    def verified_best(self, first: int, n_try: int) -> tuple[np.ndarray, float, float] | None:
+        """Of the feasible points ranked `first` .. `first + n_try - 1` by search
+        time, the one with the shortest verified travel time: (x, verified
+        time, search time), or None when none of them can be timed by the
+        verified profile."""
+        best = None
+        for t_s, x in sorted(self.feasible, key=lambda e: e[0])[first:first + n_try]:
+            try:
+                t_v = self.time(self.p.build(x), search=False)
+            except (MintrajError, FloatingPointError, ZeroDivisionError,
+                    np.linalg.LinAlgError) as exc:
+                self.failures["verify:" + type(exc).__name__] = (
+                    self.failures.get("verify:" + type(exc).__name__, 0) + 1)
+                continue
+            if math.isfinite(t_v) and (best is None or t_v < best[1]):
+                best = (x, t_v, t_s)
+        return best
 
 
 def minimize_travel_time(
@@ -171,6 +220,7 @@ def minimize_travel_time(
     ftol: float = 1e-5,
     eps: float = 2e-3,
     penalty_time: float | None = None,
+    n_verify: int = 3,
 ) -> TravelTimeResult:
     """Minimise the travel time over a box of parameters, subject to slacks >= 0.
 
@@ -191,6 +241,12 @@ def minimize_travel_time(
     penalty_time : float, optional
         Travel time reported for evaluations that fail, s; default ten times
         the start's travel time plus 100 s.
+    n_verify : int
+        With a search objective: how many of the best feasible points (by
+        search time) are timed with the verified profile; the fastest of
+        them is returned.  If none of them can be verified, ten more are
+        tried; failing that the best point is returned with
+        ``verified=False``.
 
     Returns
     -------
@@ -238,6 +294,15 @@ def minimize_travel_time(
         x = ev.least_bad_x if ev.least_bad_x is not None else x0
         feasible = False
     t, sl = ev(x)
+    t_search, verified = t, not ev.search
+    if ev.search and feasible:
+        got = ev.verified_best(0, max(1, n_verify))
+        if got is None:
+            got = ev.verified_best(max(1, n_verify), 10)
+        if got is not None:
+            x, t, t_search = got
+            sl = ev(x)[1]
+            verified = True
     return TravelTimeResult(
         x=x,
         time=t,
@@ -248,4 +313,6 @@ def minimize_travel_time(
         runtime_s=time.perf_counter() - t0,
         worst_slack=float(sl.min()) if sl.size else 0.0,
         failures=dict(ev.failures),
+        time_search=t_search,
+        verified=verified,
     )

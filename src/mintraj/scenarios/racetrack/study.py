@@ -224,6 +224,7 @@ def run_racetrack(
     lookahead: bool = True,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
+    search_repairs: int | None = 0,
 ) -> RacetrackResult:
     """Optimise a minimum-time path through a track (paper section 6.1).
 
@@ -256,6 +257,11 @@ def run_racetrack(
         Speed at the end of the final profile, m/s (0: stop; None: free).
     progress : callable, optional
         ``progress(segments_done, n_segments, window_time_s)``.
+    search_repairs : int or None
+        Objective of the window searches: the unverified first pass of the
+        speed profile (0, default: cheap), after at most k repairs, or the
+        verified profile (None).  Only the search uses it; the windows'
+        results and the final path are timed with the verified profile.
 
     Returns
     -------
@@ -302,6 +308,7 @@ def run_racetrack(
         lookahead=lookahead,
         progress=progress,
         verify=slacks.verify,
+        search_repairs=search_repairs,
     )
     path = Path(chain.segments, check=True)
     traj, final_settings = _final_profile(min_time_profile, path, limits, v_end, ds_final)

@@ -1,0 +1,142 @@
+"""A cheap travel-time estimate for optimisers (not a verified profile).
+
+:func:`mintraj.profile.travel_time` returns the duration of a profile that is
+verified exactly and repaired until it keeps every limit (see
+:mod:`mintraj.profile.core`).  On the awkward candidate paths an optimiser
+tries, that verification-repair loop runs the kernels up to 40 times; an
+optimiser needs only a travel time that ranks candidates correctly.
+:func:`search_travel_time` therefore returns the duration of the kernels'
+*first* pass (optionally after a few repairs), without the guarantee.
+
+Use it only to *search*.  Anything reported or executed must be timed again
+with :func:`mintraj.min_time_profile` (the racetrack study does: one final
+verified profile over the whole path).  The first pass plans with the same
+internal margins as the verified profile; where its exact motion exceeds a
+limit by more than 0.1 % the verified profile is slower there, so the
+estimate is optimistic by that much (on the racetrack's candidate windows at
+3 cm steps: 0.3 % on average, up to a few per cent on a few of them).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InfeasibleProfileError
+from ..limits import Limits
+from . import _check as KC
+from . import _kernels as K
+from . import core as _core
+
+__all__ = ["search_travel_time"]
+
+
+def search_travel_time(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = 0.0,
+    ds: float | None = None,
+    repairs: int = 0,
+) -> float:
+    """Travel time (s) of the unverified jerk-limited profile: a search objective.
+
+    Same arguments, boundary checks and exceptions as
+    :func:`mintraj.min_time_profile` (fast method), but the duration of the
+    kernels' first pass is returned after at most `repairs` rounds of the
+    verification-repair loop, and no limit is guaranteed.  With
+    ``repairs >= 40`` (the verified profile's own budget) the result equals
+    :func:`mintraj.profile.travel_time` whenever that one succeeds.
+
+    Parameters
+    ----------
+    path : Path or SampledPath
+    limits : Limits
+    v_start, a_start : float
+        Start speed (m/s) and tangential acceleration (m/s^2).
+    v_end, a_end : float or None
+        End speed and acceleration; None leaves them free.
+    ds : float, optional
+        Sampling step of a Path, m (default as min_time_profile).
+    repairs : int
+        Verification-repair rounds allowed (>= 0); 0 returns the first pass.
+
+    Returns
+    -------
+    float
+        Travel time, s.  Never smaller than the verified profile's by more
+        than the first pass's excess over the limits allows (see the module
+        notes); normally within a fraction of a per cent.
+
+    Raises
+    ------
+    LimitsError, GeometryError, InfeasibleProfileError
+        As :func:`mintraj.min_time_profile`.  Unlike it, a profile whose
+        repairs do not converge is *not* refused.
+    """
+    if isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer)) or repairs < 0:
+        raise InfeasibleProfileError(f"repairs must be an integer >= 0, got {repairs!r}")
+    lim = _core._check_limits(limits)
+    v_start = _core._finite("v_start", v_start)
+    a_start = _core._finite("a_start", a_start)
+    v_end = _core._finite("v_end", v_end, allow_none=True)
+    a_end = _core._finite("a_end", a_end, allow_none=True)
+    if v_end is None and a_end is not None:
+        raise InfeasibleProfileError(
+            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
+        )
+    _sampled, s, kappa, dkappa = _core.sampled_arrays(path, ds)
+    _core._check_speed("v_start", v_start, float(kappa[0]), lim)
+    _core._check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
+    if v_start == 0.0 and a_start < 0.0:
+        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
+    if v_end is not None:
+        _core._check_speed("v_end", v_end, float(kappa[-1]), lim)
+        if a_end is not None:
+            _core._check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
+            if v_end == 0.0 and a_end > 0.0:
+                raise InfeasibleProfileError(
+                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
+                )
+    return _search_duration(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end, int(repairs))
+
+
+def _search_duration(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end,
+                     repairs: int) -> float:
+    """The repair loop of core._profile_knots, cut after `repairs` rounds."""
+    n = s.shape[0]
+    v_max, a_t, a_r, j_r, j_t = _core._internal(lim)
+    lim_fwd = np.array([a_t, a_r, j_r, j_t, _core._ENV_TOL])
+    lim_env = np.array([a_t * _core._ENV_ACC, a_r * _core._ENV_ACC, j_r * _core._ENV_JERK,
+                        j_t * _core._ENV_JERK, _core._ENV_TOL])
+    vscale = np.ones(n)
+    ot, os_, ov, oa = _core._one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale,
+                                      v_start, a_start, v_end, a_end)
+    if repairs == 0:
+        return _duration(ot)
+    lim_true = np.array([lim.v_max, lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max])
+    e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
+    vlim = None
+    for it in range(repairs):
+        KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
+        over = np.maximum(e_a, e_j) - 1.0
+        bad = (over > _core._REPAIR_TOL) | (e_v > 1.0 + _core._REPAIR_SPEED_TOL)
+        if not bad.any():
+            break
+        if vlim is None:
+            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
+        _core._lower(s, vlim, vscale, os_, ov, bad, over, it >= _core._REPAIR_SCALED)
+        ot, os_, ov, oa = _core._one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max,
+                                          vscale, v_start, a_start, v_end, a_end)
+    return _duration(ot)
+
+
+def _duration(ot) -> float:
+    t = float(ot[-1])
+    if not math.isfinite(t):
+        raise InfeasibleProfileError("the search profile's travel time is not finite")
+    return t
