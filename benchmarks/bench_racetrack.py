@@ -6,11 +6,13 @@ Targets on a 2-core machine: the six runs of Table 1 on the default track
 <= 60 s together; a full lap of aut_centerline.csv with N_seg=3, N_free=5
 <= 120 s.  Numba compilation is warmed up first and not counted.
 
-For each run it prints the wall time and where it went: the speed profiles
-of the search (calls and total time), the corridor/curvature slacks (calls
-and time), and the rest (building the Beziers and paths, SLSQP itself, the
-final 5 mm profile and the independent limit check).  The breakdown wraps
-two library functions with timers (a few microseconds per call).
+For each run it prints the wall time and where it went: the search
+objective's speed profiles (mintraj.profile.search, calls and total time),
+the verified profiles (each window's chosen points, the entry states and the
+final 5 mm profile), the corridor/curvature slacks (calls and time), and the
+rest (building the Beziers and paths, SLSQP itself and the independent limit
+check).  The breakdown wraps three library functions with timers (a few
+microseconds per call).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import argparse
 import time
 
 import mintraj.profile as _profile
+import mintraj.profile.search as _search
 from mintraj.scenarios.racetrack import corridor as _corridor
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
 from mintraj.scenarios.racetrack.study import run_racetrack, run_table, table_rows
@@ -44,19 +47,36 @@ class _Timer:
         self.calls, self.seconds = 0, 0.0
 
 
-PROFILE, SLACKS = _Timer(), _Timer()
+PROFILE, SEARCH, SLACKS = _Timer(), _Timer(), _Timer()
 
 
 def _instrument() -> None:
     _profile.min_time_profile = PROFILE.wrap(_profile.min_time_profile)
+    _search.search_travel_time = SEARCH.wrap(_search.search_travel_time)
     _corridor.CorridorSlacks.__call__ = SLACKS.wrap(_corridor.CorridorSlacks.__call__)
 
 
+def _reset() -> None:
+    for t in (PROFILE, SEARCH, SLACKS):
+        t.reset()
+
+
 def _breakdown(wall: float) -> str:
-    rest = wall - PROFILE.seconds - SLACKS.seconds
-    per = 1e3 * PROFILE.seconds / max(PROFILE.calls, 1)
-    return (f"profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s ({per:.2f} ms each), "
-            f"slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, rest {rest:.1f} s")
+    rest = wall - PROFILE.seconds - SEARCH.seconds - SLACKS.seconds
+
+    def per(t):
+        return 1e3 * t.seconds / max(t.calls, 1)
+
+    return (f"search profiles {SEARCH.calls} calls {SEARCH.seconds:.1f} s ({per(SEARCH):.2f} ms "
+            f"each), verified profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s "
+            f"({per(PROFILE):.2f} ms each), slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, "
+            f"rest {rest:.1f} s")
+
+
+def _load() -> str:
+    import os
+
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _warm_up() -> None:
@@ -115,7 +135,7 @@ def main() -> None:
     if not args.no_breakdown:
         _instrument()
     if args.table:
-        PROFILE.reset(), SLACKS.reset()
+        _reset()
         t0 = time.perf_counter()
         results = run_table(default_track())
         wall = time.perf_counter() - t0
@@ -126,20 +146,22 @@ def main() -> None:
             print(" ".join(f"{v:>8}" for v in r), f"  ({res.runtime_s:.1f} s, "
                   f"{s['evaluations']} evaluations, clearance {res.min_clearance:.3f} m, "
                   f"limits_ok {s['limits_ok']})")
-        print(f"table: {wall:.1f} s for six runs (target <= 60 s)")
+        print(f"table: {wall:.1f} s for six runs (target <= 60 s); load average "
+              f"{_load()}")
         for res in results:
             _dump(res, args.dump, f"default_nseg{res.n_seg}_nfree{res.n_free}")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
     if args.aut:
-        PROFILE.reset(), SLACKS.reset()
+        _reset()
         t0 = time.perf_counter()
         res = run_racetrack(packaged_track("aut"), n_seg=3, n_free=5)
         wall = time.perf_counter() - t0
         s = res.summary()
         print(f"aut lap: {len(res.segment_times_s)} segments, total {res.total_time_s:.2f} s, "
               f"clearance {res.min_clearance:.3f} m, {s['evaluations']} evaluations, "
-              f"limits_ok {s['limits_ok']}, {wall:.1f} s (target <= 120 s)")
+              f"limits_ok {s['limits_ok']}, {wall:.1f} s (target <= 120 s); load average "
+              f"{_load()}")
         _dump(res, args.dump, "aut_nseg3_nfree5")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))

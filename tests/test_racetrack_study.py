@@ -91,6 +91,16 @@ def test_reduced_study_is_within_limits(reduced_runs, nf):
     assert chk.ok(), chk
 
 
+def test_reduced_study_reports_the_verified_profile_not_the_search_objective(reduced_runs):
+    from mintraj.profile import min_time_profile
+
+    for res in reduced_runs.values():
+        again = min_time_profile(Path(res.path.segments), PAPER_LIMITS, ds=0.005)
+        assert res.total_time_s == again.duration
+        assert res.summary()["final_profile"]["ds_m"] == 0.005
+        assert all(w.time == w.time and w.feasible for w in res.chain.windows)
+
+
 def test_reduced_study_segment_times_are_read_at_the_joints(reduced_runs):
     res = reduced_runs[5]
     tr = res.trajectory
