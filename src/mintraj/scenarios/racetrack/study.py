@@ -25,25 +25,35 @@ Two additions to the paper's receding horizon (both on by default):
   2 x the joints' curvature bound is therefore a constraint of the search
   at the corridor check's sample points.
 
-With both, Table 1 on the default track (paper limits, 15 SLSQP
-iterations per window, main's verified speed profile of 02:30 UTC) reads,
-total times in s::
+Search objective.  The windows are searched with the unverified first pass
+of the speed profile (:mod:`mintraj.profile.search`): on the candidate paths
+it is 0.1-0.3 % optimistic on average, and, unlike the verified profile (whose
+repairs switch on and off from one candidate to the next), smooth in the
+parameters, which suits SLSQP's finite-difference gradients.  Each window's
+chosen point and the final path are timed with the verified profile.
+
+Table 1 on the default track (paper limits; :func:`run_table` searches each
+window to convergence, 30 SLSQP iterations: 50 give the same times), total
+times in s::
 
     N_seg   N_free=2  N_free=5
-    1        11.38     10.97
-    2        11.32     10.93
-    3        11.34     10.92
+    1        11.29     10.59
+    2        11.27     10.37
+    3        11.28     10.31
 
-(before these two changes: 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80).
 N_free = 5 is faster than N_free = 2 for every N_seg and (3, 5) is fastest,
-as in the paper.  Along N_seg the times fall from 1 to 2 in both columns;
-from 2 to 3 they fall by 0.01 s for N_free = 5 and rise by 0.02 s for
-N_free = 2, i.e. they are level within the search's resolution (windows are
-timed at 3 cm steps and stop after 15 iterations; the final path at 5 mm).
-With N_free = 2 the end joints are fixed by the heuristic and only d1, d5
-are free, so a longer window has little to trade; the paper's N_free = 2
-rows fall more, which we cannot check (its heuristic and track are not
-given exactly).
+as in the paper; along N_seg the N_free = 5 column falls (10.59, 10.37,
+10.31).  With N_free = 2 the end joints are fixed by the heuristic and only
+d1, d5 are free, so a longer window has little to trade: the column is level
+within 0.02 s.  The paper's N_free = 2 rows fall more, which we cannot check
+(its heuristic and track are not given exactly).  With the single runs'
+budget of 15 iterations the 15-parameter windows of (3, 5) stop early
+(10.43 s, behind (2, 5) at 10.34 s).
+
+Earlier states, for the record: with the verified profile as the search
+objective and 15 iterations, 11.30 / 10.91, 11.38 / 10.69, 11.32 / 10.83
+(and 10.90 s for (3, 5) with 30 iterations); without the look-ahead and
+the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
 """
 
 from __future__ import annotations
@@ -244,9 +254,10 @@ def run_racetrack(
     ds_opt, ds_final : float
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
-        SLSQP iterations per window.  With the warm starts 15 are enough:
-        30 gave the same or slower final paths (Table 1 on the default track
-        and the aut lap) at twice the cost.
+        SLSQP iterations per window.  15 let the windows of up to 10
+        parameters converge; the 15 of (n_seg, n_free) = (3, 5) need about
+        30 on the default track (10.31 s instead of 10.43 s), while on the
+        aut lap 30 change the lap time by +0.03 s at twice the cost.
     prefix_segments : int
         Kept segments before each window that its profile includes (so the
         window sees how fast it is entered).
@@ -344,6 +355,12 @@ def _final_profile(min_time_profile, path, limits, v_end, ds):
     return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
 
 
+#: SLSQP iterations per window in :func:`run_table`: enough for every window
+#: size to converge, so that the table compares the window sizes, not how far
+#: a fixed budget gets in 5 or 15 dimensions.
+TABLE_MAX_ITER = 30
+
+
 def run_table(
     track: Track,
     limits: Limits = PAPER_LIMITS,
@@ -351,9 +368,14 @@ def run_table(
     margin: float = 0.0,
     runs=TABLE_RUNS,
     progress: Callable[[str], None] | None = None,
+    max_iter: int = TABLE_MAX_ITER,
     **kwargs,
 ) -> list[RacetrackResult]:
-    """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free))."""
+    """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free)).
+
+    Each run searches its windows with `max_iter` SLSQP iterations (default
+    30, see TABLE_MAX_ITER); other keyword arguments go to :func:`run_racetrack`.
+    """
     seg = segment_track(track)
     out = []
     for n_seg, n_free in runs:
@@ -363,7 +385,7 @@ def run_table(
                 progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
                          f"window time {best:.3f} s")
         out.append(run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                                 segmentation=seg, progress=cb, **kwargs))
+                                 segmentation=seg, progress=cb, max_iter=max_iter, **kwargs))
     return out
 
 
