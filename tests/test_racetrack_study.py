@@ -173,6 +173,7 @@ def test_full_table_on_the_default_track(tmp_path):
     tot = {(r.n_seg, r.n_free): r.total_time_s for r in results}
     for r in results:
         assert r.inside
+        assert check_trajectory(r.trajectory, PAPER_LIMITS).ok()
     assert all(9.0 <= t <= 12.5 for t in tot.values()), tot
     for ns in (1, 2, 3):
         assert tot[(ns, 5)] <= tot[(ns, 2)] + 0.05, tot

@@ -244,11 +244,13 @@ def minimize_travel_time(
     n_verify : int
         With a search objective: how many of the best feasible points (by
         search time) are timed with the verified profile; the fastest of
-        them is returned.  If none of them can be verified, three more are
-        tried; failing that the best point is returned with
-        ``verified=False`` and its search time (the verified profile's
-        repairs can fail at a coarse `ds` on a path that a finer final
-        profile times well).
+        them is returned.  If none of them can be verified, the next ten
+        are tried (a point the verified profile can time is worth more
+        than a slightly better search time: on the default track, stopping
+        after three more made the (1, 2) run 0.12 s slower); failing that
+        the best point is returned with ``verified=False`` and its search
+        time (the verified profile's repairs can fail at a coarse `ds` on a
+        path that a finer final profile times well).
 
     Returns
     -------
@@ -300,7 +302,7 @@ def minimize_travel_time(
     if ev.search and feasible:
         got = ev.verified_best(0, max(1, n_verify))
         if got is None:
-            got = ev.verified_best(max(1, n_verify), 3)
+            got = ev.verified_best(max(1, n_verify), 10)
         if got is not None:
             x, t, t_search = got
             sl = ev(x)[1]
