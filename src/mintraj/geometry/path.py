@@ -55,6 +55,9 @@ class SampledPath:
         Sample index of every segment boundary, first and last included.
     path : Path
         The path that was sampled.
+    joint_dcurvature : numpy.ndarray, shape (n_segments + 1, 2), or None
+        dkappa/ds on the incoming and the outgoing side of every segment
+        boundary, 1/m^2 (at the two ends both columns hold the one value).
     """
 
     s: np.ndarray
@@ -65,6 +68,7 @@ class SampledPath:
     dcurvature: np.ndarray
     joint_indices: np.ndarray
     path: "Path"
+    joint_dcurvature: np.ndarray | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -176,7 +180,7 @@ class Path:
                 dst[mask] = src
         return tuple(out)
 
-    def sample(self, ds: float) -> SampledPath:
+    def sample(self, ds: float, *, line_ds: float | None = None) -> SampledPath:
         """Sample the path at (nearly) uniform arc-length steps.
 
         Each segment of length L is split into ``ceil(L / ds)`` equal steps,
@@ -186,17 +190,30 @@ class Path:
         ----------
         ds : float
             Largest arc-length step, m (> 0).
+        line_ds : float, optional
+            Largest step on straight lines, m (>= `ds`; a line is still split
+            into at least 50 steps, or ``ceil(L / ds)`` if fewer).  Their
+            curvature is zero everywhere, so finer samples add nothing to a
+            speed profile but its cost.  Default: `ds`.
 
         Returns
         -------
         SampledPath
         """
+
         if isinstance(ds, bool) or not isinstance(ds, (int, float, np.floating, np.integer)):
             raise GeometryError(f"sampling step ds must be a number, got {ds!r}")
         ds = float(ds)
         if not math.isfinite(ds) or ds <= 0.0:
             raise GeometryError(f"sampling step ds must be finite and > 0, got {ds!r} m")
         counts = [max(1, math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
+        if line_ds is not None:
+            if (isinstance(line_ds, bool) or not isinstance(line_ds, (int, float, np.floating))
+                    or not math.isfinite(line_ds) or line_ds < ds):
+                raise GeometryError(f"line_ds must be a number >= ds = {ds!r} m, got {line_ds!r}")
+            counts = [min(c, max(50, math.ceil(seg.length / line_ds - 1e-9)))
+                      if isinstance(seg, Line) else c
+                      for c, seg in zip(counts, self._segments)]
         total = sum(counts) + 1
         if total > MAX_SAMPLES:
             raise GeometryError(
@@ -206,6 +223,7 @@ class Path:
         s = np.empty(total)
         cols = [np.empty(total) for _ in range(5)]
         joints = np.empty(len(self._segments) + 1, dtype=np.int64)
+        joint_dk = np.empty((len(self._segments) + 1, 2))
         start = 0
         prev_dk_end = 0.0
         for i, (seg, n) in enumerate(zip(self._segments, counts)):
@@ -222,10 +240,14 @@ class Path:
                 if abs(prev_dk_end) > abs(dk_start):
                     cols[4][start] = prev_dk_end
                 cols[3][start] = 0.5 * (prev_curv_end + values[3][0])
+            joint_dk[i, 1] = values[4][0]
+            joint_dk[i + 1, 0] = values[4][-1]
             prev_dk_end = values[4][-1]
             prev_curv_end = values[3][-1]
             start += n
         joints[-1] = total - 1
+        joint_dk[0, 0] = joint_dk[0, 1]
+        joint_dk[-1, 1] = joint_dk[-1, 0]
         s[-1] = self.length
         x, y, heading, curvature, dcurvature = cols
         if not (np.all(np.isfinite(curvature)) and np.all(np.isfinite(dcurvature))):
@@ -233,9 +255,9 @@ class Path:
             raise GeometryError(
                 f"the path has a cusp (infinite curvature) at arc length {s[k]:.6g} m"
             )
-        for arr in (s, x, y, heading, curvature, dcurvature, joints):
+        for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk):
             arr.setflags(write=False)
-        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self)
+        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk)
 
     # ------------------------------------------------------------------ files
     def to_dict(self) -> dict:
