@@ -246,11 +246,15 @@ _REPAIR_SPEED_TOL = 5e-7
 _REPAIR_MAX = 40
 
 
-def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end):
+def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end,
+                   repairs: int | None = None):
     """The jerk-limited profile as knot arrays (t, s, v, a), verified.
 
     Raises InfeasibleProfileError (naming the arc length) if the repair loop
     cannot bring the exact constraint values under the limits.
+
+    ``repairs=k`` (search objectives only, :mod:`mintraj.profile.search`)
+    returns the pass after k repairs *unverified*, clean or not.
     """
     n = s.shape[0]
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
@@ -279,6 +283,8 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
                 vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
             _lower_around(s, vlim, vscale, last, stuck)
             continue
+        if repairs is not None and it - stuck >= repairs:
+            return ot, os_, ov, oa
         KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)

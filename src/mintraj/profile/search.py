@@ -25,8 +25,6 @@ import numpy as np
 
 from ..errors import InfeasibleProfileError
 from ..limits import Limits
-from . import _check as KC
-from . import _kernels as K
 from . import core as _core
 
 __all__ = ["search_travel_time"]
@@ -48,9 +46,9 @@ def search_travel_time(
     Same arguments, boundary checks and exceptions as
     :func:`mintraj.min_time_profile` (fast method), but the duration of the
     kernels' first pass is returned after at most `repairs` rounds of the
-    verification-repair loop, and no limit is guaranteed.  With
-    ``repairs >= 40`` (the verified profile's own budget) the result equals
-    :func:`mintraj.profile.travel_time` whenever that one succeeds.
+    verification-repair loop, and no limit is guaranteed (a pass that stalls
+    is still recovered as in the verified profile).  With ``repairs >= 40``
+    (the verified profile's own budget) it is :func:`mintraj.profile.travel_time`.
 
     Parameters
     ----------
@@ -89,7 +87,8 @@ def search_travel_time(
         raise InfeasibleProfileError(
             f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
         )
-    _sampled, s, kappa, dkappa = _core.sampled_arrays(path, ds)
+    _sampled, s, kappa, dkappa = _core.sampled_arrays(path, ds,
+                                                      line_ds=_core._default_line_ds(lim))
     _core._check_speed("v_start", v_start, float(kappa[0]), lim)
     _core._check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
     if v_start == 0.0 and a_start < 0.0:
@@ -102,36 +101,8 @@ def search_travel_time(
                 raise InfeasibleProfileError(
                     f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
                 )
-    return _search_duration(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end, int(repairs))
-
-
-def _search_duration(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end,
-                     repairs: int) -> float:
-    """The repair loop of core._profile_knots, cut after `repairs` rounds."""
-    n = s.shape[0]
-    v_max, a_t, a_r, j_r, j_t = _core._internal(lim)
-    lim_fwd = np.array([a_t, a_r, j_r, j_t, _core._ENV_TOL])
-    lim_env = np.array([a_t * _core._ENV_ACC, a_r * _core._ENV_ACC, j_r * _core._ENV_JERK,
-                        j_t * _core._ENV_JERK, _core._ENV_TOL])
-    vscale = np.ones(n)
-    ot, os_, ov, oa = _core._one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max, vscale,
-                                      v_start, a_start, v_end, a_end)
-    if repairs == 0:
-        return _duration(ot)
-    lim_true = np.array([lim.v_max, lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max])
-    e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
-    vlim = None
-    for it in range(repairs):
-        KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
-        over = np.maximum(e_a, e_j) - 1.0
-        bad = (over > _core._REPAIR_TOL) | (e_v > 1.0 + _core._REPAIR_SPEED_TOL)
-        if not bad.any():
-            break
-        if vlim is None:
-            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3])
-        _core._lower(s, vlim, vscale, os_, ov, bad, over, it >= _core._REPAIR_SCALED)
-        ot, os_, ov, oa = _core._one_pass(s, kappa, dkappa, lim, lim_fwd, lim_env, v_max,
-                                          vscale, v_start, a_start, v_end, a_end)
+    ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
+                              repairs=int(repairs))[0]
     return _duration(ot)
 
 
