@@ -131,17 +131,3 @@ def test_a_search_result_reports_the_verified_time(repairs):
     else:
         assert res.time_search == search_travel_time(_one_curve(res.x), LIM, ds=0.03,
                                                      repairs=repairs, **FREE)
-
-
-def test_a_kernel_failure_at_one_step_is_not_a_penalty():
-    """A smooth window path of the default track on which the kernels failed
-    internally at ds = 3 cm (knot buffer full; benchmarks/repro): the search
-    objective still times it, close to the verified 5 mm profile."""
-    import os
-
-    f = os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks", "repro",
-                     "default_window_kernel_capacity.json")
-    path = Path.from_json(f)
-    t_fine = travel_time(path, LIM, **FREE)
-    t_search = search_travel_time(path, LIM, ds=0.03, **FREE)
-    assert t_search == pytest.approx(t_fine, rel=0.02)

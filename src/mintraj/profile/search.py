@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ..errors import GeometryError, InfeasibleProfileError, LimitsError, MintrajError
+from ..errors import InfeasibleProfileError
 from ..limits import Limits
 from . import core as _core
 
@@ -74,8 +74,7 @@ def search_travel_time(
     ------
     LimitsError, GeometryError, InfeasibleProfileError
         As :func:`mintraj.min_time_profile`.  Unlike it, a profile whose
-        repairs do not converge is *not* refused, and an internal failure of
-        the kernels at step `ds` is retried once at ``0.9 * ds``.
+        repairs do not converge is *not* refused.
     """
     if isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer)) or repairs < 0:
         raise InfeasibleProfileError(f"repairs must be an integer >= 0, got {repairs!r}")
@@ -88,21 +87,6 @@ def search_travel_time(
         raise InfeasibleProfileError(
             f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
         )
-    try:
-        return _search_at(path, lim, ds, v_start, a_start, v_end, a_end, int(repairs))
-    except (InfeasibleProfileError, GeometryError, LimitsError):
-        raise
-    except MintrajError:
-        # An internal failure of the kernels (seen: the knot buffer filling up
-        # while cruising at v_max, at one step size only) says nothing about
-        # the path; a search objective must not jump to a penalty there, so
-        # time the path once more on a 10 % finer sampling.
-        if ds is None or not hasattr(path, "sample"):
-            raise
-        return _search_at(path, lim, 0.9 * ds, v_start, a_start, v_end, a_end, int(repairs))
-
-
-def _search_at(path, lim, ds, v_start, a_start, v_end, a_end, repairs) -> float:
     _sampled, s, kappa, dkappa = _core.sampled_arrays(path, ds,
                                                       line_ds=_core._default_line_ds(lim))
     _core._check_speed("v_start", v_start, float(kappa[0]), lim)
@@ -118,7 +102,7 @@ def _search_at(path, lim, ds, v_start, a_start, v_end, a_end, repairs) -> float:
                     f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
                 )
     ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
-                              repairs=repairs)[0]
+                              repairs=int(repairs))[0]
     return _duration(ot)
 
 
