@@ -33,27 +33,33 @@ parameters, which suits SLSQP's finite-difference gradients.  Each window's
 chosen point and the final path are timed with the verified profile.
 
 Table 1 on the default track (paper limits; :func:`run_table` searches each
-window to convergence, 30 SLSQP iterations: 50 give the same times), total
-times in s::
+window to convergence: 30 SLSQP iterations, ftol 1e-6 s; main's profile of
+03:50 UTC), total times in s::
 
     N_seg   N_free=2  N_free=5
-    1        11.29     10.59
-    2        11.27     10.37
-    3        11.28     10.31
+    1        11.27     10.53
+    2        11.26     10.47
+    3        11.28     10.41
 
-N_free = 5 is faster than N_free = 2 for every N_seg and (3, 5) is fastest,
-as in the paper; along N_seg the N_free = 5 column falls (10.59, 10.37,
-10.31).  With N_free = 2 the end joints are fixed by the heuristic and only
-d1, d5 are free, so a longer window has little to trade: the column is level
-within 0.02 s.  The paper's N_free = 2 rows fall more, which we cannot check
-(its heuristic and track are not given exactly).  With the single runs'
-budget of 15 iterations the 15-parameter windows of (3, 5) stop early
-(10.43 s, behind (2, 5) at 10.34 s).
+N_free = 5 is faster than N_free = 2 for every N_seg, and along N_seg the
+N_free = 5 column falls, (3, 5) fastest, as in the paper.  The margin of
+(3, 5) over (2, 5) (0.06 s) is not robust, though: with a single run's
+settings (15 iterations, ftol 1e-4 s) (2, 5) gives 10.36 s and (3, 5) 10.57
+s; at 30 iterations and ftol 1e-4 s, 10.36 and 10.54 s; at ftol 1e-5 s,
+10.46 and 10.48 s; with the profile kernels of 03:00 UTC, 10.37 and 10.31 s.
+Each window is a local search from a warm start, a 15-parameter window ends
+in a different local optimum when the objective or the tolerance changes
+slightly, and the receding horizon carries that choice on.  With N_free = 2
+the end joints are fixed by the heuristic and only d1, d5 are free, so a
+longer window has little to trade: the column is level within 0.02 s.  The
+paper's N_free = 2 rows fall more, which we cannot check (its heuristic and
+track are not given exactly).
 
-Earlier states, for the record: with the verified profile as the search
-objective and 15 iterations, 11.30 / 10.91, 11.38 / 10.69, 11.32 / 10.83
-(and 10.90 s for (3, 5) with 30 iterations); without the look-ahead and
-the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
+Earlier states, for the record: with the 03:00 UTC kernels, 11.29 /
+10.59, 11.27 / 10.37, 11.28 / 10.31; with the verified profile as the
+search objective and 15 iterations, 11.30 / 10.91, 11.38 / 10.69, 11.32 /
+10.83 (and 10.90 s for (3, 5) with 30 iterations); without the look-ahead
+and the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
 """
 
 from __future__ import annotations
@@ -230,6 +236,7 @@ def run_racetrack(
     ds_opt: float = 0.03,
     ds_final: float = 0.005,
     max_iter: int = 15,
+    ftol: float = 1e-4,
     prefix_segments: int = 2,
     lookahead: bool = True,
     v_end: float | None = 0.0,
@@ -255,9 +262,11 @@ def run_racetrack(
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
         SLSQP iterations per window.  15 let the windows of up to 10
-        parameters converge; the 15 of (n_seg, n_free) = (3, 5) need about
-        30 on the default track (10.31 s instead of 10.43 s), while on the
-        aut lap 30 change the lap time by +0.03 s at twice the cost.
+        parameters converge; those of (n_seg, n_free) = (3, 5) need 25-30
+        on the default track (Table 1 uses 30), while on the aut lap 30
+        change the lap time by +0.03 s at twice the cost.
+    ftol : float
+        SLSQP's tolerance on each window's travel time, s.
     prefix_segments : int
         Kept segments before each window that its profile includes (so the
         window sees how fast it is entered).
@@ -315,6 +324,7 @@ def run_racetrack(
         bounds=bounds,
         ds=ds_opt,
         max_iter=max_iter,
+        ftol=ftol,
         prefix_segments=prefix_segments,
         lookahead=lookahead,
         progress=progress,
@@ -355,10 +365,11 @@ def _final_profile(min_time_profile, path, limits, v_end, ds):
     return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
 
 
-#: SLSQP iterations per window in :func:`run_table`: enough for every window
-#: size to converge, so that the table compares the window sizes, not how far
-#: a fixed budget gets in 5 or 15 dimensions.
+#: SLSQP iterations per window and tolerance (s) in :func:`run_table`: enough
+#: for every window size to converge, so that the table compares the window
+#: sizes, not how far a fixed budget gets in 5 or 15 dimensions.
 TABLE_MAX_ITER = 30
+TABLE_FTOL = 1e-6
 
 
 def run_table(
@@ -369,12 +380,15 @@ def run_table(
     runs=TABLE_RUNS,
     progress: Callable[[str], None] | None = None,
     max_iter: int = TABLE_MAX_ITER,
+    ftol: float = TABLE_FTOL,
     **kwargs,
 ) -> list[RacetrackResult]:
     """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free)).
 
-    Each run searches its windows with `max_iter` SLSQP iterations (default
-    30, see TABLE_MAX_ITER); other keyword arguments go to :func:`run_racetrack`.
+    Each run searches its windows with `max_iter` SLSQP iterations and
+    tolerance `ftol` (s; defaults 30 and 1e-6, see TABLE_MAX_ITER, against 15
+    and 1e-4 for a single run); other keyword arguments go to
+    :func:`run_racetrack`.
     """
     seg = segment_track(track)
     out = []
@@ -385,7 +399,8 @@ def run_table(
                 progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
                          f"window time {best:.3f} s")
         out.append(run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                                 segmentation=seg, progress=cb, max_iter=max_iter, **kwargs))
+                                 segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
+                                 **kwargs))
     return out
 
 
