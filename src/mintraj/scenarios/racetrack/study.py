@@ -33,30 +33,31 @@ parameters, which suits SLSQP's finite-difference gradients.  Each window's
 chosen point and the final path are timed with the verified profile.
 
 Table 1 on the default track (paper limits; :func:`run_table` searches each
-window to convergence: 30 SLSQP iterations, ftol 1e-6 s; main's profile of
-03:50 UTC), total times in s::
+window to convergence: 30 SLSQP iterations, ftol 1e-6 s; main's profile at
+5d9c0eb), total times in s::
 
     N_seg   N_free=2  N_free=5
-    1        11.27     10.53
-    2        11.26     10.47
-    3        11.28     10.41
+    1        11.27     10.51
+    2        11.26     10.36
+    3        11.26     10.31
 
 N_free = 5 is faster than N_free = 2 for every N_seg, and along N_seg the
-N_free = 5 column falls, (3, 5) fastest, as in the paper.  The margin of
-(3, 5) over (2, 5) (0.06 s) is not robust, though: with a single run's
-settings (15 iterations, ftol 1e-4 s) (2, 5) gives 10.36 s and (3, 5) 10.57
-s; at 30 iterations and ftol 1e-4 s, 10.36 and 10.54 s; at ftol 1e-5 s,
-10.46 and 10.48 s; with the profile kernels of 03:00 UTC, 10.37 and 10.31 s.
-Each window is a local search from a warm start, a 15-parameter window ends
-in a different local optimum when the objective or the tolerance changes
-slightly, and the receding horizon carries that choice on.  With N_free = 2
-the end joints are fixed by the heuristic and only d1, d5 are free, so a
-longer window has little to trade: the column is level within 0.02 s.  The
-paper's N_free = 2 rows fall more, which we cannot check (its heuristic and
-track are not given exactly).
+N_free = 5 column falls, (3, 5) fastest, as in the paper; so it is with a
+single run's settings (15 iterations, ftol 1e-4 s: (2, 5) 10.42 s, (3, 5)
+10.32 s) and at 30 iterations with ftol 1e-4 s (10.39 / 10.37 s).  The
+margin of (3, 5) over (2, 5) is not robust, though: with the profile
+kernels of main 6c22ed9 the same search gave (2, 5) 10.36 s and (3, 5)
+10.54 s at ftol 1e-4 s, 10.47 / 10.41 s at 1e-6 s.  Each window is a local
+search from a warm start, a 15-parameter window ends in a different local
+optimum when the objective or the tolerance changes slightly, and the
+receding horizon carries that choice on.  With N_free = 2 the end joints
+are fixed by the heuristic and only d1, d5 are free, so a longer window has
+little to trade: the column is level within 0.03 s.  The paper's N_free = 2
+rows fall more, which we cannot check (its heuristic and track are not
+given exactly).
 
-Earlier states, for the record: with the 03:00 UTC kernels, 11.29 /
-10.59, 11.27 / 10.37, 11.28 / 10.31; with the verified profile as the
+Earlier states, for the record: with the kernels of main 4588dfa (30
+iterations, ftol 1e-4 s), 11.29 / 10.59, 11.27 / 10.37, 11.28 / 10.31; with the verified profile as the
 search objective and 15 iterations, 11.30 / 10.91, 11.38 / 10.69, 11.32 /
 10.83 (and 10.90 s for (3, 5) with 30 iterations); without the look-ahead
 and the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
