@@ -100,8 +100,9 @@ class TravelTimeResult:
     n_eval : int
         Number of distinct path evaluations.
     time_start : float
-        Travel time at the start point by the search objective, s (inf when
-        it could not be timed).
+        Travel time at the start point by the search objective (the
+        verified profile when there is none), s; inf when it could not be
+        timed.
     message : str
         The scipy optimiser's message.
     runtime_s : float
