@@ -25,25 +25,42 @@ Two additions to the paper's receding horizon (both on by default):
   2 x the joints' curvature bound is therefore a constraint of the search
   at the corridor check's sample points.
 
-With both, Table 1 on the default track (paper limits, 15 SLSQP
-iterations per window, main's verified speed profile of 02:30 UTC) reads,
-total times in s::
+Search objective.  The windows are searched with the unverified first pass
+of the speed profile (:mod:`mintraj.profile.search`): on the candidate paths
+it is 0.1-0.3 % optimistic on average, and, unlike the verified profile (whose
+repairs switch on and off from one candidate to the next), smooth in the
+parameters, which suits SLSQP's finite-difference gradients.  Each window's
+chosen point and the final path are timed with the verified profile.
+
+Table 1 on the default track (paper limits; :func:`run_table` searches each
+window to convergence: 30 SLSQP iterations, ftol 1e-6 s; main's profile at
+5d9c0eb), total times in s::
 
     N_seg   N_free=2  N_free=5
-    1        11.38     10.97
-    2        11.32     10.93
-    3        11.34     10.92
+    1        11.27     10.51
+    2        11.26     10.36
+    3        11.26     10.31
 
-(before these two changes: 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80).
-N_free = 5 is faster than N_free = 2 for every N_seg and (3, 5) is fastest,
-as in the paper.  Along N_seg the times fall from 1 to 2 in both columns;
-from 2 to 3 they fall by 0.01 s for N_free = 5 and rise by 0.02 s for
-N_free = 2, i.e. they are level within the search's resolution (windows are
-timed at 3 cm steps and stop after 15 iterations; the final path at 5 mm).
-With N_free = 2 the end joints are fixed by the heuristic and only d1, d5
-are free, so a longer window has little to trade; the paper's N_free = 2
+N_free = 5 is faster than N_free = 2 for every N_seg, and along N_seg the
+N_free = 5 column falls, (3, 5) fastest, as in the paper; so it is with a
+single run's settings (15 iterations, ftol 1e-4 s: (2, 5) 10.42 s, (3, 5)
+10.32 s) and at 30 iterations with ftol 1e-4 s (10.39 / 10.37 s).  The
+margin of (3, 5) over (2, 5) is not robust, though: with the profile
+kernels of main 6c22ed9 the same search gave (2, 5) 10.36 s and (3, 5)
+10.54 s at ftol 1e-4 s, 10.47 / 10.41 s at 1e-6 s.  Each window is a local
+search from a warm start, a 15-parameter window ends in a different local
+optimum when the objective or the tolerance changes slightly, and the
+receding horizon carries that choice on.  With N_free = 2 the end joints
+are fixed by the heuristic and only d1, d5 are free, so a longer window has
+little to trade: the column is level within 0.03 s.  The paper's N_free = 2
 rows fall more, which we cannot check (its heuristic and track are not
 given exactly).
+
+Earlier states, for the record: with the kernels of main 4588dfa (30
+iterations, ftol 1e-4 s), 11.29 / 10.59, 11.27 / 10.37, 11.28 / 10.31; with the verified profile as the
+search objective and 15 iterations, 11.30 / 10.91, 11.38 / 10.69, 11.32 /
+10.83 (and 10.90 s for (3, 5) with 30 iterations); without the look-ahead
+and the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
 """
 
 from __future__ import annotations
@@ -220,10 +237,12 @@ def run_racetrack(
     ds_opt: float = 0.03,
     ds_final: float = 0.005,
     max_iter: int = 15,
+    ftol: float = 1e-4,
     prefix_segments: int = 2,
     lookahead: bool = True,
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
+    search_repairs: int | None = 0,
 ) -> RacetrackResult:
     """Optimise a minimum-time path through a track (paper section 6.1).
 
@@ -243,9 +262,12 @@ def run_racetrack(
     ds_opt, ds_final : float
         Arc-length step of the profile during the search and of the final profile, m.
     max_iter : int
-        SLSQP iterations per window.  With the warm starts 15 are enough:
-        30 gave the same or slower final paths (Table 1 on the default track
-        and the aut lap) at twice the cost.
+        SLSQP iterations per window.  15 let the windows of up to 10
+        parameters converge; those of (n_seg, n_free) = (3, 5) need 25-30
+        on the default track (Table 1 uses 30), while on the aut lap 30
+        change the lap time by +0.03 s at twice the cost.
+    ftol : float
+        SLSQP's tolerance on each window's travel time, s.
     prefix_segments : int
         Kept segments before each window that its profile includes (so the
         window sees how fast it is entered).
@@ -256,6 +278,11 @@ def run_racetrack(
         Speed at the end of the final profile, m/s (0: stop; None: free).
     progress : callable, optional
         ``progress(segments_done, n_segments, window_time_s)``.
+    search_repairs : int or None
+        Objective of the window searches: the unverified first pass of the
+        speed profile (0, default: cheap), after at most k repairs, or the
+        verified profile (None).  Only the search uses it; the windows'
+        results and the final path are timed with the verified profile.
 
     Returns
     -------
@@ -298,10 +325,12 @@ def run_racetrack(
         bounds=bounds,
         ds=ds_opt,
         max_iter=max_iter,
+        ftol=ftol,
         prefix_segments=prefix_segments,
         lookahead=lookahead,
         progress=progress,
         verify=slacks.verify,
+        search_repairs=search_repairs,
     )
     path = Path(chain.segments, check=True)
     traj, final_settings = _final_profile(min_time_profile, path, limits, v_end, ds_final)
@@ -337,6 +366,13 @@ def _final_profile(min_time_profile, path, limits, v_end, ds):
     return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
 
 
+#: SLSQP iterations per window and tolerance (s) in :func:`run_table`: enough
+#: for every window size to converge, so that the table compares the window
+#: sizes, not how far a fixed budget gets in 5 or 15 dimensions.
+TABLE_MAX_ITER = 30
+TABLE_FTOL = 1e-6
+
+
 def run_table(
     track: Track,
     limits: Limits = PAPER_LIMITS,
@@ -344,9 +380,17 @@ def run_table(
     margin: float = 0.0,
     runs=TABLE_RUNS,
     progress: Callable[[str], None] | None = None,
+    max_iter: int = TABLE_MAX_ITER,
+    ftol: float = TABLE_FTOL,
     **kwargs,
 ) -> list[RacetrackResult]:
-    """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free))."""
+    """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free)).
+
+    Each run searches its windows with `max_iter` SLSQP iterations and
+    tolerance `ftol` (s; defaults 30 and 1e-6, see TABLE_MAX_ITER, against 15
+    and 1e-4 for a single run); other keyword arguments go to
+    :func:`run_racetrack`.
+    """
     seg = segment_track(track)
     out = []
     for n_seg, n_free in runs:
@@ -356,7 +400,8 @@ def run_table(
                 progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
                          f"window time {best:.3f} s")
         out.append(run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                                 segmentation=seg, progress=cb, **kwargs))
+                                 segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
+                                 **kwargs))
     return out
 
 
