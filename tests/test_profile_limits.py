@@ -155,3 +155,19 @@ def test_repair_failure_names_the_arc_length(monkeypatch):
     path = Path.from_json(DATA / "repro_wh_F.json")
     with pytest.raises(InfeasibleProfileError, match=r"arc length s = "):
         min_time_profile(path, WH_UNLOADED, ds=0.02)
+
+
+# Racetrack window paths (paper limits, the optimiser's 3 cm step) on which
+# the greedy once switched again and again by rounding amounts at v_max and
+# overflowed its knot arrays (an internal error after seconds).
+@pytest.mark.parametrize("name,v_start", [
+    ("default_window_kernel_capacity.json", 0.0),
+    ("aut_window_kernel_capacity_1.json", 0.0),
+    ("aut_window_kernel_capacity_2.json", 1.7499947500035),
+])
+@pytest.mark.parametrize("v_end", [0.0, None])
+def test_no_zeno_switching_at_v_max(name, v_start, v_end):
+    path = Path.from_json(DATA / name)
+    traj = min_time_profile(path, PAPER, ds=0.03, v_start=v_start, v_end=v_end,
+                            a_end=None if v_end is None else 0.0)
+    _assert_within(traj, PAPER)

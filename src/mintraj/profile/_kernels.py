@@ -399,6 +399,13 @@ def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
         lo = i - 1 if i > 0 else 0
         hi = i + 1 if i < n - 1 else n - 1
         aE[i] = (wE[hi] - wE[lo]) / (2.0 * (S[hi] - S[lo]))
+        if hi > i:
+            # not more than the slope ahead: where the envelope runs into a
+            # plateau (v_max), a state on it must end with a <= 0, else the
+            # greedy switches again and again by rounding amounts
+            fwd = (wE[hi] - wE[i]) / (2.0 * (S[hi] - S[i]))
+            if fwd < aE[i]:
+                aE[i] = fwd
     aF[n - 1] = aE[n - 1]
     for i in range(n - 2, -1, -1):
         ds = S[i + 1] - S[i]
