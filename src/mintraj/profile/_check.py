@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import _dkappa_at, _kappa_at
+from ._kernels import _curvature_at
 
 # Points per piece (both ends included).
 _POINTS = 5
@@ -85,8 +85,7 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
                 i += 1
             while i > 0 and s < S[i]:
                 i -= 1
-            k = _kappa_at(S, kappa, dkappa, i, s)
-            dk = _dkappa_at(S, kappa, dkappa, i, s)
+            k, dk = _curvature_at(S, kappa, dkappa, i, s)
             v2 = v * v
             v3 = v2 * v
             ev = v / v_max

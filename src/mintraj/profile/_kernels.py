@@ -74,40 +74,35 @@ def _interp(S, X, i, s):
 
 
 @njit(cache=True, error_model="numpy")
-def _kappa_at(S, kappa, dkappa, i, s):
-    """Curvature between samples: cubic Hermite with the known dkappa/ds
-    (linear interpolation would cut the peaks of kappa)."""
+def _curvature_at(S, kappa, dkappa, i, s):
+    """Curvature and dkappa/ds between samples i and i + 1.
+
+    The curvature is the cubic Hermite interpolant of the known kappa and
+    dkappa/ds (linear interpolation would cut the peaks of kappa), and
+    dkappa/ds its derivative: a quadratic that also matches the curvature
+    change over the interval (linear interpolation misses the bulge of
+    dkappa/ds, and so a few per cent of the radial jerk).  Outside the
+    interval, the values at its ends.
+    """
     h = S[i + 1] - S[i]
     if h <= 0.0:
-        return kappa[i]
+        return kappa[i], dkappa[i]
     x = (s - S[i]) / h
     if x <= 0.0:
-        return kappa[i]
+        return kappa[i], dkappa[i]
     if x >= 1.0:
-        return kappa[i + 1]
+        return kappa[i + 1], dkappa[i + 1]
     x2 = x * x
     x3 = x2 * x
-    return ((2.0 * x3 - 3.0 * x2 + 1.0) * kappa[i] + (x3 - 2.0 * x2 + x) * h * dkappa[i]
-            + (-2.0 * x3 + 3.0 * x2) * kappa[i + 1] + (x3 - x2) * h * dkappa[i + 1])
-
-
-@njit(cache=True, error_model="numpy")
-def _dkappa_at(S, kappa, dkappa, i, s):
-    """dkappa/ds between samples: the derivative of the Hermite curvature of
-    :func:`_kappa_at` (a quadratic that also matches the curvature change over
-    the interval; linear interpolation misses the bulge of dkappa/ds, and so
-    a few per cent of the radial jerk)."""
-    h = S[i + 1] - S[i]
-    if h <= 0.0:
-        return dkappa[i]
-    x = (s - S[i]) / h
-    if x < 0.0:
-        x = 0.0
-    elif x > 1.0:
-        x = 1.0
-    x2 = x * x
-    return ((6.0 * x2 - 6.0 * x) * (kappa[i] - kappa[i + 1]) / h
-            + (3.0 * x2 - 4.0 * x + 1.0) * dkappa[i] + (3.0 * x2 - 2.0 * x) * dkappa[i + 1])
+    k0 = kappa[i]
+    k1 = kappa[i + 1]
+    d0 = dkappa[i]
+    d1 = dkappa[i + 1]
+    k = ((2.0 * x3 - 3.0 * x2 + 1.0) * k0 + (x3 - 2.0 * x2 + x) * h * d0
+         + (-2.0 * x3 + 3.0 * x2) * k1 + (x3 - x2) * h * d1)
+    dk = ((6.0 * x2 - 6.0 * x) * (k0 - k1) / h
+          + (3.0 * x2 - 4.0 * x + 1.0) * d0 + (3.0 * x2 - 2.0 * x) * d1)
+    return k, dk
 
 
 @njit(cache=True, error_model="numpy")
@@ -471,8 +466,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     n = S.shape[0]
     dd, v1, a1 = _advance(v, a, u, tau)
     s1 = min(s + dd, S[i + 1])
-    k1 = _kappa_at(S, kappa, dkappa, i, s1)
-    d1 = _dkappa_at(S, kappa, dkappa, i, s1)
+    k1, d1 = _curvature_at(S, kappa, dkappa, i, s1)
     lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
     if upper:
         if a1 <= hi1:
@@ -486,8 +480,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         tm = 0.5 * (tl + th)
         dd, vm, am = _advance(v, a, u, tm)
         sm = min(s + dd, S[i + 1])
-        km = _kappa_at(S, kappa, dkappa, i, sm)
-        dm = _dkappa_at(S, kappa, dkappa, i, sm)
+        km, dm = _curvature_at(S, kappa, dkappa, i, sm)
         lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
         hit = am >= him if upper else am <= lom
         if hit:
@@ -545,8 +538,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     n = S.shape[0]
     cap = ot.shape[0]
     for _ in range(100000):
-        k = _kappa_at(S, kappa, dkappa, i, s)
-        dk = _dkappa_at(S, kappa, dkappa, i, s)
+        k, dk = _curvature_at(S, kappa, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
         vc = 0.0
         if in_cone:
@@ -791,8 +783,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
                 return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
-        k = _kappa_at(S, kappa, dkappa, i, s)
-        dk = _dkappa_at(S, kappa, dkappa, i, s)
+        k, dk = _curvature_at(S, kappa, dkappa, i, s)
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
         d = S[i + 1] - s
@@ -902,8 +893,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             if lazy:
                 # the checks the braking test makes at its very first state
                 ve1 = _env_v(S, wE, i1, s1) * (1.0 + tol) + 1e-12
-                k1 = _kappa_at(S, kappa, dkappa, i1, s1)
-                dk1 = _dkappa_at(S, kappa, dkappa, i1, s1)
+                k1, dk1 = _curvature_at(S, kappa, dkappa, i1, s1)
                 _, ahi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
                 lazy = v1 <= ve1 and a1 <= ahi1
             if lazy:
@@ -1082,8 +1072,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # ceiling allows up to the next sample, and recover from there
             # (the envelope was built with a little less authority).
             d = S[i + 1] - s
-            k = _kappa_at(S, kappa, dkappa, i, s)
-            dk = _dkappa_at(S, kappa, dkappa, i, s)
+            k, dk = _curvature_at(S, kappa, dkappa, i, s)
             ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
             alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
             if a > alo + 1e-12 and ulo < 0.0:
@@ -1235,11 +1224,13 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     if has_end and v_end > vlim[n - 1]:
         vlim[n - 1] = v_end
     w_end = v_end * v_end if has_end else -1.0
-    U = step1(S, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
-    if U[0] < v_start * v_start * (1.0 - 1e-12):
-        return ERR_V_START, empty, empty, empty, empty, 0
-    if has_end and U[n - 1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
-        return ERR_V_END, empty, empty, empty, empty, n - 1
+    if v_start > 0.0 or (has_end and v_end > 0.0):
+        # (from rest to rest or to a free end neither check can fail)
+        U = step1(S, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
+        if U[0] < v_start * v_start * (1.0 - 1e-12):
+            return ERR_V_START, empty, empty, empty, empty, 0
+        if has_end and U[n - 1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
+            return ERR_V_END, empty, empty, empty, empty, n - 1
     # The envelope for the jerk step leaves both ends free: the start enters
     # only through the final forward pass, the end only through its cone.
     U = step1(S, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
