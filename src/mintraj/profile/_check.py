@@ -22,7 +22,7 @@ from ._kernels import _curvature_at
 _POINTS = 5
 
 
-@njit("float64(float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+@njit("UniTuple(float64, 2)(float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
       "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64[::1])",
       cache=True, error_model="numpy")
 def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
@@ -42,8 +42,8 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
 
     Returns
     -------
-    float
-        The largest of all values.
+    worst, worst_speed : float
+        The largest ellipse value and the largest v/v_max met.
     """
     n = S.shape[0]
     m = ot.shape[0]
@@ -53,6 +53,7 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
         e_a[q] = 0.0
         e_j[q] = 0.0
     worst = 0.0
+    worst_v = 0.0
     i = 0
     for p in range(m - 1):
         h = ot[p + 1] - ot[p]
@@ -95,6 +96,8 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
             ej = (jt / j_t) ** 2 + (jr / j_r) ** 2
             if ev > e_v[i]:
                 e_v[i] = ev
+            if ev > worst_v:
+                worst_v = ev
             if ea > e_a[i]:
                 e_a[i] = ea
             if ej > e_j[i]:
@@ -103,4 +106,4 @@ def piece_excess(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j):
                 worst = ea
             if ej > worst:
                 worst = ej
-    return worst
+    return worst, worst_v

@@ -888,7 +888,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:
-            lazy = (pending + 1 < stride and i1 > careful_to and s1 < cone_s0
+            lazy = (pending + 1 < stride and s1 < cone_s0
                     and not (stop_on_envelope and on_count > 0))
             if lazy:
                 # the checks the braking test makes at its very first state
@@ -904,16 +904,20 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                            s1, v1, a1, t + tau, i1, dummy)
                 if ok:
                     pending = 0
-                    if stride < _LAZY_MAX:
+                    if stride < _LAZY_MAX and i1 > careful_to:
                         stride *= 2
                 elif pending > 0:
+                    # back to the last tested state; halve the run length
+                    # until the failing step is passed (a bisection for it)
                     for q in range(ck_i + 1, i + 1):
                         vs[q] = math.inf
                     careful_to = i1
+                    stride = (pending + 1) // 2
+                    if stride < 1:
+                        stride = 1
                     s, v, a, t, i, m, on_count = ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on
                     s_prev = -1.0
                     pending = 0
-                    stride = 1
                     continue
                 else:
                     stride = 1

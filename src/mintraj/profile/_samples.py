@@ -82,3 +82,45 @@ def insert_after(s, kappa, dkappa, at, left, right, eps):
             k2[q + r] = kappa[q] + 0.5 * (left[r - 1] + right[r - 1]) * eps
             d2[q + r] = right[r - 1]
     return s2, k2, d2
+
+
+@njit(cache=True, error_model="numpy")
+def tidy_knots(ot, os_, ov, oa, L):
+    """The kernels' knots without those closer than rounding in time, with
+    s non-decreasing and within [0, L] (ends at L) and v >= 0.
+
+    Returns new (t, s, v, a) arrays.
+    """
+    m = ot.shape[0]
+    tol = 1e-12 * max(1.0, ot[m - 1])
+    keep = np.empty(m, dtype=np.bool_)
+    keep[0] = True
+    for q in range(1, m):
+        keep[q] = ot[q] - ot[q - 1] > tol
+    if not keep[m - 1]:
+        # the last knot is the end state: drop the one before it instead
+        keep[m - 1] = True
+        if m > 2:
+            keep[m - 2] = False
+    k = 0
+    for q in range(m):
+        if keep[q]:
+            k += 1
+    t2 = np.empty(k)
+    s2 = np.empty(k)
+    v2 = np.empty(k)
+    a2 = np.empty(k)
+    r = 0
+    s_run = -np.inf
+    for q in range(m):
+        if not keep[q]:
+            continue
+        if os_[q] > s_run:
+            s_run = os_[q]
+        t2[r] = ot[q]
+        s2[r] = s_run if s_run < L else L
+        v2[r] = ov[q] if ov[q] > 0.0 else 0.0
+        a2[r] = oa[q]
+        r += 1
+    s2[k - 1] = L
+    return t2, s2, v2, a2

@@ -286,13 +286,14 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             continue
         if repairs is not None and it - stuck >= repairs:
             return ot, os_, ov, oa
-        KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j)
-        over = np.maximum(e_a, e_j) - 1.0
-        bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
-        if not bad.any():
-            if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum()):
+        worst, worst_v = KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
+                                         e_v, e_a, e_j)
+        if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
+            if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum() + worst + worst_v):
                 raise MintrajError("internal error: the speed profile has a non-finite knot")
             return _drop_short_pieces(ot, os_, ov, oa)
+        over = np.maximum(e_a, e_j) - 1.0
+        bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
             vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3],
                                   lim_env[0])
@@ -420,18 +421,7 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
     )
     if st != K.OK:
         return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
-    # drop knots closer than rounding in time
-    keep = np.empty(ot.shape[0], dtype=bool)
-    keep[0] = True
-    np.greater(np.diff(ot), 1e-12 * max(1.0, ot[-1]), out=keep[1:])
-    if not keep[-1]:
-        keep[-1] = True
-        if len(keep) > 2:
-            keep[-2] = False
-    ot, os_, ov, oa = ot[keep], os_[keep], ov[keep], oa[keep]
-    os_ = np.minimum(np.maximum.accumulate(os_), L)
-    os_[-1] = L
-    np.maximum(ov, 0.0, out=ov)
+    ot, os_, ov, oa = KS.tidy_knots(ot, os_, ov, oa, L)
     if v_end is not None:
         ov[-1] = v_end
         if a_end is not None:
