@@ -166,6 +166,16 @@ def test_cli_runs_on_a_small_track(tmp_path):
     assert s["total_time_s"] == pytest.approx(s["segment_times_s"][-1])
 
 
+def test_table_continuation_refines_the_smaller_window():
+    """With continuation (the default), N_seg = 2 starts from the N_seg = 1
+    result and may only refine it: never clearly slower."""
+    seg = _reduced(3)
+    one, two = run_table(seg.track, runs=((1, 5), (2, 5)), segmentation=seg, max_iter=6)
+    assert two.total_time_s <= one.total_time_s + 0.01, (one.total_time_s, two.total_time_s)
+    for r in (one, two):
+        assert r.inside and check_trajectory(r.trajectory, PAPER_LIMITS).ok()
+
+
 @pytest.mark.slow
 def test_full_table_on_the_default_track(tmp_path):
     results = run_table(default_track())
@@ -177,6 +187,9 @@ def test_full_table_on_the_default_track(tmp_path):
     assert all(9.0 <= t <= 12.5 for t in tot.values()), tot
     for ns in (1, 2, 3):
         assert tot[(ns, 5)] <= tot[(ns, 2)] + 0.05, tot
+    # with continuation a larger window refines the smaller one's result
+    for nf in (2, 5):
+        assert tot[(3, nf)] <= tot[(2, nf)] + 0.02 and tot[(2, nf)] <= tot[(1, nf)] + 0.02, tot
 
 
 @pytest.mark.slow

@@ -243,6 +243,7 @@ def run_racetrack(
     v_end: float | None = 0.0,
     progress: Callable[[int, int, float], None] | None = None,
     search_repairs: int | None = 0,
+    initial: "ChainResult | None" = None,
 ) -> RacetrackResult:
     """Optimise a minimum-time path through a track (paper section 6.1).
 
@@ -283,6 +284,10 @@ def run_racetrack(
         speed profile (0, default: cheap), after at most k repairs, or the
         verified profile (None).  Only the search uses it; the windows'
         results and the final path are timed with the verified profile.
+    initial : ChainResult, optional
+        Start each segment's search from this chain (e.g. the result of a
+        run with a smaller window on the same segmentation) instead of the
+        heuristic guess.
 
     Returns
     -------
@@ -331,6 +336,7 @@ def run_racetrack(
         progress=progress,
         verify=slacks.verify,
         search_repairs=search_repairs,
+        initial=None if initial is None else (initial.joints, initial.d1, initial.d5),
     )
     path = Path(chain.segments, check=True)
     traj, final_settings = _final_profile(min_time_profile, path, limits, v_end, ds_final)
@@ -382,6 +388,8 @@ def run_table(
     progress: Callable[[str], None] | None = None,
     max_iter: int = TABLE_MAX_ITER,
     ftol: float = TABLE_FTOL,
+    continuation: bool = True,
+    segmentation: Segmentation | None = None,
     **kwargs,
 ) -> list[RacetrackResult]:
     """Run the six combinations of Table 1 (or `runs`, a sequence of (n_seg, n_free)).
@@ -389,19 +397,29 @@ def run_table(
     Each run searches its windows with `max_iter` SLSQP iterations and
     tolerance `ftol` (s; defaults 30 and 1e-6, see TABLE_MAX_ITER, against 15
     and 1e-4 for a single run); other keyword arguments go to
-    :func:`run_racetrack`.
+    :func:`run_racetrack`.  With `continuation`, a run with N_seg > 1 starts
+    its segments from the result of the run with N_seg - 1 and the same
+    N_free (when that run came before it), instead of from the heuristic: a
+    larger window then refines what the smaller one found rather than
+    searching a larger space from scratch, where a local method can land in
+    a worse optimum.  `segmentation` (default: :func:`segment_track` of the
+    track) is shared by all runs.
     """
-    seg = segment_track(track)
+    seg = segment_track(track) if segmentation is None else segmentation
     out = []
+    done: dict[tuple[int, int], RacetrackResult] = {}
     for n_seg, n_free in runs:
         cb = None
         if progress is not None:
             def cb(done, total, best, n_seg=n_seg, n_free=n_free):
                 progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
                          f"window time {best:.3f} s")
-        out.append(run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                                 segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
-                                 **kwargs))
+        previous = done.get((n_seg - 1, n_free)) if continuation else None
+        res = run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
+                            segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
+                            initial=None if previous is None else previous.chain, **kwargs)
+        done[(n_seg, n_free)] = res
+        out.append(res)
     return out
 
 
