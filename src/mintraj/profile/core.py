@@ -279,10 +279,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
             stuck += 1
-            if vlim is None:
-                vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3],
-                                     lim_env[0])
-            _lower_around(s, vlim, vscale, last, stuck)
+            _lower_around(s, vscale, last, stuck)
             continue
         if repairs is not None and it - stuck >= repairs:
             return ot, os_, ov, oa
@@ -360,7 +357,7 @@ _RECOVER_HALF_WIDTH = 0.15  # m, times the attempt number
 _RECOVER_FACTOR = 0.9  # speed factor, to the power of the attempt number
 
 
-def _lower_around(s, vlim, vscale, k, attempt):
+def _lower_around(s, vscale, k, attempt):
     """Lower the limit curve around sample k (the place a pass gave up);
     from the _RECOVER_LOCAL-th attempt on, a little everywhere too (the
     trouble may come from how fast the pass arrives, far upstream)."""
