@@ -15,6 +15,7 @@ from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
 from mintraj.scenarios.racetrack.study import (
     PAPER_LIMITS,
     run_racetrack,
+    run_continued,
     run_table,
     table_rows,
     write_run,
@@ -164,6 +165,17 @@ def test_cli_runs_on_a_small_track(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["n_seg"] == 1 and s["n_free"] == 2 and s["inside_corridor"]
     assert s["total_time_s"] == pytest.approx(s["segment_times_s"][-1])
+
+
+def test_run_continued_is_the_last_row_of_a_continued_table():
+    seg = _reduced(2)
+    res = run_continued(seg.track, n_seg=2, n_free=5, segmentation=seg, max_iter=4)
+    one, two = run_table(seg.track, runs=((1, 5), (2, 5)), segmentation=seg, max_iter=4,
+                         ftol=1e-4)
+    assert res.n_seg == 2 and res.n_free == 5
+    assert res.total_time_s == pytest.approx(two.total_time_s, rel=1e-12)
+    assert res.runtime_s >= two.runtime_s
+    assert check_trajectory(res.trajectory, PAPER_LIMITS).ok()
 
 
 def test_table_continuation_refines_the_smaller_window():

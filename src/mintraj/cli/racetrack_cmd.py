@@ -47,12 +47,17 @@ class _Progress:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="racetrack-out",
               show_default=True, help="Output directory.")
 @click.option("--table", is_flag=True, help="Run all six (n_seg, n_free) combinations of Table 1.")
+@click.option("--continuation/--no-continuation", default=True, show_default=True,
+              help="Run N_seg = 1 .. n-seg in turn, each started from the previous result "
+                   "(as --table does), instead of one run from the heuristic guess.")
 @click.option("--quiet", is_flag=True, help="No progress display.")
-def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, quiet):
+def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
+              quiet):
     """Optimise a minimum-time path through a racetrack corridor (paper section 6.1)."""
     from ..limits import Limits
     from ..scenarios.racetrack.study import (
-        PAPER_LIMITS, run_racetrack, run_table, write_run, write_table, table_rows,
+        PAPER_LIMITS, run_continued, run_racetrack, run_table, write_run, write_table,
+        table_rows,
     )
     from ..scenarios.racetrack.track import load_track
 
@@ -69,11 +74,15 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, qu
             click.echo(" ".join(f"{v:>8}" for v in r))
         click.echo(f"wrote {out_dir}/table1.csv, table1.md and one folder per run")
         return
-    res = run_racetrack(
-        track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
-        progress=lambda done, total, best: progress(
-            f"segment {done}/{total}, window time {best:.3f} s"),
-    )
+    if continuation:
+        res = run_continued(track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
+                            progress=progress)
+    else:
+        res = run_racetrack(
+            track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
+            progress=lambda done, total, best: progress(
+                f"segment {done}/{total}, window time {best:.3f} s"),
+        )
     progress.done()
     write_run(res, out_dir)
     times = ", ".join(f"{t:.2f}" for t in res.segment_times_s)

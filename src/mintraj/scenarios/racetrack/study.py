@@ -90,6 +90,7 @@ __all__ = [
     "RacetrackResult",
     "run_racetrack",
     "run_table",
+    "run_continued",
     "write_run",
     "write_table",
     "table_rows",
@@ -421,6 +422,31 @@ def run_table(
         done[(n_seg, n_free)] = res
         out.append(res)
     return out
+
+
+def run_continued(
+    track: Track,
+    limits: Limits = PAPER_LIMITS,
+    *,
+    n_seg: int = 3,
+    n_free: int = 5,
+    progress: Callable[[str], None] | None = None,
+    **kwargs,
+) -> RacetrackResult:
+    """:func:`run_racetrack` with continuation: the runs with N_seg = 1, 2,
+    ..., `n_seg` (same `n_free`) in turn, each started from the previous
+    one's result (see :func:`run_table`); returns the last, with the summed
+    run time.  Keyword arguments go to :func:`run_racetrack` (15 SLSQP
+    iterations and ftol 1e-4 s a window unless given)."""
+    if not (isinstance(n_seg, int) and n_seg >= 1):
+        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+    kwargs.setdefault("max_iter", 15)
+    kwargs.setdefault("ftol", 1e-4)
+    results = run_table(track, limits, runs=[(k, n_free) for k in range(1, n_seg + 1)],
+                        progress=progress, **kwargs)
+    last = results[-1]
+    last.runtime_s = float(sum(r.runtime_s for r in results))
+    return last
 
 
 def table_rows(results: list[RacetrackResult]) -> tuple[list[str], list[list[str]]]:
