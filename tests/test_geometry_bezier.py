@@ -83,8 +83,16 @@ NEAR_PARALLEL = {"p0": (0.0, 10.0), "phi1": 0.5, "turn": 2.96875, "dist": 1.0, "
                  "d1f": 0.25, "d5f": 0.1015625, "kappa0": 0.0, "kappa5": 0.0, "dkappa0": 0.0}
 
 
+# Found by hypothesis: far from the origin, the end curvature's rounding
+# error (1.4e-10 1/m) outgrew a tolerance scaled by the polygon alone.
+FAR_FROM_ORIGIN = {"p0": (0.0, 13.430237337691555), "phi1": 0.0, "turn": 0.1875, "dist": 1.0,
+                   "bearing": 1.125, "d1f": 0.25, "d5f": 0.109375, "kappa0": 0.0,
+                   "kappa5": 0.0, "dkappa0": 0.0}
+
+
 @given(construction)
 @example(NEAR_PARALLEL)
+@example(FAR_FROM_ORIGIN)
 def test_construction_reproduces_its_parameters(params):
     curve, p0, p5, phi5, d1, d5 = build(params)
     pts = curve.control_points
@@ -103,8 +111,9 @@ def test_construction_reproduces_its_parameters(params):
     assert math.hypot(*(pts[5] - pts[4])) == pytest.approx(d5, rel=1e-12)
     # The curve's own end queries agree with the oracle, whose rounding error
     # grows with the size of the control polygon (P3 runs far out when the
-    # two lines of P3 are nearly parallel).
-    extent = float(np.abs(pts - pts[0]).max())
+    # two lines of P3 are nearly parallel) and with the size of the
+    # coordinates themselves (differences of points 13 m from the origin).
+    extent = max(float(np.abs(pts - pts[0]).max()), float(np.abs(pts).max()))
     k_tol = 1e-10 + 1e-13 * extent / min(d1, d5) ** 2
     assert curve.curvature(0.0) == pytest.approx(k0, rel=1e-8, abs=k_tol)
     assert curve.curvature(1.0) == pytest.approx(k1, rel=1e-8, abs=k_tol)
