@@ -6,9 +6,13 @@ import os
 
 from hypothesis import HealthCheck, settings
 
-# Property tests: a fixed budget in CI so the run time is predictable.
+# Property tests: in CI (the default) a fixed budget and derandomised
+# examples, so that a run's time and its verdict are reproducible; "dev"
+# (HYPOTHESIS_PROFILE=dev) explores new random examples with a larger budget,
+# and whatever it finds becomes an explicit @example.
 settings.register_profile(
-    "ci", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "ci", max_examples=60, deadline=None, derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile(
     "dev", max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow]
