@@ -51,6 +51,7 @@ _LAZY_MAX = 16
 # Iterations without progress before the greedy stops switching and follows
 # the boundary of the safe set with a constant input (see greedy()).
 _ZENO = 8
+_ZENO_GIVE_UP = 64
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
 # A minimum of U below the limit curve gets a cone when d(a_env)/dt across
@@ -764,6 +765,10 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # boundary of the safe set, again and again): see below.
         if 0.0 <= s - s_iter < 1e-10:
             zeno += 1
+            if zeno >= _ZENO_GIVE_UP:
+                # the boundary following did not help either: give up here
+                # (the wrapper lowers the limit curve around sample i)
+                return ERR_STUCK, m, i
         else:
             zeno = 0
         s_iter = s
@@ -885,6 +890,20 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                            a_t, a_r, j_r)
         dd, v1, a1 = _advance(v, a, u, tau)
+        if reached:
+            # the ceilings moved u: the jerk ellipse must still hold at the end
+            jlo1, jhi1 = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+            if u > jhi1 or u < jlo1:
+                u2 = jhi1 if u > jhi1 else jlo1
+                if u2 < ulo:
+                    u2 = ulo
+                if u2 > uhi:
+                    u2 = uhi
+                tau2 = time_for_distance(v, a, u2, d)
+                if tau2 > 0.0:
+                    u = u2
+                    tau = tau2
+                    dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:

@@ -349,7 +349,7 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
 
 # Failures of a pass that a locally lower limit curve can cure, and how
 # many such retries a profile gets (each widens and deepens the dent).
-_RECOVERABLE = (K.ERR_STALL, K.ERR_END_CONE, K.ERR_END)
+_RECOVERABLE = (K.ERR_STALL, K.ERR_END_CONE, K.ERR_END, K.ERR_STUCK)
 _RECOVER_MAX = 12
 _RECOVER_LOCAL = 4
 _RECOVER_GLOBAL = 0.97
@@ -403,6 +403,12 @@ def _raise_status(st, last, s, v_start, a_start, v_end, a_end):
         raise InfeasibleProfileError(
             f"the speed falls to zero at s = {s[min(last, n - 1)]:.6g} m; the limits cannot "
             f"be kept beyond it"
+        )
+    if st == K.ERR_STUCK:
+        raise InfeasibleProfileError(
+            f"the speed profile makes no progress near s = {s[min(last, n - 1)]:.6g} m "
+            f"(the limits leave no room to follow the path there at the sampling used; "
+            f"a finer ds may help)"
         )
     raise MintrajError(f"internal error: speed profile status {st}")
 
