@@ -26,6 +26,14 @@ Algorithm (see ``velocity-profile.md``)
    before them (the paper's interval repair).  The end cone is spliced on
    exactly, so the end state is met to rounding.
 
+The braking tests are most of the cost, so the greedy runs them lazily: it
+commits up to _LAZY_MAX steps untested while a later state of the same pass
+passes (its braking manoeuvre is a safe continuation of every state before
+it), and on a failure rolls back and halves the run.  A greedy that keeps
+switching at the boundary of the safe set by rounding amounts (Zeno) follows
+that boundary with a constant input instead, and gives up (ERR_STUCK) if
+even that makes no progress.
+
 Everything here is O(N) memory; the braking tests are short (a few samples)
 except near switches.
 """

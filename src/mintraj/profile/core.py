@@ -12,7 +12,10 @@ knots and inside every piece, with the kernels' Hermite curvature).  Where a
 value exceeds 1 + _REPAIR_TOL the limit curve is lowered locally (the
 paper's interval repair as an outer loop) and the pass is run again; a
 profile that cannot be made clean in _REPAIR_MAX passes is refused with an
-InfeasibleProfileError naming the arc length, never returned.
+InfeasibleProfileError naming the arc length, never returned.  A pass that
+gives up (it stalls, makes no progress, or cannot meet the end state) is
+treated alike: the limit curve is lowered around the place it gave up and
+the pass runs again (_RECOVER_MAX times) before the error is raised.
 """
 
 from __future__ import annotations
