@@ -435,6 +435,37 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
     return st, last, ot, os_, ov, oa
 
 
+def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end):
+    """Sample the path and check the boundary conditions against the limits
+    and the path's ends (shared by every entry point of the fast profile).
+
+    Returns (sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end)) with
+    the boundary values as floats (or None for a free end).
+    """
+    v_start = _finite("v_start", v_start)
+    a_start = _finite("a_start", a_start)
+    v_end = _finite("v_end", v_end, allow_none=True)
+    a_end = _finite("a_end", a_end, allow_none=True)
+    if v_end is None and a_end is not None:
+        raise InfeasibleProfileError(
+            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
+        )
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim))
+    _check_speed("v_start", v_start, float(kappa[0]), lim)
+    _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
+    if v_start == 0.0 and a_start < 0.0:
+        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
+    if v_end is not None:
+        _check_speed("v_end", v_end, float(kappa[-1]), lim)
+        if a_end is not None:
+            _check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
+            if v_end == 0.0 and a_end > 0.0:
+                raise InfeasibleProfileError(
+                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
+                )
+    return sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end)
+
+
 def min_time_profile(
     path,
     limits: Limits,
@@ -495,27 +526,8 @@ def min_time_profile(
     lim = _check_limits(limits)
     if method not in ("fast", "nlp"):
         raise MintrajError(f"method must be 'fast' or 'nlp', got {method!r}")
-    v_start = _finite("v_start", v_start)
-    a_start = _finite("a_start", a_start)
-    v_end = _finite("v_end", v_end, allow_none=True)
-    a_end = _finite("a_end", a_end, allow_none=True)
-    if v_end is None and a_end is not None:
-        raise InfeasibleProfileError(
-            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
-        )
-    sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim))
-    _check_speed("v_start", v_start, float(kappa[0]), lim)
-    _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
-    if v_start == 0.0 and a_start < 0.0:
-        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
-    if v_end is not None:
-        _check_speed("v_end", v_end, float(kappa[-1]), lim)
-        if a_end is not None:
-            _check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
-            if v_end == 0.0 and a_end > 0.0:
-                raise InfeasibleProfileError(
-                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
-                )
+    sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
+        path, lim, ds, v_start, a_start, v_end, a_end)
     if method == "nlp":
         from .nlp import solve_nlp_profile
 

@@ -79,28 +79,8 @@ def search_travel_time(
     if isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer)) or repairs < 0:
         raise InfeasibleProfileError(f"repairs must be an integer >= 0, got {repairs!r}")
     lim = _core._check_limits(limits)
-    v_start = _core._finite("v_start", v_start)
-    a_start = _core._finite("a_start", a_start)
-    v_end = _core._finite("v_end", v_end, allow_none=True)
-    a_end = _core._finite("a_end", a_end, allow_none=True)
-    if v_end is None and a_end is not None:
-        raise InfeasibleProfileError(
-            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
-        )
-    _sampled, s, kappa, dkappa = _core.sampled_arrays(path, ds,
-                                                      line_ds=_core._default_line_ds(lim))
-    _core._check_speed("v_start", v_start, float(kappa[0]), lim)
-    _core._check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
-    if v_start == 0.0 and a_start < 0.0:
-        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
-    if v_end is not None:
-        _core._check_speed("v_end", v_end, float(kappa[-1]), lim)
-        if a_end is not None:
-            _core._check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
-            if v_end == 0.0 and a_end > 0.0:
-                raise InfeasibleProfileError(
-                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
-                )
+    _sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _core._prepare(
+        path, lim, ds, v_start, a_start, v_end, a_end)
     ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
                               repairs=int(repairs))[0]
     return _duration(ot)
