@@ -43,3 +43,39 @@ CURVED = {
     "quarter_turn": quarter_turn,
     "tight_s": tight_s_curve,
 }
+
+
+# The paths of the fast-against-NLP comparisons (tests/test_profile_nlp.py and
+# benchmarks/bench_nlp_gap.py).
+
+def chain_path():
+    """Line, two construction Béziers meeting at curvature 0.6 1/m, line (paper-like)."""
+    b1 = QuinticBezier.from_construction(
+        p0=(2.0, 0.0), phi1=0.0, d1=0.6, kappa0=0.0, p5=(3.5, 0.8), phi5=math.pi / 4, d5=0.4, kappa5=0.6
+    )
+    b2 = QuinticBezier.from_construction(
+        p0=(3.5, 0.8), phi1=math.pi / 4, d1=0.4, kappa0=0.6, p5=(4.5, 2.5), phi5=math.pi / 2, d5=0.6, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (2.0, 0.0)), b1, b2, Line((4.5, 2.5), (4.5, 4.0))])
+
+
+def sharp_path():
+    """A 90 degree turn in one short Bézier: |dkappa/ds| up to ~39 1/m^2."""
+    b = QuinticBezier.from_construction(
+        p0=(1.0, 0.0), phi1=0.0, d1=0.15, kappa0=0.0, p5=(1.5, 0.5), phi5=math.pi / 2, d5=0.15, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (1.0, 0.0)), b, Line((1.5, 0.5), (1.5, 1.5))])
+
+
+def hairpin_path():
+    """A 180 degree turn of two Béziers joined at curvature 1 1/m; kappa peaks near 12 1/m."""
+    b1 = QuinticBezier.from_construction(
+        p0=(3.0, 0.0), phi1=0.0, d1=0.8, kappa0=0.0, p5=(4.0, 1.0), phi5=math.pi / 2, d5=0.5, kappa5=1.0
+    )
+    b2 = QuinticBezier.from_construction(
+        p0=(4.0, 1.0), phi1=math.pi / 2, d1=0.5, kappa0=1.0, p5=(3.0, 2.0), phi5=math.pi, d5=0.8, kappa5=0.0
+    )
+    return Path([Line((0.0, 0.0), (3.0, 0.0)), b1, b2, Line((3.0, 2.0), (0.0, 2.0))])
+
+
+NLP_PATHS = {"demo": demo_path, "chain": chain_path, "sharp": sharp_path, "hairpin": hairpin_path}

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import functools
-import math
 import sys
 from types import SimpleNamespace
 
@@ -21,9 +20,11 @@ ca = pytest.importorskip("casadi")
 
 from mintraj import Limits  # noqa: E402
 from mintraj.errors import InfeasibleProfileError, MintrajError  # noqa: E402
-from mintraj.geometry import Line, Path, QuinticBezier, demo_path  # noqa: E402
+from mintraj.geometry import Line, Path  # noqa: E402
 from mintraj.profile import nlp  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
+
+from _profile_paths import NLP_PATHS  # noqa: E402
 
 # Paper section 6.1 (racetrack) and Table 2 (warehouse, unloaded / loaded).
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
@@ -89,37 +90,7 @@ class PathCurvature:
         return self.path.evaluate(np.ravel(s))[4].reshape(np.shape(s))
 
 
-def chain_path():
-    """Line, two construction Béziers meeting at curvature 0.6 1/m, line (paper-like)."""
-    b1 = QuinticBezier.from_construction(
-        p0=(2.0, 0.0), phi1=0.0, d1=0.6, kappa0=0.0, p5=(3.5, 0.8), phi5=math.pi / 4, d5=0.4, kappa5=0.6
-    )
-    b2 = QuinticBezier.from_construction(
-        p0=(3.5, 0.8), phi1=math.pi / 4, d1=0.4, kappa0=0.6, p5=(4.5, 2.5), phi5=math.pi / 2, d5=0.6, kappa5=0.0
-    )
-    return Path([Line((0.0, 0.0), (2.0, 0.0)), b1, b2, Line((4.5, 2.5), (4.5, 4.0))])
-
-
-def sharp_path():
-    """A 90 degree turn in one short Bézier: |dkappa/ds| up to ~39 1/m^2."""
-    b = QuinticBezier.from_construction(
-        p0=(1.0, 0.0), phi1=0.0, d1=0.15, kappa0=0.0, p5=(1.5, 0.5), phi5=math.pi / 2, d5=0.15, kappa5=0.0
-    )
-    return Path([Line((0.0, 0.0), (1.0, 0.0)), b, Line((1.5, 0.5), (1.5, 1.5))])
-
-
-def hairpin_path():
-    """A 180 degree turn of two Béziers joined at curvature 1 1/m; kappa peaks near 12 1/m."""
-    b1 = QuinticBezier.from_construction(
-        p0=(3.0, 0.0), phi1=0.0, d1=0.8, kappa0=0.0, p5=(4.0, 1.0), phi5=math.pi / 2, d5=0.5, kappa5=1.0
-    )
-    b2 = QuinticBezier.from_construction(
-        p0=(4.0, 1.0), phi1=math.pi / 2, d1=0.5, kappa0=1.0, p5=(3.0, 2.0), phi5=math.pi, d5=0.8, kappa5=0.0
-    )
-    return Path([Line((0.0, 0.0), (3.0, 0.0)), b1, b2, Line((3.0, 2.0), (0.0, 2.0))])
-
-
-PATHS = {"demo": demo_path, "chain": chain_path, "sharp": sharp_path, "hairpin": hairpin_path}
+PATHS = NLP_PATHS
 SAMPLE_DS = 0.01
 # Enough for these paths: N = 80 and N = 250 agree within 0.05 % on all of them.
 NLP_INTERVALS = 80

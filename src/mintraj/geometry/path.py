@@ -11,7 +11,7 @@ from typing import Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import ContinuityError, GeometryError, PathFileError
+from ..errors import ContinuityError, GeometryError
 from ..io import atomic_write
 from .bezier import QuinticBezier
 from .line import Line
@@ -226,6 +226,7 @@ class Path:
         joint_dk = np.empty((len(self._segments) + 1, 2))
         start = 0
         prev_dk_end = 0.0
+        prev_curv_end = 0.0
         for i, (seg, n) in enumerate(zip(self._segments, counts)):
             local = np.linspace(0.0, seg.length, n + 1)
             values = seg.evaluate(local)

@@ -15,7 +15,6 @@ warm-started from the previous window (paper section 6.1).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 

@@ -13,7 +13,6 @@ Kept apart from ``_kernels`` so that its numba cache is independent.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from ._kernels import _curvature_at

@@ -412,8 +412,8 @@ def run_table(
     for n_seg, n_free in runs:
         cb = None
         if progress is not None:
-            def cb(done, total, best, n_seg=n_seg, n_free=n_free):
-                progress(f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}, "
+            def cb(finished, total, best, n_seg=n_seg, n_free=n_free):
+                progress(f"N_seg={n_seg} N_free={n_free}: segment {finished}/{total}, "
                          f"window time {best:.3f} s")
         previous = done.get((n_seg - 1, n_free)) if continuation else None
         res = run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,

@@ -1,0 +1,147 @@
+"""How far the fast speed profile is from the optimum: mintraj's fast method
+against its reference NLP (``method="nlp"``, CasADi + IPOPT) on the curved
+paths of tests/test_profile_nlp.py, for the paper's racetrack limits and the
+warehouse limits of its Table 2 (unloaded, loaded).
+
+Run by hand (needs casadi, ``pip install '.[nlp]'``), from the repository root:
+
+    PYTHONPATH=src python benchmarks/bench_nlp_gap.py [--no-write]
+
+About a minute: the NLPs take 1-10 s each. Per case it prints the NLP's
+travel time, the fast profile's (verified) travel time and its gap, the gap
+of the kernels' first pass (before the verification-repair loop: what the
+repairs cost is the difference), the number of passes the verified profile
+took and its wall time. Writes benchmarks/RESULTS_nlp_gap.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from _profile_paths import NLP_PATHS  # noqa: E402
+
+from mintraj import Limits  # noqa: E402
+from mintraj.profile import core as _core  # noqa: E402
+from mintraj.profile import min_time_profile  # noqa: E402
+from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
+from mintraj.profile.search import search_travel_time  # noqa: E402
+
+# The same samples and NLP resolution as tests/test_profile_nlp.py.
+SAMPLE_DS = 0.01
+NLP_INTERVALS = 80
+LIMITS = {
+    "paper": Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0),
+    "unloaded": Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0),
+    "loaded": Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0),
+}
+TARGET = 1.0  # per cent, issue 3
+
+
+class _PassCounter:
+    """Counts the verification passes of one profile (each pass is checked once)."""
+
+    def __init__(self):
+        self.calls = 0
+        self._inner = _core.KC.piece_excess
+
+    def __call__(self, *args):
+        self.calls += 1
+        return self._inner(*args)
+
+
+def measure():
+    counter = _PassCounter()
+    _core.KC.piece_excess = counter
+    rows = []
+    try:
+        for name, make in NLP_PATHS.items():
+            sampled = make().sample(SAMPLE_DS)
+            for lim_name, lim in LIMITS.items():
+                t_nlp = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
+                min_time_profile(sampled, lim)  # warm (numba, caches)
+                counter.calls = 0
+                t0 = time.perf_counter()
+                fast = min_time_profile(sampled, lim).duration
+                wall = time.perf_counter() - t0
+                passes = counter.calls
+                first = search_travel_time(sampled, lim, repairs=0)
+                rows.append((name, lim_name, t_nlp, fast, first, passes, wall))
+                print(f"{name:8s} {lim_name:9s} NLP {t_nlp:8.4f} s  fast {fast:8.4f} s "
+                      f"({_gap(fast, t_nlp):+.2f} %)  first pass {_gap(first, t_nlp):+.2f} %  "
+                      f"{passes} passes, {1e3 * wall:.1f} ms", flush=True)
+    finally:
+        _core.KC.piece_excess = counter._inner
+    return rows
+
+
+def _gap(t, ref):
+    return 100.0 * (t / ref - 1.0)
+
+
+def _commit():
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def report(rows):
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    within = sum(1 for r in rows if _gap(r[3], r[2]) <= TARGET)
+    lines = [
+        "# Fast profile against the NLP optimum (issue 3)",
+        "",
+        f"`PYTHONPATH=src python benchmarks/bench_nlp_gap.py`, {now}, commit {_commit()}, "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}.",
+        "",
+        f"Paths of tests/test_profile_nlp.py sampled at {SAMPLE_DS * 100:g} cm, rest to rest; "
+        f"the NLP has {NLP_INTERVALS} free intervals (80 and 250 agree within 0.05 %). "
+        "\"first pass\" is the kernels' first pass before the verification-repair loop "
+        "(`search_travel_time(..., repairs=0)`, not verified).",
+        "",
+        "| path | limits | NLP, s | fast, s | gap | first pass gap | passes | fast, ms |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for name, lim_name, t_nlp, fast, first, passes, wall in rows:
+        lines.append(f"| {name} | {lim_name} | {t_nlp:.4f} | {fast:.4f} | "
+                     f"{_gap(fast, t_nlp):+.2f} % | {_gap(first, t_nlp):+.2f} % | {passes} | "
+                     f"{1e3 * wall:.1f} |")
+    lines += ["", f"Within {TARGET:g} % of the NLP: {within} of {len(rows)} cases.", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--no-write", action="store_true", help="print only")
+    args = ap.parse_args(argv)
+    rows = measure()
+    text = report(rows)
+    print()
+    print(text)
+    if not args.no_write:
+        out = ROOT / "benchmarks" / "RESULTS_nlp_gap.md"
+        analysis = ""
+        if out.exists():
+            old = out.read_text()
+            marker = "\n## Where the gap comes from"
+            if marker in old:
+                analysis = old[old.index(marker):]
+        out.write_text(text + analysis)
+        print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
