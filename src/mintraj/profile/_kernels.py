@@ -915,7 +915,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:
-            lazy = (pending + 1 < stride and s1 < cone_s0
+            lazy = (pending + 1 < stride
                     and not (stop_on_envelope and on_count > 0))
             if lazy:
                 # the checks the braking test makes at its very first state

@@ -372,48 +372,43 @@ def _lower_around(s, vscale, k, attempt):
         vscale *= _RECOVER_GLOBAL
 
 
+# What each failure status of the kernels means to the user; the fields are
+# filled in by _raise_status.
+_STATUS_MESSAGES = {
+    K.ERR_V_START: "v_start = {v_start!r} m/s cannot be braked down in time for the end "
+                   "condition or the curvature ahead on this {L:.6g} m path",
+    K.ERR_V_END: "v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
+                 "v_start = {v_start!r} m/s within the limits",
+    K.ERR_END_CONE: "the end condition {end} cannot be met on this {L:.6g} m path within "
+                    "the limits",
+    K.ERR_START: "from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits "
+                 "cannot be kept: the path is too short to brake for the end condition or "
+                 "the curvature ahead",
+    K.ERR_END: "the end condition {end} cannot be met on this {L:.6g} m path from "
+               "v_start = {v_start!r} m/s (too short to brake or to reach it with the jerk "
+               "limits)",
+    K.ERR_STALL: "the speed falls to zero at s = {s_last:.6g} m; the limits cannot be kept "
+                 "beyond it",
+    K.ERR_STUCK: "the speed profile makes no progress near s = {s_last:.6g} m (the limits "
+                 "leave no room to follow the path there at the sampling used; a finer ds "
+                 "may help)",
+}
+
+
 def _raise_status(st, last, s, v_start, a_start, v_end, a_end):
     """The error for a failed pass (status codes of _kernels)."""
-    n = s.shape[0]
-    L = float(s[-1])
-    if st == K.ERR_V_START:
-        raise InfeasibleProfileError(
-            f"v_start = {v_start!r} m/s cannot be braked down in time for the end condition "
-            f"or the curvature ahead on this {L:.6g} m path"
-        )
-    if st == K.ERR_V_END:
-        raise InfeasibleProfileError(
-            f"v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
-            f"v_start = {v_start!r} m/s within the limits"
-        )
-    if st == K.ERR_END_CONE:
-        raise InfeasibleProfileError(
-            f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be "
-            f"met on this {L:.6g} m path within the limits"
-        )
-    if st == K.ERR_START:
-        raise InfeasibleProfileError(
-            f"from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits cannot be "
-            f"kept: the path is too short to brake for the end condition or the curvature ahead"
-        )
-    if st == K.ERR_END:
-        raise InfeasibleProfileError(
-            f"the end condition v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2 cannot be met "
-            f"on this {L:.6g} m path from v_start = {v_start!r} m/s (too short to brake or "
-            f"to reach it with the jerk limits)"
-        )
-    if st == K.ERR_STALL:
-        raise InfeasibleProfileError(
-            f"the speed falls to zero at s = {s[min(last, n - 1)]:.6g} m; the limits cannot "
-            f"be kept beyond it"
-        )
-    if st == K.ERR_STUCK:
-        raise InfeasibleProfileError(
-            f"the speed profile makes no progress near s = {s[min(last, n - 1)]:.6g} m "
-            f"(the limits leave no room to follow the path there at the sampling used; "
-            f"a finer ds may help)"
-        )
-    raise MintrajError(f"internal error: speed profile status {st}")
+    message = _STATUS_MESSAGES.get(st)
+    if message is None:
+        raise MintrajError(f"internal error: speed profile status {st}")
+    if v_end is None:
+        end = "(free end)"
+    elif a_end is None:
+        end = f"v_end = {v_end!r} m/s (free acceleration)"
+    else:
+        end = f"v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2"
+    raise InfeasibleProfileError(message.format(
+        v_start=v_start, a_start=a_start, v_end=v_end, end=end, L=float(s[-1]),
+        s_last=float(s[min(last, s.shape[0] - 1)])))
 
 
 def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
