@@ -81,3 +81,23 @@ def test_errors_exit_2_with_one_line(demo_file, args, msg):
 def test_missing_path_file_exits_2(tmp_path):
     res = run("profile", tmp_path / "nope.json")
     assert res.exit_code == 2
+
+
+@pytest.mark.parametrize("option", ["--out", "--plot"])
+def test_unwritable_output_exits_2_naming_the_file(demo_file, tmp_path, option):
+    target = tmp_path / "missing-dir" / "out.file"
+    res = run("profile", demo_file, option, target)
+    assert res.exit_code == 2, res.output
+    assert str(target) in res.output and "Traceback" not in res.output
+    assert not (tmp_path / "missing-dir").exists()
+
+
+@pytest.mark.parametrize("command", ["racetrack", "warehouse"])
+def test_study_with_an_uncreatable_out_dir_fails_before_the_run(tmp_path, command):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    res = run(command, "--out", blocker / "sub", "--quiet")
+    assert res.exit_code == 2, res.output
+    assert "output directory" in res.output and str(blocker / "sub") in res.output
+    # it failed at once: no study ran, nothing was written
+    assert "total time" not in res.output and blocker.read_text() == "not a directory"

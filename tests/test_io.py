@@ -31,3 +31,25 @@ def test_failure_leaves_old_file_and_no_temporary(tmp_path):
             raise RuntimeError("boom")
     assert f.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_missing_directory_is_an_output_error_naming_the_file(tmp_path):
+    from mintraj.errors import MintrajError, OutputError
+    from mintraj.io import make_output_dir
+
+    target = tmp_path / "nope" / "out.txt"
+    with pytest.raises(OutputError, match="nope/out.txt"):
+        with atomic_write(target) as fh:
+            fh.write("x")
+    assert issubclass(OutputError, MintrajError)
+    # a target that is a directory fails at the rename: no temporary is left
+    (tmp_path / "dir").mkdir()
+    with pytest.raises(OutputError, match="dir"):
+        with atomic_write(tmp_path / "dir") as fh:
+            fh.write("x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dir"]
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OutputError, match="cannot create the output directory"):
+        make_output_dir(tmp_path / "file" / "sub")
+    assert make_output_dir(tmp_path / "new" / "deep") == str(tmp_path / "new" / "deep")
+    assert (tmp_path / "new" / "deep").is_dir()

@@ -14,6 +14,7 @@ from .errors import (
     LayoutError,
     LimitsError,
     MintrajError,
+    OutputError,
     PathFileError,
     TrackError,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "Limits",
     "LimitsError",
     "MintrajError",
+    "OutputError",
     "PathFileError",
     "TrackError",
     "Trajectory",

@@ -38,3 +38,7 @@ class TrackError(MintrajError):
 
 class LayoutError(MintrajError):
     """A warehouse layout is malformed or cannot hold the requested turns."""
+
+
+class OutputError(MintrajError):
+    """An output file cannot be written (missing directory, no permission, full disk)."""

@@ -59,10 +59,12 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, co
         PAPER_LIMITS, run_continued, run_racetrack, run_table, write_run, write_table,
         table_rows,
     )
+    from ..io import make_output_dir
     from ..scenarios.racetrack.track import load_track
 
     track = load_track(track_file)
     limits = Limits.from_toml(limits_file) if limits_file else PAPER_LIMITS
+    make_output_dir(out_dir)  # before the run: a bad --out must not cost the run
     progress = _Progress(quiet)
     if table:
         results = run_table(track, limits, margin=margin, progress=progress)

@@ -22,11 +22,13 @@ from . import main
 def warehouse(layout_file: str | None, out_dir: str, max_evaluations: int, grid: int,
               free_joint_curvature: bool, quiet: bool) -> None:
     """Optimise the turns F and N and write Table 3 with its trajectories and figures."""
+    from ..io import make_output_dir
     from ..scenarios.warehouse import (
         default_layout, load_layout, run_study, table3_markdown, write_study_outputs,
     )
 
     layout = load_layout(layout_file) if layout_file else default_layout()
+    make_output_dir(out_dir)  # before the run: a bad --out must not cost the run
     progress = None if quiet else (lambda msg: click.echo(msg, err=True))
     result = run_study(layout, max_evaluations=max_evaluations, grid=grid,
                        free_joint_curvature=free_joint_curvature, progress=progress)

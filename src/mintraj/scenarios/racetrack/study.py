@@ -76,7 +76,7 @@ from typing import Callable
 import numpy as np
 
 from ...errors import MintrajError, TrackError
-from ...io import atomic_write
+from ...io import atomic_write, make_output_dir
 from ...limits import PAPER_RACETRACK_LIMITS, Limits
 from ...optimize.gates import Gate, Joint
 from ...optimize.receding import ChainBounds, ChainResult, optimize_chain
@@ -474,7 +474,7 @@ def write_run(result: RacetrackResult, out_dir: str | PathLike[str], *, figures:
     dict
         File role -> path written.
     """
-    os.makedirs(out_dir, exist_ok=True)
+    make_output_dir(out_dir)
     files = {}
 
     def p(name):
@@ -511,7 +511,7 @@ def _atomic_via_tmp(target: str, writer: Callable[[str], None]) -> None:
 def write_table(results: list[RacetrackResult], out_dir: str | PathLike[str], *,
                 figures: bool = True) -> dict[str, str]:
     """Write ``table1.csv``, ``table1.md`` and one subfolder per run into `out_dir`."""
-    os.makedirs(out_dir, exist_ok=True)
+    make_output_dir(out_dir)
     header, rows = table_rows(results)
     csv_path = os.path.join(os.fspath(out_dir), "table1.csv")
     md_path = os.path.join(os.fspath(out_dir), "table1.md")

@@ -18,7 +18,7 @@ import json
 import os
 from os import PathLike
 
-from ...io import atomic_write
+from ...io import atomic_write, make_output_dir
 from .layout import Layout
 from .study import StudyResult, leg_file_name, table3_csv_rows, table3_markdown
 from .turns import leg_path, turn_curves
@@ -70,7 +70,7 @@ def write_study_outputs(
     """
     out = os.fspath(out_dir)
     legs_dir = os.path.join(out, "legs")
-    os.makedirs(legs_dir, exist_ok=True)
+    make_output_dir(legs_dir)
     written: list[str] = []
 
     def target(name: str) -> str:
