@@ -79,3 +79,41 @@ def hairpin_path():
 
 
 NLP_PATHS = {"demo": demo_path, "chain": chain_path, "sharp": sharp_path, "hairpin": hairpin_path}
+
+
+# Random tight chains: the building block of the property test in
+# tests/test_profile_limits.py and of benchmarks/bench_random_chains.py.
+
+def bezier_turn(p0, heading, radius, angle, sign, d_frac):
+    """A construction Bézier turning by `angle` (kappa 0 at both ends)."""
+    c, s = math.cos(heading), math.sin(heading)
+    lx, ly = radius * math.sin(angle), sign * radius * (1.0 - math.cos(angle))
+    p5 = (p0[0] + c * lx - s * ly, p0[1] + s * lx + c * ly)
+    d = d_frac * radius * angle
+    seg = QuinticBezier.from_construction(
+        p0=p0, phi1=heading, d1=d, kappa0=0.0,
+        p5=p5, phi5=heading + sign * angle, d5=d, kappa5=0.0,
+    )
+    return seg, p5, heading + sign * angle
+
+
+def random_chain(rng) -> Path:
+    """A C2 chain of lines and curvature-0-ended Bézier turns (S-bends too),
+    drawn with `rng` (a random.Random) like the property test's strategy."""
+    segs = []
+    p = (0.0, 0.0)
+    h = rng.uniform(-math.pi, math.pi)
+    for _ in range(rng.randint(1, 3)):
+        if rng.random() < 0.5:
+            L = rng.uniform(0.2, 2.0)
+            q = (p[0] + L * math.cos(h), p[1] + L * math.sin(h))
+            segs.append(Line(p, q))
+            p = q
+        for _b in range(rng.randint(1, 2)):
+            seg, p, h = bezier_turn(p, h, rng.uniform(0.35, 1.2), rng.uniform(0.5, 2.2),
+                                    rng.choice([-1.0, 1.0]), rng.uniform(0.2, 0.45))
+            segs.append(seg)
+    L = rng.uniform(0.2, 1.5)
+    segs.append(Line(p, (p[0] + L * math.cos(h), p[1] + L * math.sin(h))))
+    return Path(segs)
+

@@ -16,7 +16,9 @@ from hypothesis import HealthCheck, assume, given, seed, settings
 from hypothesis import strategies as st
 
 from mintraj import GeometryError, InfeasibleProfileError, Limits, check_trajectory, min_time_profile
-from mintraj.geometry import Line, Path, QuinticBezier
+from mintraj.geometry import Line, Path
+
+from _profile_paths import bezier_turn as _turn
 
 DATA = FsPath(__file__).parent / "data"
 
@@ -49,19 +51,6 @@ def test_regression_paths_within_limits(name, lim, ds):
     path = Path.from_json(DATA / name)
     traj = min_time_profile(path, lim, ds=ds)
     _assert_within(traj, lim)
-
-
-def _turn(p0, heading, radius, angle, sign, d_frac):
-    """A construction Bézier turning by `angle` (kappa 0 at both ends)."""
-    c, s = math.cos(heading), math.sin(heading)
-    lx, ly = radius * math.sin(angle), sign * radius * (1.0 - math.cos(angle))
-    p5 = (p0[0] + c * lx - s * ly, p0[1] + s * lx + c * ly)
-    d = d_frac * radius * angle
-    seg = QuinticBezier.from_construction(
-        p0=p0, phi1=heading, d1=d, kappa0=0.0,
-        p5=p5, phi5=heading + sign * angle, d5=d, kappa5=0.0,
-    )
-    return seg, p5, heading + sign * angle
 
 
 @st.composite

@@ -1,0 +1,107 @@
+"""The fast profile on seeded random tight chains: refusals, total travel
+time, repair passes, wall time, and the independent limit check.
+
+Run by hand from the repository root:
+
+    PYTHONPATH=src python benchmarks/bench_random_chains.py [--chains 80] [--seed 7] [--check]
+
+About a minute for 80 chains. Each chain (lines and construction Bézier
+turns, tests/_profile_paths.random_chain) is timed with three limit sets:
+the warehouse's unloaded and loaded limits and the paper's racetrack
+limits, rest to rest at the default sampling. The total travel time over
+all profiles is the number to compare between two versions of the kernels
+(lower is better; a refusal is reported, never hidden); "passes" counts the
+verification passes (1 = the first pass was clean). With --check every
+trajectory also goes through mintraj.verify.check_trajectory (finite
+differences of x(t), y(t)), and the worst values are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+sys.path.insert(0, str(ROOT / "tests"))
+
+import numpy as np  # noqa: E402
+from _profile_paths import random_chain  # noqa: E402
+
+from mintraj import Limits, check_trajectory  # noqa: E402
+from mintraj.errors import GeometryError, InfeasibleProfileError  # noqa: E402
+from mintraj.profile import core as _core  # noqa: E402
+
+LIMITS = {
+    "unloaded": Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0),
+    "loaded": Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0),
+    "paper": Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0),
+}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--chains", type=int, default=80)
+    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--check", action="store_true", help="also run check_trajectory")
+    args = ap.parse_args(argv)
+
+    inner = _core.KC.piece_excess
+    passes = [0]
+
+    def counting(*a):
+        passes[0] += 1
+        return inner(*a)
+
+    _core.KC.piece_excess = counting
+    rng = random.Random(args.seed)
+    total = 0.0
+    n_ok = 0
+    refusals = []
+    times = []
+    pass_counts = []
+    worst = [0.0, 0.0, 0.0]
+    _core.min_time_profile(random_chain(random.Random(0)), LIMITS["paper"])  # JIT warm-up
+    try:
+        for c in range(args.chains):
+            try:
+                path = random_chain(rng)
+            except GeometryError:
+                continue  # a draw whose construction fails (as the property test skips it)
+            for name, lim in LIMITS.items():
+                passes[0] = 0
+                t0 = time.perf_counter()
+                try:
+                    traj = _core.min_time_profile(path, lim)
+                except InfeasibleProfileError as exc:
+                    refusals.append((c, name, str(exc)))
+                    continue
+                times.append(time.perf_counter() - t0)
+                pass_counts.append(passes[0])
+                total += traj.duration
+                n_ok += 1
+                if args.check:
+                    r = check_trajectory(traj, lim)
+                    worst = [max(w, x) for w, x in zip(worst, (r.speed, r.accel, r.jerk))]
+    finally:
+        _core.KC.piece_excess = inner
+    ms = 1e3 * np.asarray(times)
+    pc = np.asarray(pass_counts)
+    print(f"seed {args.seed}, {args.chains} chains x {len(LIMITS)} limit sets: {n_ok} profiles, "
+          f"{len(refusals)} refused")
+    print(f"total travel time {total:.3f} s; passes {pc.sum()} (mean {pc.mean():.2f}, "
+          f"max {pc.max()}, first pass clean in {np.mean(pc == 1) * 100:.0f} %)")
+    print(f"wall time per profile: median {np.median(ms):.2f} ms, mean {ms.mean():.2f} ms, "
+          f"max {ms.max():.1f} ms")
+    if args.check:
+        print(f"check_trajectory worst: speed {worst[0]:.6f}, acceleration ellipse "
+              f"{worst[1]:.5f}, jerk ellipse {worst[2]:.5f} (tests allow 1.005)")
+    for c, name, msg in refusals:
+        print(f"  refused: chain {c}, {name} limits: {msg}")
+
+
+if __name__ == "__main__":
+    main()
