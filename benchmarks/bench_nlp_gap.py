@@ -29,42 +29,25 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
+from _passes import counting_passes  # noqa: E402
 from _profile_paths import NLP_PATHS  # noqa: E402
 
-from mintraj import Limits  # noqa: E402
-from mintraj.profile import core as _core  # noqa: E402
+from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
 from mintraj.profile import min_time_profile  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
 from mintraj.profile.search import search_travel_time  # noqa: E402
+from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  # noqa: E402
 
 # The same samples and NLP resolution as tests/test_profile_nlp.py.
 SAMPLE_DS = 0.01
 NLP_INTERVALS = 80
-LIMITS = {
-    "paper": Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0),
-    "unloaded": Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0),
-    "loaded": Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0),
-}
+LIMITS = {"paper": PAPER_RACETRACK_LIMITS, "unloaded": UNLOADED_LIMITS, "loaded": LOADED_LIMITS}
 TARGET = 1.0  # per cent, issue 3
 
 
-class _PassCounter:
-    """Counts the verification passes of one profile (each pass is checked once)."""
-
-    def __init__(self):
-        self.calls = 0
-        self._inner = _core.KC.piece_excess
-
-    def __call__(self, *args):
-        self.calls += 1
-        return self._inner(*args)
-
-
 def measure():
-    counter = _PassCounter()
-    _core.KC.piece_excess = counter
     rows = []
-    try:
+    with counting_passes() as counter:
         for name, make in NLP_PATHS.items():
             sampled = make().sample(SAMPLE_DS)
             for lim_name, lim in LIMITS.items():
@@ -80,8 +63,6 @@ def measure():
                 print(f"{name:8s} {lim_name:9s} NLP {t_nlp:8.4f} s  fast {fast:8.4f} s "
                       f"({_gap(fast, t_nlp):+.2f} %)  first pass {_gap(first, t_nlp):+.2f} %  "
                       f"{passes} passes, {1e3 * wall:.1f} ms", flush=True)
-    finally:
-        _core.KC.piece_excess = counter._inner
     return rows
 
 

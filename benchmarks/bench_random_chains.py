@@ -29,17 +29,16 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
 import numpy as np  # noqa: E402
-from _profile_paths import random_chain  # noqa: E402
+from _profile_paths import RandomSource, random_chain  # noqa: E402
 
-from mintraj import Limits, check_trajectory  # noqa: E402
+from _passes import counting_passes  # noqa: E402
+
+from mintraj import check_trajectory, min_time_profile  # noqa: E402
 from mintraj.errors import GeometryError, InfeasibleProfileError  # noqa: E402
-from mintraj.profile import core as _core  # noqa: E402
+from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
+from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  # noqa: E402
 
-LIMITS = {
-    "unloaded": Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0),
-    "loaded": Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0),
-    "paper": Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0),
-}
+LIMITS = {"unloaded": UNLOADED_LIMITS, "loaded": LOADED_LIMITS, "paper": PAPER_RACETRACK_LIMITS}
 
 
 def main(argv=None):
@@ -49,45 +48,35 @@ def main(argv=None):
     ap.add_argument("--check", action="store_true", help="also run check_trajectory")
     args = ap.parse_args(argv)
 
-    inner = _core.KC.piece_excess
-    passes = [0]
-
-    def counting(*a):
-        passes[0] += 1
-        return inner(*a)
-
-    _core.KC.piece_excess = counting
-    rng = random.Random(args.seed)
+    src = RandomSource(random.Random(args.seed))
     total = 0.0
     n_ok = 0
     refusals = []
     times = []
     pass_counts = []
     worst = [0.0, 0.0, 0.0]
-    _core.min_time_profile(random_chain(random.Random(0)), LIMITS["paper"])  # JIT warm-up
-    try:
+    min_time_profile(random_chain(RandomSource(random.Random(0))), LIMITS["paper"])  # JIT warm-up
+    with counting_passes() as counter:
         for c in range(args.chains):
             try:
-                path = random_chain(rng)
+                path = random_chain(src)
             except GeometryError:
                 continue  # a draw whose construction fails (as the property test skips it)
             for name, lim in LIMITS.items():
-                passes[0] = 0
+                counter.calls = 0
                 t0 = time.perf_counter()
                 try:
-                    traj = _core.min_time_profile(path, lim)
+                    traj = min_time_profile(path, lim)
                 except InfeasibleProfileError as exc:
                     refusals.append((c, name, str(exc)))
                     continue
                 times.append(time.perf_counter() - t0)
-                pass_counts.append(passes[0])
+                pass_counts.append(counter.calls)
                 total += traj.duration
                 n_ok += 1
                 if args.check:
                     r = check_trajectory(traj, lim)
                     worst = [max(w, x) for w, x in zip(worst, (r.speed, r.accel, r.jerk))]
-    finally:
-        _core.KC.piece_excess = inner
     ms = 1e3 * np.asarray(times)
     pc = np.asarray(pass_counts)
     print(f"seed {args.seed}, {args.chains} chains x {len(LIMITS)} limit sets: {n_ok} profiles, "

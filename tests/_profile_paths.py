@@ -97,23 +97,43 @@ def bezier_turn(p0, heading, radius, angle, sign, d_frac):
     return seg, p5, heading + sign * angle
 
 
-def random_chain(rng) -> Path:
-    """A C2 chain of lines and curvature-0-ended Bézier turns (S-bends too),
-    drawn with `rng` (a random.Random) like the property test's strategy."""
+class RandomSource:
+    """The draws random_chain makes, from a random.Random."""
+
+    def __init__(self, rng):
+        self._rng = rng
+
+    def uniform(self, lo, hi):
+        return self._rng.uniform(lo, hi)
+
+    def randint(self, lo, hi):
+        return self._rng.randint(lo, hi)
+
+    def coin(self):
+        return self._rng.random() < 0.5
+
+    def choice(self, options):
+        return self._rng.choice(options)
+
+
+def random_chain(src) -> Path:
+    """A C2 chain of lines and curvature-0-ended Bézier turns (S-bends too).
+
+    `src` supplies the draws: a RandomSource, or anything with the same four
+    methods (the property test draws them from hypothesis strategies)."""
     segs = []
     p = (0.0, 0.0)
-    h = rng.uniform(-math.pi, math.pi)
-    for _ in range(rng.randint(1, 3)):
-        if rng.random() < 0.5:
-            L = rng.uniform(0.2, 2.0)
+    h = src.uniform(-math.pi, math.pi)
+    for _ in range(src.randint(1, 3)):
+        if src.coin():
+            L = src.uniform(0.2, 2.0)
             q = (p[0] + L * math.cos(h), p[1] + L * math.sin(h))
             segs.append(Line(p, q))
             p = q
-        for _b in range(rng.randint(1, 2)):
-            seg, p, h = bezier_turn(p, h, rng.uniform(0.35, 1.2), rng.uniform(0.5, 2.2),
-                                    rng.choice([-1.0, 1.0]), rng.uniform(0.2, 0.45))
+        for _b in range(src.randint(1, 2)):
+            seg, p, h = bezier_turn(p, h, src.uniform(0.35, 1.2), src.uniform(0.5, 2.2),
+                                    src.choice([-1.0, 1.0]), src.uniform(0.2, 0.45))
             segs.append(seg)
-    L = rng.uniform(0.2, 1.5)
+    L = src.uniform(0.2, 1.5)
     segs.append(Line(p, (p[0] + L * math.cos(h), p[1] + L * math.sin(h))))
     return Path(segs)
-

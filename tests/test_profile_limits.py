@@ -8,7 +8,6 @@ ellipses <= 1.005, at every sampling step the optimisers use.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path as FsPath
 
 import pytest
@@ -16,9 +15,9 @@ from hypothesis import HealthCheck, assume, given, seed, settings
 from hypothesis import strategies as st
 
 from mintraj import GeometryError, InfeasibleProfileError, Limits, check_trajectory, min_time_profile
-from mintraj.geometry import Line, Path
+from mintraj.geometry import Path
 
-from _profile_paths import bezier_turn as _turn
+from _profile_paths import random_chain
 
 DATA = FsPath(__file__).parent / "data"
 
@@ -53,25 +52,29 @@ def test_regression_paths_within_limits(name, lim, ds):
     _assert_within(traj, lim)
 
 
+class _DrawSource:
+    """random_chain's draws taken from hypothesis strategies (so they shrink)."""
+
+    def __init__(self, draw):
+        self._draw = draw
+
+    def uniform(self, lo, hi):
+        return self._draw(st.floats(lo, hi))
+
+    def randint(self, lo, hi):
+        return self._draw(st.integers(lo, hi))
+
+    def coin(self):
+        return self._draw(st.booleans())
+
+    def choice(self, options):
+        return self._draw(st.sampled_from(options))
+
+
 @st.composite
 def chains(draw):
     """A C2 chain of lines and curvature-0-ended Bézier turns (S-bends too)."""
-    segs = []
-    p = (0.0, 0.0)
-    h = draw(st.floats(-math.pi, math.pi))
-    for _ in range(draw(st.integers(1, 3))):
-        if draw(st.booleans()):
-            L = draw(st.floats(0.2, 2.0))
-            q = (p[0] + L * math.cos(h), p[1] + L * math.sin(h))
-            segs.append(Line(p, q))
-            p = q
-        for _b in range(draw(st.integers(1, 2))):
-            seg, p, h = _turn(p, h, draw(st.floats(0.35, 1.2)), draw(st.floats(0.5, 2.2)),
-                              draw(st.sampled_from([-1.0, 1.0])), draw(st.floats(0.2, 0.45)))
-            segs.append(seg)
-    L = draw(st.floats(0.2, 1.5))
-    segs.append(Line(p, (p[0] + L * math.cos(h), p[1] + L * math.sin(h))))
-    return Path(segs)
+    return random_chain(_DrawSource(draw))
 
 
 @st.composite
