@@ -123,6 +123,14 @@ def test_bad_files_are_rejected_clearly(text, match):
     assert issubclass(TrackError, MintrajError) and issubclass(TrackError, ValueError)
 
 
+def test_bad_file_on_disk_is_named_by_its_path(tmp_path):
+    f = tmp_path / "my-track.csv"
+    f.write_text("# x_m,y_m\n0,0\n")
+    with pytest.raises(TrackError, match="line 2: expected 4 columns") as info:
+        Track.from_csv(f)
+    assert repr(str(f)) in str(info.value)
+
+
 def test_missing_file_is_a_track_error(tmp_path):
     with pytest.raises(TrackError, match="cannot read track file"):
         Track.from_csv(tmp_path / "nope.csv")

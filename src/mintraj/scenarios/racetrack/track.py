@@ -532,8 +532,10 @@ class Track:
         if hasattr(file, "read"):
             text = file.read()
             label = name or getattr(file, "name", "track")
+            where = label
         else:
             label = name or _stem(file)
+            where = str(file)  # errors name the file as given, not the label
             try:
                 with open(file, encoding="utf-8") as fh:
                     text = fh.read()
@@ -547,23 +549,23 @@ class Track:
             parts = [p.strip() for p in line.split(",")]
             if len(parts) != 4:
                 raise TrackError(
-                    f"track file {label!r}, line {lineno}: expected 4 columns "
+                    f"track file {where!r}, line {lineno}: expected 4 columns "
                     f"(x, y, w_tr_right, w_tr_left), got {len(parts)}: {raw!r}"
                 )
             try:
                 rows.append([float(p) for p in parts])
             except ValueError:
                 raise TrackError(
-                    f"track file {label!r}, line {lineno}: not a number in {raw!r}"
+                    f"track file {where!r}, line {lineno}: not a number in {raw!r}"
                 ) from None
         if len(rows) < _MIN_POINTS:
             raise TrackError(
-                f"track file {label!r} has {len(rows)} point(s); at least {_MIN_POINTS} are needed"
+                f"track file {where!r} has {len(rows)} point(s); at least {_MIN_POINTS} are needed"
             )
         data = np.array(rows)
         if not np.all(np.isfinite(data)):
             r = int(np.flatnonzero(~np.isfinite(data).all(axis=1))[0])
-            raise TrackError(f"track file {label!r}: non-finite value in data row {r + 1}")
+            raise TrackError(f"track file {where!r}: non-finite value in data row {r + 1}")
         c = data[:, :2]
         gap = float(np.hypot(*(c[-1] - c[0])))
         if gap <= 1e-9 * max(1.0, float(np.abs(c).max())):
