@@ -319,6 +319,56 @@ def test_curvature_jump_names_the_arc_length():
         min_time_profile(path, PAPER)
 
 
+def _clothoid_arc_samples(l_ramp, l_arc, k, ds):
+    """Samples of kappa = ramp / arc / ramp, one dkappa/ds per sample (as a
+    user's own sampler gives them: at each joint the value of one side)."""
+    from types import SimpleNamespace
+
+    total = 2 * l_ramp + l_arc
+    s = np.linspace(0.0, total, int(round(total / ds)) + 1)
+    kappa = np.where(s < l_ramp, k * s / l_ramp,
+                     np.where(s < l_ramp + l_arc, k, k * (total - s) / l_ramp))
+    dkappa = np.where(s < l_ramp, k / l_ramp, np.where(s < l_ramp + l_arc, 0.0, -k / l_ramp))
+    return SimpleNamespace(s=s, curvature=kappa, dcurvature=dkappa)
+
+
+def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
+    from mintraj.profile.core import sampled_arrays
+
+    samples = _clothoid_arc_samples(0.2, 1.0, 2.0, 0.01)
+    _, s, kappa, dkappa = sampled_arrays(samples)
+    # exactly one extra sample per joint (1 um after it), nowhere else
+    extra = np.setdiff1d(s, samples.s)
+    np.testing.assert_allclose(extra, [0.2 + 1e-6, 1.2 + 1e-6], atol=1e-9)
+    for joint, left, right in [(0.2, 10.0, 0.0), (1.2, 0.0, -10.0)]:
+        q = int(np.argmin(np.abs(s - joint)))
+        assert dkappa[q] == pytest.approx(left, abs=1e-6)
+        assert dkappa[q + 1] == pytest.approx(right, abs=1e-6)
+    # the curvature the kernels interpolate has no bulge: its slope never
+    # exceeds the true 10 1/m^2 between the samples (without the split it
+    # reaches 12.5 next to each joint)
+    from mintraj.profile._kernels import _curvature_at
+
+    x = np.linspace(0.0, s[-1], 20001)
+    idx = np.clip(np.searchsorted(s, x, side="right") - 1, 0, s.shape[0] - 2)
+    slope = np.array([_curvature_at(s, kappa, dkappa, i, xx)[1] for i, xx in zip(idx, x)])
+    assert np.abs(slope).max() <= 10.0 * (1 + 1e-3)
+
+
+def test_smooth_samples_without_joints_are_left_alone():
+    from types import SimpleNamespace
+
+    from mintraj.profile.core import sampled_arrays
+
+    seg = QuinticBezier.from_construction(p0=(0.0, 0.0), phi1=0.0, d1=0.4, kappa0=0.0,
+                                          p5=(1.0, 1.0), phi5=math.pi / 2, d5=0.4, kappa5=0.0)
+    own = Path([seg]).sample(0.005)
+    bare = SimpleNamespace(s=own.s, curvature=own.curvature, dcurvature=own.dcurvature)
+    _, s, _, dkappa = sampled_arrays(bare)
+    np.testing.assert_array_equal(s, own.s)
+    np.testing.assert_array_equal(dkappa, own.dcurvature)
+
+
 def test_zero_length_and_empty_paths():
     class Empty:
         s = np.zeros(0)

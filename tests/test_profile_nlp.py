@@ -368,6 +368,39 @@ def test_fast_profile_within_one_percent_of_nlp_more(name, limits_name):
     _fast_vs_nlp(name, limits_name)
 
 
+# The analytic arcs and S-curve (no Path behind them, one dkappa/ds per
+# sample as a user's own sampler gives it): the fast profile through the
+# kernels (a Trajectory needs geometry), on the NLP's samples.
+ANALYTIC_CASES = [("clothoid-arc", "unloaded"), ("sharp-clothoid", "paper"), ("s-curve", "loaded")]
+ANALYTIC_CASES_SLOW = [
+    (name, lim) for name in sorted(CURVED) for lim in LIMITS if (name, lim) not in ANALYTIC_CASES
+]
+
+
+def _fast_vs_nlp_analytic(name, limits_name):
+    from mintraj.profile import core
+
+    lim = LIMITS[limits_name]
+    sampled = CURVED[name].sample()
+    _, s, kappa, dkappa, bc = core._prepare(sampled, lim, None, 0.0, 0.0, 0.0, 0.0)
+    fast = float(core._profile_knots(s, kappa, dkappa, lim, *bc)[0][-1])
+    ref = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
+    rel = fast / ref - 1.0
+    assert rel <= 0.01, f"fast {fast:.5f} s vs NLP {ref:.5f} s ({100 * rel:+.3f} %)"
+    assert rel >= -0.005, f"fast {fast:.5f} s shorter than NLP {ref:.5f} s ({100 * rel:+.3f} %)"
+
+
+@pytest.mark.parametrize("name,limits_name", ANALYTIC_CASES)
+def test_fast_profile_on_arcs_within_one_percent_of_nlp(name, limits_name):
+    _fast_vs_nlp_analytic(name, limits_name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,limits_name", ANALYTIC_CASES_SLOW)
+def test_fast_profile_on_arcs_within_one_percent_of_nlp_more(name, limits_name):
+    _fast_vs_nlp_analytic(name, limits_name)
+
+
 @pytest.mark.parametrize("bc", [{"v_start": 1.0}, {"v_end": None, "a_end": None}])
 def test_fast_profile_boundary_conditions_against_nlp(bc):
     _fast_vs_nlp("demo", "paper", **bc)

@@ -157,7 +157,7 @@ def _split_joints(sampled, s, kappa, dkappa):
     ji = getattr(sampled, "joint_indices", None)
     segs = getattr(geom, "segments", None)
     if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
-        return s, kappa, dkappa
+        return _split_kinks(s, kappa, dkappa)
     joint_dk = getattr(sampled, "joint_dcurvature", None)
     if joint_dk is None or joint_dk.shape != (len(segs) + 1, 2):
         joint_dk = _joint_dcurvature(segs)
@@ -173,6 +173,59 @@ def _split_joints(sampled, s, kappa, dkappa):
         return s, kappa, dkappa
     return KS.insert_after(s, kappa, dkappa, j[split], np.ascontiguousarray(dl[split]),
                            np.ascontiguousarray(dr[split]), _JOINT_EPS)
+
+
+# An interval whose chord slope of kappa differs from the mean of its end
+# slopes by more than this share of them holds a jump of dkappa/ds (on
+# smooth curves they agree to O(ds^2)); it is taken for a joint at the end
+# whose slope matches the chord (within _KINK_AT_END of the jump).
+_KINK_REL = 0.05
+_KINK_ABS = 1e-6  # 1/m^2
+_KINK_AT_END = 0.1
+
+
+def _split_kinks(s, kappa, dkappa):
+    """Both one-sided dkappa/ds at the joints of samples that carry none.
+
+    Samples from outside mintraj (a SampledPath-like object without its
+    Path) hold one dkappa/ds per sample; where it jumps at a sample (a
+    clothoid meeting an arc), the Hermite curvature of the interval on the
+    other side bulges (its slope up to 1.5 times the true one), and the
+    profile would brake for curvature the path does not have.  Such a
+    joint is split as for a Path: the sample keeps its own value on the
+    side it belongs to, the other side gets the slope that makes the
+    interval's Hermite curvature a quadratic through its ends.
+    """
+    n = s.shape[0]
+    if n < 3:
+        return s, kappa, dkappa
+    h = np.diff(s)
+    chord = np.diff(kappa) / h
+    d0, d1 = dkappa[:-1], dkappa[1:]
+    jump = np.abs(d1 - d0)
+    scale = np.maximum(np.abs(chord), np.maximum(np.abs(d0), np.abs(d1)))
+    bad = np.abs(chord - 0.5 * (d0 + d1)) > _KINK_REL * scale + _KINK_ABS
+    bad &= h > 4.0 * _JOINT_EPS
+    if not bad.any():
+        return s, kappa, dkappa
+    q = np.flatnonzero(bad)
+    at_right = np.abs(d0[q] - chord[q]) <= _KINK_AT_END * jump[q]
+    at_left = np.abs(d1[q] - chord[q]) <= _KINK_AT_END * jump[q]
+    joints = {}
+    for qq, r, lft in zip(q, at_right, at_left):
+        if r and not lft:
+            # joint at sample qq + 1, whose own value is the right-hand slope
+            joints.setdefault(qq + 1, (2.0 * chord[qq] - d0[qq], d1[qq]))
+        elif lft and not r:
+            # joint at sample qq, whose own value is the left-hand slope
+            joints.setdefault(qq, (d0[qq], 2.0 * chord[qq] - d1[qq]))
+    joints = {j: v for j, v in joints.items() if 0 < j < n - 1}
+    if not joints:
+        return s, kappa, dkappa
+    j = np.array(sorted(joints), dtype=np.int64)
+    dl = np.array([joints[x][0] for x in j])
+    dr = np.array([joints[x][1] for x in j])
+    return KS.insert_after(s, kappa, dkappa, j, dl, dr, _JOINT_EPS)
 
 
 def _joint_dcurvature(segs):
