@@ -24,13 +24,7 @@ Algorithm (see ``velocity-profile.md``)
    are prepared beforehand by *cones*: the same greedy pass run backwards on
    the reversed path from the touching state, which lowers the envelope
    before them (the paper's interval repair).  The end cone is spliced on
-   exactly, so the end state is met to rounding.  Minima that no motion
-   from the start state or to the end state can reach at their speed get no
-   cone, and a cone braking far under the envelope re-tests the largest
-   input every few samples instead of braking down to the threshold made
-   for states on the envelope (both kept cones from dipping for states no
-   motion is in: a clothoid-arc-clothoid with the loaded warehouse limits
-   came out 7 % slower than the NLP optimum, now 2 %).
+   exactly, so the end state is met to rounding.
 
 The braking tests are most of the cost, so the greedy runs them lazily: it
 commits up to _LAZY_MAX steps untested while a later state of the same pass
@@ -73,14 +67,6 @@ _CEIL_TOL = 1e-6
 # greedy follows by itself are left alone: each cone costs two short passes).
 _CONE_REACH = 3
 _CONE_SHARP = 0.25
-# A cone that has to brake while more than _PAUSE_BELOW under the envelope
-# brakes _PAUSE samples at a time and tests the largest input again after
-# each (see greedy()).
-_PAUSE_BELOW = 0.02
-_PAUSE = 4
-# The tangential acceleration bound (times this slack) of the test whether a
-# minimum of U can be reached from the start or the end (see profile_knots).
-_REACH_SLACK = 1.01
 
 
 @njit(cache=True, error_model="numpy")
@@ -548,20 +534,18 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 # ------------------------------------------------------------------ braking
 @njit(cache=True, error_model="numpy")
 def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-           lim, s, v, a, t, i, commit, ot, os_, ov, oa, m, pause):
+           lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
     Returns (status, s, v, a, t, i, m) with status
     0 = ended under the envelope, 1 = crossed it (unsafe), 4 = the speed
     reaches zero first (braking far too early: under the envelope),
-    2 = ended tangent to the cone (splice here), 3 = reached the path end,
-    5 = paused after `pause` samples (pause > 0; still under the envelope).
+    2 = ended tangent to the cone (splice here), 3 = reached the path end.
     With commit, the knots are appended to the output arrays.
     """
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
     cap = ot.shape[0]
-    passed = 0
     for _ in range(100000):
         k, dk = _curvature_at(S, kappa, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
@@ -718,10 +702,6 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             ve = math.sqrt(wE[i]) * (1.0 + tol) + 1e-12
             if v > ve:
                 return 1, s, v, a, t, i, m, v - ve
-            if pause > 0:
-                passed += 1
-                if passed >= pause:
-                    return 5, s, v, a, t, i, m, v - ve
     return 1, s, v, a, t, i, m, 1.0
 
 
@@ -729,7 +709,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
     st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0, 0)
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
     return st != 1
 
 
@@ -738,7 +718,7 @@ def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a,
             dummy):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
     st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0, 0)
+                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
     if st == 1:
         return mg if mg > 1e-300 else 1e-300
     return mg if mg <= 0.0 else 0.0
@@ -788,7 +768,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
     zeno = 0
     s_iter = -1.0
-    paused = False
     while i < n - 1:
         # Iterations that advance by rounding only (a switch found at the
         # boundary of the safe set, again and again): see below.
@@ -982,7 +961,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         else:
             ok = True
         if ok:
-            paused = False
             if m >= cap:
                 return ERR_CAPACITY, m, i
             t += tau
@@ -1007,101 +985,99 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             continue
         # switch to braking inside this piece: latest safe switch time
         tl = 0.0
-        if not paused:
-            tl = 0.0
-            th = tau
-            fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                         s, v, a, t, i, dummy)
-            fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                         s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
-            if fl > 0.0:
-                th = 0.0
-            side = 0
-            for _b in range(_BISECT):
-                if th <= tl:
-                    break
-                tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
-                if not (tm > tl and tm < th) or fl < -1e2:
-                    tm = 0.5 * (tl + th)
-                dd, vm, am = _advance(v, a, u, tm)
-                fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                             min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
-                if fm <= 0.0:
-                    tl = tm
-                    fl = fm
-                    if side == -1:
-                        fh *= 0.5
-                    side = -1
-                else:
-                    th = tm
-                    fh = fm
-                    if side == 1:
-                        fl *= 0.5
-                    side = 1
-                if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
-                    break
-            if (tl <= 1e-9 * tau or zeno >= _ZENO) and reached:
-                # Running along the boundary of the safe set (a bang-bang switch
-                # would chatter): take the largest safe constant input instead.
-                ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
-                uh = u if u > ul else ul
-                ie = i + 1 if i + 1 < n - 1 else n - 2
-                if tau_l > 0.0:
-                    _, vl, al = _advance(v, a, ul, tau_l)
-                    fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                                 S[i + 1], vl, al, t + tau_l, ie, dummy)
-                    if fl <= 0.0:
-                        th_ = time_for_distance(v, a, uh, d)
-                        fh = 1.0
-                        if th_ > 0.0:
-                            _, vh, ah = _advance(v, a, uh, th_)
-                            fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                         lim, S[i + 1], vh, ah, t + th_, ie, dummy)
-                        if fh <= 0.0:
-                            ul = uh
-                        side = 0
-                        for _b in range(40):
-                            if uh - ul <= 1e-12 * (1.0 + abs(uh)):
-                                break
-                            um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
-                            if not (um > ul and um < uh) or fl < -1e2:
-                                um = 0.5 * (ul + uh)
-                            tm = time_for_distance(v, a, um, d)
-                            if tm < 0.0:
-                                ul = um
-                                continue
-                            _, vm, am = _advance(v, a, um, tm)
-                            fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                         lim, S[i + 1], vm, am, t + tm, ie, dummy)
-                            if fm <= 0.0:
-                                ul = um
-                                fl = fm
-                                if side == -1:
-                                    fh *= 0.5
-                                side = -1
-                                if fm > -1e-13:
-                                    break
-                            else:
-                                uh = um
-                                fh = fm
-                                if side == 1:
-                                    fl *= 0.5
-                                side = 1
-                        tau_l = time_for_distance(v, a, ul, d)
-                        if tau_l > 0.0:
-                            _, v, a = _advance(v, a, ul, tau_l)
-                            s = S[i + 1]
-                            t += tau_l
-                            if m >= cap:
-                                return ERR_CAPACITY, m, i
-                            ot[m] = t
-                            os_[m] = s
-                            ov[m] = v
-                            oa[m] = a
-                            m += 1
-                            i += 1
-                            vs[i] = v
+        th = tau
+        fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s, v, a, t, i, dummy)
+        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
+        if fl > 0.0:
+            th = 0.0
+        side = 0
+        for _b in range(_BISECT):
+            if th <= tl:
+                break
+            tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
+            if not (tm > tl and tm < th) or fl < -1e2:
+                tm = 0.5 * (tl + th)
+            dd, vm, am = _advance(v, a, u, tm)
+            fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                         min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
+            if fm <= 0.0:
+                tl = tm
+                fl = fm
+                if side == -1:
+                    fh *= 0.5
+                side = -1
+            else:
+                th = tm
+                fh = fm
+                if side == 1:
+                    fl *= 0.5
+                side = 1
+            if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
+                break
+        if (tl <= 1e-9 * tau or zeno >= _ZENO) and reached:
+            # Running along the boundary of the safe set (a bang-bang switch
+            # would chatter): take the largest safe constant input instead.
+            ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
+            uh = u if u > ul else ul
+            ie = i + 1 if i + 1 < n - 1 else n - 2
+            if tau_l > 0.0:
+                _, vl, al = _advance(v, a, ul, tau_l)
+                fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                             S[i + 1], vl, al, t + tau_l, ie, dummy)
+                if fl <= 0.0:
+                    th_ = time_for_distance(v, a, uh, d)
+                    fh = 1.0
+                    if th_ > 0.0:
+                        _, vh, ah = _advance(v, a, uh, th_)
+                        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vh, ah, t + th_, ie, dummy)
+                    if fh <= 0.0:
+                        ul = uh
+                    side = 0
+                    for _b in range(40):
+                        if uh - ul <= 1e-12 * (1.0 + abs(uh)):
+                            break
+                        um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
+                        if not (um > ul and um < uh) or fl < -1e2:
+                            um = 0.5 * (ul + uh)
+                        tm = time_for_distance(v, a, um, d)
+                        if tm < 0.0:
+                            ul = um
                             continue
+                        _, vm, am = _advance(v, a, um, tm)
+                        fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                                     lim, S[i + 1], vm, am, t + tm, ie, dummy)
+                        if fm <= 0.0:
+                            ul = um
+                            fl = fm
+                            if side == -1:
+                                fh *= 0.5
+                            side = -1
+                            if fm > -1e-13:
+                                break
+                        else:
+                            uh = um
+                            fh = fm
+                            if side == 1:
+                                fl *= 0.5
+                            side = 1
+                    tau_l = time_for_distance(v, a, ul, d)
+                    if tau_l > 0.0:
+                        _, v, a = _advance(v, a, ul, tau_l)
+                        s = S[i + 1]
+                        t += tau_l
+                        if m >= cap:
+                            return ERR_CAPACITY, m, i
+                        ot[m] = t
+                        os_[m] = s
+                        ov[m] = v
+                        oa[m] = a
+                        m += 1
+                        i += 1
+                        vs[i] = v
+                        continue
         if tl > 0.0:
             dd, v, a = _advance(v, a, u, tl)
             s = min(s + dd, S[i + 1])
@@ -1115,29 +1091,13 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             m += 1
         i_before = i
         s_before = s
-        # The braking manoeuvre ends at the follow threshold, the
-        # acceleration from which a state *on* the envelope can follow it.
-        # A cone far under the envelope needs far less: run it for a few
-        # samples and test the largest input again (a cone braked to the
-        # threshold dips deep under the envelope and lowers it for every
-        # pass after it).
-        pause = 0
-        if stop_on_envelope and v < _env_v(S, wE, i, s) * (1.0 - _PAUSE_BELOW):
-            pause = _PAUSE
         st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
                                            cone_s0, lim, s, v, a, t, i, True, ot, os_, ov,
-                                           oa, m, pause)
+                                           oa, m)
         # record speeds at the samples passed while braking
         _fill_samples(S, os_, ov, m, i_before, i, vs)
         if st == -1:
             return ERR_CAPACITY, m, i
-        if st == 5:
-            # paused: try the largest input again from here (if it fails,
-            # brake on from here without searching for a switch time)
-            paused = True
-            stride = 1
-            continue
-        paused = False
         if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
             # Already (slightly) above the envelope: brake as hard as the
             # ceiling allows up to the next sample, and recover from there
@@ -1320,15 +1280,6 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     # radial jerk forces a > 0, a minimum step 1 makes below the curve).
     for c in range(n - 2, 0, -1):
         if not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
-            continue
-        # A minimum the motion cannot reach at its speed (not even with the
-        # whole tangential acceleration from the start, or to the end) needs
-        # no cone: the passes stay under it anyway, and a cone through that
-        # state (often where the radial jerk pins v at kappa = 0 next to an
-        # end) would brake, for a state no motion is in, far into the path.
-        reach = 2.0 * _REACH_SLACK * a_t
-        if (U[c] > v_start * v_start + reach * S[c]
-                or (has_end and U[c] > v_end * v_end + reach * (L - S[c]))):
             continue
         vc = math.sqrt(U[c])
         if U[c] < vlim[c] * vlim[c] * (1.0 - 1e-9):
