@@ -1,13 +1,14 @@
 """How far the fast speed profile is from the optimum: mintraj's fast method
 against its reference NLP (``method="nlp"``, CasADi + IPOPT) on the curved
-paths of tests/test_profile_nlp.py, for the paper's racetrack limits and the
+paths of tests/test_profile_nlp.py (Bézier chains and analytic arcs and
+S-curves), for the paper's racetrack limits and the
 warehouse limits of its Table 2 (unloaded, loaded).
 
 Run by hand (needs casadi, ``pip install '.[nlp]'``), from the repository root:
 
     PYTHONPATH=src python benchmarks/bench_nlp_gap.py [--no-write]
 
-About a minute: the NLPs take 1-10 s each. Per case it prints the NLP's
+About two minutes: the NLPs take 1-10 s each. Per case it prints the NLP's
 travel time, the fast profile's (verified) travel time and its gap, the gap
 of the kernels' first pass (before the verification-repair loop: what the
 repairs cost is the difference), the number of passes the verified profile
@@ -30,11 +31,12 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from _passes import counting_passes  # noqa: E402
-from _profile_paths import NLP_PATHS  # noqa: E402
+from _profile_paths import ANALYTIC_CURVES, NLP_PATHS  # noqa: E402
 
 from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
 from mintraj.profile import min_time_profile  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
+from mintraj.profile import core as _core  # noqa: E402
 from mintraj.profile.search import search_travel_time  # noqa: E402
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  # noqa: E402
 
@@ -45,17 +47,32 @@ LIMITS = {"paper": PAPER_RACETRACK_LIMITS, "unloaded": UNLOADED_LIMITS, "loaded"
 TARGET = 1.0  # per cent, issue 3
 
 
+def _fast(sampled, lim):
+    """The verified fast profile's duration.  The analytic curves have no
+    Path for a Trajectory: their samples go through the same verified
+    kernels (the verification-repair loop's full budget)."""
+    if getattr(sampled, "path", None) is not None:
+        return min_time_profile(sampled, lim).duration
+    return search_travel_time(sampled, lim, repairs=_core._REPAIR_MAX)
+
+
+def _cases():
+    for name, make in NLP_PATHS.items():
+        yield name, make().sample(SAMPLE_DS)
+    for name, curve in ANALYTIC_CURVES.items():
+        yield name, curve.sample()
+
+
 def measure():
     rows = []
     with counting_passes() as counter:
-        for name, make in NLP_PATHS.items():
-            sampled = make().sample(SAMPLE_DS)
+        for name, sampled in _cases():
             for lim_name, lim in LIMITS.items():
                 t_nlp = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
-                min_time_profile(sampled, lim)  # warm (numba, caches)
+                _fast(sampled, lim)  # warm (numba, caches)
                 counter.calls = 0
                 t0 = time.perf_counter()
-                fast = min_time_profile(sampled, lim).duration
+                fast = _fast(sampled, lim)
                 wall = time.perf_counter() - t0
                 passes = counter.calls
                 first = search_travel_time(sampled, lim, repairs=0)
@@ -88,7 +105,9 @@ def report(rows):
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average "
         f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}.",
         "",
-        f"Paths of tests/test_profile_nlp.py sampled at {SAMPLE_DS * 100:g} cm, rest to rest; "
+        f"Paths of tests/test_profile_nlp.py sampled at {SAMPLE_DS * 100:g} cm, rest to rest "
+        "(the last three are analytic curves: kappa(s) in closed form, one dkappa/ds per "
+        "sample, no Path behind them); "
         f"the NLP has {NLP_INTERVALS} free intervals (80 and 250 agree within 0.05 %). "
         "\"first pass\" is the kernels' first pass before the verification-repair loop "
         "(`search_travel_time(..., repairs=0)`, not verified).",
@@ -117,7 +136,8 @@ def main(argv=None):
         analysis = ""
         if out.exists():
             old = out.read_text()
-            marker = "\n## Where the gap comes from"
+            # keep the analysis: everything from the first section heading
+            marker = "\n## "
             if marker in old:
                 analysis = old[old.index(marker):]
         out.write_text(text + analysis)

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
+
+import numpy as np
 
 from mintraj.geometry import Line, Path, QuinticBezier, demo_path
 
@@ -137,3 +140,53 @@ def random_chain(src) -> Path:
     L = src.uniform(0.2, 1.5)
     segs.append(Line(p, (p[0] + L * math.cos(h), p[1] + L * math.sin(h))))
     return Path(segs)
+
+
+# Analytic paths given by kappa(s) and dkappa/ds in closed form (no Path
+# behind them: one dkappa/ds per sample, as a user's own sampler gives it).
+# Shared by tests/test_profile_nlp.py and benchmarks/bench_nlp_gap.py.
+
+class AnalyticPath:
+    """A path given by kappa(s), kappa'(s) on [0, L], sampled like a SampledPath."""
+
+    def __init__(self, length, kappa, dkappa, ds=0.01):
+        self.length = float(length)
+        self.kappa = kappa
+        self.dkappa = dkappa
+        self.ds = ds
+
+    def sample(self):
+        n = int(np.ceil(self.length / self.ds))
+        s = np.linspace(0.0, self.length, n + 1)
+        return SimpleNamespace(s=s, curvature=self.kappa(s), dcurvature=self.dkappa(s), path=None)
+
+
+def line(length):
+    zero = np.zeros_like
+    return AnalyticPath(length, zero, zero)
+
+
+def clothoid_arc(l_ramp, l_arc, k):
+    """Curvature ramps 0 -> k over l_ramp, stays k over l_arc, ramps back to 0."""
+    total = 2 * l_ramp + l_arc
+
+    def kap(s):
+        return np.where(s < l_ramp, k * s / l_ramp, np.where(s < l_ramp + l_arc, k, k * (total - s) / l_ramp))
+
+    def dkap(s):
+        return np.where(s < l_ramp, k / l_ramp, np.where(s < l_ramp + l_arc, 0.0, -k / l_ramp))
+
+    return AnalyticPath(total, kap, dkap)
+
+
+def s_curve(length, k):
+    """One full sine of curvature: left turn then right turn, C-infinity."""
+    w = 2 * np.pi / length
+    return AnalyticPath(length, lambda s: k * np.sin(w * s), lambda s: k * w * np.cos(w * s))
+
+
+ANALYTIC_CURVES = {
+    "clothoid-arc": clothoid_arc(1.0, 3.0, 1.0),
+    "sharp-clothoid": clothoid_arc(0.2, 1.0, 2.0),
+    "s-curve": s_curve(8.0, 1.5),
+}

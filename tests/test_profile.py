@@ -28,7 +28,7 @@ from mintraj import (
 )
 from mintraj.geometry import Line, Path, QuinticBezier
 
-from _profile_paths import CURVED, starts_in_curve, tight_s_curve
+from _profile_paths import CURVED, clothoid_arc, starts_in_curve, tight_s_curve
 
 ruckig = pytest.importorskip("ruckig")
 
@@ -319,23 +319,10 @@ def test_curvature_jump_names_the_arc_length():
         min_time_profile(path, PAPER)
 
 
-def _clothoid_arc_samples(l_ramp, l_arc, k, ds):
-    """Samples of kappa = ramp / arc / ramp, one dkappa/ds per sample (as a
-    user's own sampler gives them: at each joint the value of one side)."""
-    from types import SimpleNamespace
-
-    total = 2 * l_ramp + l_arc
-    s = np.linspace(0.0, total, int(round(total / ds)) + 1)
-    kappa = np.where(s < l_ramp, k * s / l_ramp,
-                     np.where(s < l_ramp + l_arc, k, k * (total - s) / l_ramp))
-    dkappa = np.where(s < l_ramp, k / l_ramp, np.where(s < l_ramp + l_arc, 0.0, -k / l_ramp))
-    return SimpleNamespace(s=s, curvature=kappa, dcurvature=dkappa)
-
-
 def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
     from mintraj.profile.core import sampled_arrays
 
-    samples = _clothoid_arc_samples(0.2, 1.0, 2.0, 0.01)
+    samples = clothoid_arc(0.2, 1.0, 2.0).sample()  # 1 cm steps, joints at samples
     _, s, kappa, dkappa = sampled_arrays(samples)
     # exactly one extra sample per joint (1 um after it), nowhere else
     extra = np.setdiff1d(s, samples.s)

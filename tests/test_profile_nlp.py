@@ -24,7 +24,7 @@ from mintraj.geometry import Line, Path  # noqa: E402
 from mintraj.profile import nlp  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
 
-from _profile_paths import NLP_PATHS  # noqa: E402
+from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, line  # noqa: E402
 
 # Paper section 6.1 (racetrack) and Table 2 (warehouse, unloaded / loaded).
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
@@ -35,45 +35,6 @@ LIMITS = {"paper": PAPER, "unloaded": UNLOADED, "loaded": LOADED}
 
 # ---------------------------------------------------------------------------
 # analytic test paths (curvature and its derivative in closed form)
-
-
-class AnalyticPath:
-    """A path given by kappa(s), kappa'(s) on [0, L], sampled like a SampledPath."""
-
-    def __init__(self, length, kappa, dkappa, ds=0.01):
-        self.length = float(length)
-        self.kappa = kappa
-        self.dkappa = dkappa
-        self.ds = ds
-
-    def sample(self):
-        n = int(np.ceil(self.length / self.ds))
-        s = np.linspace(0.0, self.length, n + 1)
-        return SimpleNamespace(s=s, curvature=self.kappa(s), dcurvature=self.dkappa(s), path=None)
-
-
-def line(length):
-    zero = np.zeros_like
-    return AnalyticPath(length, zero, zero)
-
-
-def clothoid_arc(l_ramp, l_arc, k):
-    """Curvature ramps 0 -> k over l_ramp, stays k over l_arc, ramps back to 0."""
-    total = 2 * l_ramp + l_arc
-
-    def kap(s):
-        return np.where(s < l_ramp, k * s / l_ramp, np.where(s < l_ramp + l_arc, k, k * (total - s) / l_ramp))
-
-    def dkap(s):
-        return np.where(s < l_ramp, k / l_ramp, np.where(s < l_ramp + l_arc, 0.0, -k / l_ramp))
-
-    return AnalyticPath(total, kap, dkap)
-
-
-def s_curve(length, k):
-    """One full sine of curvature: left turn then right turn, C-infinity."""
-    w = 2 * np.pi / length
-    return AnalyticPath(length, lambda s: k * np.sin(w * s), lambda s: k * w * np.cos(w * s))
 
 
 class PathCurvature:
@@ -204,11 +165,7 @@ def test_free_end_is_faster_and_ends_at_full_speed():
 # ---------------------------------------------------------------------------
 # curved paths: limits hold between the knots, with the exact curvature
 
-CURVED = {
-    "clothoid-arc": clothoid_arc(1.0, 3.0, 1.0),
-    "sharp-clothoid": clothoid_arc(0.2, 1.0, 2.0),
-    "s-curve": s_curve(8.0, 1.5),
-}
+CURVED = ANALYTIC_CURVES
 
 
 @pytest.mark.parametrize("name", sorted(CURVED))
