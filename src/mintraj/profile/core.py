@@ -151,13 +151,16 @@ def _split_joints(sampled, s, kappa, dkappa):
     magnitude); the Hermite curvature between samples (kernels and
     verification) then bends the wrong way on the other side.  The joint
     sample keeps the left value and a sample _JOINT_EPS further holds the
-    right one.
+    right one.  Samples without their Path get the same from the samples
+    alone (:func:`_split_kinks`).
     """
     geom = getattr(sampled, "path", None)
     ji = getattr(sampled, "joint_indices", None)
     segs = getattr(geom, "segments", None)
-    if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
+    if geom is None:
         return _split_kinks(s, kappa, dkappa)
+    if ji is None or segs is None or len(segs) < 2 or len(ji) != len(segs) + 1:
+        return s, kappa, dkappa
     joint_dk = getattr(sampled, "joint_dcurvature", None)
     if joint_dk is None or joint_dk.shape != (len(segs) + 1, 2):
         joint_dk = _joint_dcurvature(segs)
