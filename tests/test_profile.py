@@ -333,7 +333,7 @@ def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
         assert dkappa[q + 1] == pytest.approx(right, abs=1e-6)
     # the curvature the kernels interpolate has no bulge: its slope never
     # exceeds the true 10 1/m^2 between the samples (without the split it
-    # reaches 12.5 next to each joint)
+    # reaches 13.3 next to each joint)
     from mintraj.profile._kernels import _curvature_at
 
     x = np.linspace(0.0, s[-1], 20001)

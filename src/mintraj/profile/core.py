@@ -193,7 +193,7 @@ def _split_kinks(s, kappa, dkappa):
     Samples from outside mintraj (a SampledPath-like object without its
     Path) hold one dkappa/ds per sample; where it jumps at a sample (a
     clothoid meeting an arc), the Hermite curvature of the interval on the
-    other side bulges (its slope up to 1.5 times the true one), and the
+    other side bulges (its slope a third above the true one), and the
     profile would brake for curvature the path does not have.  Such a
     joint is split as for a Path: the sample keeps its own value on the
     side it belongs to, the other side gets the slope that makes the
