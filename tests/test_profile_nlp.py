@@ -34,7 +34,7 @@ LIMITS = {"paper": PAPER, "unloaded": UNLOADED, "loaded": LOADED}
 
 
 # ---------------------------------------------------------------------------
-# analytic test paths (curvature and its derivative in closed form)
+# the analytic test paths (kappa in closed form) are in _profile_paths.ANALYTIC_CURVES
 
 
 class PathCurvature:
