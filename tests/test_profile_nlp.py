@@ -306,12 +306,16 @@ def _fast_vs_nlp(name, limits_name, **bc):
     ref = nlp_reference(name, limits_name) if not bc else solve_nlp_knots(
         sampled, LIMITS[limits_name], n_intervals=NLP_INTERVALS, **bc
     )
-    rel = fast.duration / ref.duration - 1.0
-    # Slower than the optimum by at most 1 %; faster than it only by the
-    # NLP's own discretisation slack (more would mean the fast profile
-    # breaks a limit somewhere).
-    assert rel <= 0.01, f"fast {fast.duration:.5f} s vs NLP {ref.duration:.5f} s ({100 * rel:+.3f} %)"
-    assert rel >= -0.005, f"fast {fast.duration:.5f} s shorter than NLP {ref.duration:.5f} s ({100 * rel:+.3f} %)"
+    _assert_within_one_percent(fast.duration, ref.duration)
+
+
+def _assert_within_one_percent(fast, ref):
+    """Slower than the optimum by at most 1 %; faster than it only by the
+    NLP's own discretisation slack (more would mean the fast profile breaks
+    a limit somewhere)."""
+    rel = fast / ref - 1.0
+    assert rel <= 0.01, f"fast {fast:.5f} s vs NLP {ref:.5f} s ({100 * rel:+.3f} %)"
+    assert rel >= -0.005, f"fast {fast:.5f} s shorter than NLP {ref:.5f} s ({100 * rel:+.3f} %)"
 
 
 @pytest.mark.parametrize("name,limits_name", FAST_CASES)
@@ -342,9 +346,7 @@ def _fast_vs_nlp_analytic(name, limits_name):
     _, s, kappa, dkappa, bc = core._prepare(sampled, lim, None, 0.0, 0.0, 0.0, 0.0)
     fast = float(core._profile_knots(s, kappa, dkappa, lim, *bc)[0][-1])
     ref = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
-    rel = fast / ref - 1.0
-    assert rel <= 0.01, f"fast {fast:.5f} s vs NLP {ref:.5f} s ({100 * rel:+.3f} %)"
-    assert rel >= -0.005, f"fast {fast:.5f} s shorter than NLP {ref:.5f} s ({100 * rel:+.3f} %)"
+    _assert_within_one_percent(fast, ref)
 
 
 @pytest.mark.parametrize("name,limits_name", ANALYTIC_CASES)
