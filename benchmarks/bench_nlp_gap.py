@@ -1,14 +1,14 @@
 """How far the fast speed profile is from the optimum: mintraj's fast method
 against its reference NLP (``method="nlp"``, CasADi + IPOPT) on the curved
 paths of tests/test_profile_nlp.py (Bézier chains and analytic arcs and
-S-curves), for the paper's racetrack limits and the
-warehouse limits of its Table 2 (unloaded, loaded).
+S-curves) and on single construction turns, for the paper's racetrack limits
+and the warehouse limits of its Table 2 (unloaded, loaded).
 
 Run by hand (needs casadi, ``pip install '.[nlp]'``), from the repository root:
 
     PYTHONPATH=src python benchmarks/bench_nlp_gap.py [--no-write]
 
-About two minutes: the NLPs take 1-10 s each. Per case it prints the NLP's
+About three minutes: the NLPs take 1-10 s each. Per case it prints the NLP's
 travel time, the fast profile's (verified) travel time and its gap, the gap
 of the kernels' first pass (before the verification-repair loop: what the
 repairs cost is the difference), the number of passes the verified profile
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import math
 import os
 import platform
 import subprocess
@@ -31,8 +32,10 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from _passes import counting_passes  # noqa: E402
-from _profile_paths import ANALYTIC_CURVES, NLP_PATHS  # noqa: E402
+from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, bezier_turn  # noqa: E402
 
+from mintraj.errors import InfeasibleProfileError  # noqa: E402
+from mintraj.geometry import Path as MintrajPath  # noqa: E402
 from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
 from mintraj.profile import min_time_profile  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
@@ -43,6 +46,7 @@ from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  #
 # The same samples and NLP resolution as tests/test_profile_nlp.py.
 SAMPLE_DS = 0.01
 NLP_INTERVALS = 80
+NLP_INTERVALS_FALLBACK = 120
 LIMITS = {"paper": PAPER_RACETRACK_LIMITS, "unloaded": UNLOADED_LIMITS, "loaded": LOADED_LIMITS}
 TARGET = 1.0  # per cent, issue 3
 
@@ -56,11 +60,31 @@ def _fast(sampled, lim):
     return search_travel_time(sampled, lim, repairs=_core._REPAIR_MAX)
 
 
+# Single construction turns from rest to rest (kappa 0 at both ends), as a
+# warehouse AGV drives them: (radius m, turn angle rad, d as a share of the
+# arc length).  The last one's short d gives a curvature peak of ~17 1/m.
+TURNS = [(1.0, math.pi / 2, 0.4), (0.5, math.pi / 2, 0.3), (0.6, 2.5, 0.3),
+         (1.5, math.pi / 3, 0.5)]
+
+
 def _cases():
     for name, make in NLP_PATHS.items():
         yield name, make().sample(SAMPLE_DS)
     for name, curve in ANALYTIC_CURVES.items():
         yield name, curve.sample()
+    for radius, angle, d_frac in TURNS:
+        seg, _, _ = bezier_turn((0.0, 0.0), 0.0, radius, angle, 1, d_frac)
+        yield (f"turn r={radius:g} m, {math.degrees(angle):.0f}°",
+               MintrajPath([seg]).sample(SAMPLE_DS))
+
+
+def _nlp(sampled, lim):
+    """The NLP's travel time; IPOPT does not converge on every case at 80
+    intervals (one turn with the unloaded limits): then 120."""
+    try:
+        return solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
+    except InfeasibleProfileError:
+        return solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS_FALLBACK).duration
 
 
 def measure():
@@ -68,7 +92,7 @@ def measure():
     with counting_passes() as counter:
         for name, sampled in _cases():
             for lim_name, lim in LIMITS.items():
-                t_nlp = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
+                t_nlp = _nlp(sampled, lim)
                 _fast(sampled, lim)  # warm (numba, caches)
                 counter.calls = 0
                 t0 = time.perf_counter()
@@ -105,9 +129,10 @@ def report(rows):
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average "
         f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}.",
         "",
-        f"Paths of tests/test_profile_nlp.py sampled at {SAMPLE_DS * 100:g} cm, rest to rest "
-        "(the last three are analytic curves: kappa(s) in closed form, one dkappa/ds per "
-        "sample, no Path behind them); "
+        f"Paths of tests/test_profile_nlp.py and single turns sampled at {SAMPLE_DS * 100:g} cm, rest to rest "
+        "(clothoid-arc, sharp-clothoid and s-curve are analytic curves: kappa(s) in closed "
+        "form, one dkappa/ds per sample, no Path behind them; the turns are single "
+        "construction Béziers, not in the tests); "
         f"the NLP has {NLP_INTERVALS} free intervals (80 and 250 agree within 0.05 %). "
         "\"first pass\" is the kernels' first pass before the verification-repair loop "
         "(`search_travel_time(..., repairs=0)`, not verified).",

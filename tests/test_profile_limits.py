@@ -163,3 +163,35 @@ def test_no_zeno_switching_at_v_max(name, v_start, v_end):
     traj = min_time_profile(path, PAPER, ds=0.03, v_start=v_start, v_end=v_end,
                             a_end=None if v_end is None else 0.0)
     _assert_within(traj, PAPER)
+
+
+# Paths whose first pass breaks a limit, so that the repair loop dents the
+# limit curve: a 90 degree turn in one short Bézier (loaded AGV) and a single
+# construction turn with a curvature peak of ~17 1/m (paper limits).
+def _sharp_turn():
+    from _profile_paths import sharp_path
+    return sharp_path()
+
+
+def _peaked_turn():
+    import math
+
+    from _profile_paths import bezier_turn
+    seg, _, _ = bezier_turn((0.0, 0.0), 0.0, 1.5, math.pi / 3, 1, 0.5)
+    return Path([seg])
+
+
+@pytest.mark.parametrize("make,lim", [(_sharp_turn, WH_LOADED), (_peaked_turn, PAPER)])
+def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch, make, lim):
+    """Once a repaired pass is clean, the dents are made shallower where the
+    pass stays clean: never slower than the fully dented profile, faster on
+    these two paths (by 0.87 and 0.70 % when measured), and within the limits
+    by the finite-difference check."""
+    from mintraj.profile import core
+
+    path = make()
+    relaxed = min_time_profile(path, lim, ds=0.01)
+    monkeypatch.setattr(core, "_RELAX_PASSES", 0)
+    dented = min_time_profile(path, lim, ds=0.01)
+    assert relaxed.duration < dented.duration * (1.0 - 2e-3), (relaxed.duration, dented.duration)
+    _assert_within(relaxed, lim)

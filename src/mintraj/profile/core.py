@@ -15,7 +15,9 @@ profile that cannot be made clean in _REPAIR_MAX passes is refused with an
 InfeasibleProfileError naming the arc length, never returned.  A pass that
 gives up (it stalls, makes no progress, or cannot meet the end state) is
 treated alike: the limit curve is lowered around the place it gave up and
-the pass runs again (_RECOVER_MAX times) before the error is raised.
+the pass runs again (_RECOVER_MAX times) before the error is raised.  Once a
+repaired pass is clean, _RELAX_PASSES more passes bisect the depth of the
+dents (all scaled alike) for a shallower one that is still clean and faster.
 """
 
 from __future__ import annotations
@@ -342,11 +344,11 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             continue
         if repairs is not None and it - stuck >= repairs:
             return ot, os_, ov, oa
-        worst, worst_v = KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
-                                         e_v, e_a, e_j)
-        if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
-            if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum() + worst + worst_v):
-                raise MintrajError("internal error: the speed profile has a non-finite knot")
+        if _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j):
+            if it > 0 and (repairs is None or repairs >= _REPAIR_MAX):
+                ot, os_, ov, oa = _relax_dents(
+                    s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
+                    v_end, a_end, lim_true, (ot, os_, ov, oa))
             return _drop_short_pieces(ot, os_, ov, oa)
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
@@ -360,6 +362,52 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         f"s = {s[k]:.6g} m (acceleration ellipse {e_a[k]:.6g}, jerk ellipse {e_j[k]:.6g} "
         f"after {_REPAIR_MAX} repairs)"
     )
+
+
+def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
+           strict: bool = True) -> bool:
+    """Whether a pass keeps every limit (exactly, inside the pieces too);
+    fills the per-sample excess arrays e_v, e_a, e_j.  A non-finite knot is
+    an internal error with `strict`, else only not clean."""
+    worst, worst_v = KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
+                                     e_v, e_a, e_j)
+    if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
+        if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum() + worst + worst_v):
+            if strict:
+                raise MintrajError("internal error: the speed profile has a non-finite knot")
+            return False
+        return True
+    return False
+
+
+# Passes spent on making the repair dents shallower once a clean pass is found.
+_RELAX_PASSES = 2
+
+
+def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
+                 v_end, a_end, lim_true, clean):
+    """Bisect the depth of the repair dents between none (the pass that broke
+    a limit) and full (the clean pass): each dent is sized from one
+    violation, typically deeper than needed, and the speed lost at a dent
+    carries over the whole braking and acceleration around it.  A shallower
+    dent is kept only if its pass is clean and faster."""
+    n = s.shape[0]
+    e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
+    depth = 1.0 - vscale
+    best = clean
+    lo, hi = 0.0, 1.0
+    for _ in range(_RELAX_PASSES):
+        lam = 0.5 * (lo + hi)
+        st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
+                                           1.0 - lam * depth, v_start, a_start, v_end, a_end)
+        if (st == K.OK and ot[-1] < best[0][-1]
+                and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
+                           strict=False)):
+            best = (ot, os_, ov, oa)
+            hi = lam
+        else:
+            lo = lam
+    return best
 
 
 _REPAIR_HALF_WIDTH = 0.05  # m
