@@ -16,8 +16,9 @@ InfeasibleProfileError naming the arc length, never returned.  A pass that
 gives up (it stalls, makes no progress, or cannot meet the end state) is
 treated alike: the limit curve is lowered around the place it gave up and
 the pass runs again (_RECOVER_MAX times) before the error is raised.  Once a
-repaired pass is clean, _RELAX_PASSES more passes bisect the depth of the
-dents (all scaled alike) for a shallower one that is still clean and faster.
+repaired pass is clean, a few more passes look for shallower dents that keep
+it clean and make it faster: _RELAX_PASSES bisect one depth factor of all
+dents, then up to _RELAX_DENT_PASSES drop or halve single dents.
 """
 
 from __future__ import annotations
@@ -380,34 +381,80 @@ def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
     return False
 
 
-# Passes spent on making the repair dents shallower once a clean pass is found.
+# Passes spent on making the repair dents shallower once a clean pass is
+# found: all dents together (bisection of one depth factor), then each dent
+# on its own, the costliest first; dents closer than _DENT_GAP are one.
 _RELAX_PASSES = 2
+_RELAX_DENT_PASSES = 4
+_DENT_GAP = 0.1  # m
 
 
 def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                  v_end, a_end, lim_true, clean):
-    """Bisect the depth of the repair dents between none (the pass that broke
-    a limit) and full (the clean pass): each dent is sized from one
-    violation, typically deeper than needed, and the speed lost at a dent
-    carries over the whole braking and acceleration around it.  A shallower
-    dent is kept only if its pass is clean and faster."""
+    """Make the repair dents of a clean pass shallower where the pass stays
+    clean and gets faster.
+
+    Each dent is sized from one violation, typically deeper than needed, and
+    the speed lost at a dent carries over the whole braking and acceleration
+    around it; a dent made for one violation may also have become needless
+    after the others.  First one depth factor of all dents is bisected
+    between none (the pass that broke a limit) and full (the clean pass);
+    then each dent in turn is dropped, or else halved.  A trial is kept only
+    if its pass is clean (the same exact check) and faster."""
     n = s.shape[0]
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
-    depth = 1.0 - vscale
     best = clean
-    lo, hi = 0.0, 1.0
-    for _ in range(_RELAX_PASSES):
-        lam = 0.5 * (lo + hi)
+    best_scale = vscale
+
+    def attempt(trial_scale):
+        nonlocal best, best_scale
         st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
-                                           1.0 - lam * depth, v_start, a_start, v_end, a_end)
+                                           trial_scale, v_start, a_start, v_end, a_end)
         if (st == K.OK and ot[-1] < best[0][-1]
                 and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
                            strict=False)):
             best = (ot, os_, ov, oa)
+            best_scale = trial_scale
+            return True
+        return False
+
+    depth = 1.0 - vscale
+    lo, hi = 0.0, 1.0
+    for _ in range(_RELAX_PASSES):
+        lam = 0.5 * (lo + hi)
+        if attempt(1.0 - lam * depth):
             hi = lam
         else:
             lo = lam
+    budget = _RELAX_DENT_PASSES
+    for a, b in _dents(s, best_scale):
+        for keep in (0.0, 0.5):
+            if budget == 0:
+                return best
+            budget -= 1
+            trial_scale = best_scale.copy()
+            trial_scale[a:b] = 1.0 - keep * (1.0 - best_scale[a:b])
+            if attempt(trial_scale):
+                break
     return best
+
+
+def _dents(s, vscale):
+    """Sample ranges [a, b) of the dents of vscale, costliest first (depth
+    times length)."""
+    idx = np.flatnonzero(vscale < 1.0)
+    if idx.size == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(s[idx]) > _DENT_GAP)
+    starts = np.concatenate([[0], cuts + 1])
+    stops = np.concatenate([cuts + 1, [idx.size]])
+    ds = np.gradient(s)
+    ranges = []
+    for p, q in zip(starts, stops):
+        a, b = idx[p], idx[q - 1] + 1
+        ranges.append((float(np.sum((1.0 - vscale[a:b]) * ds[a:b])), a, b))
+    ranges.sort(key=lambda r: -r[0])
+    return [(a, b) for _, a, b in ranges]
 
 
 _REPAIR_HALF_WIDTH = 0.05  # m
