@@ -457,7 +457,12 @@ def _dents(s, vscale):
     return [(a, b) for _, a, b in ranges]
 
 
-_REPAIR_HALF_WIDTH = 0.05  # m
+# Half width of a repair dent around a bad sample interval, m; the dent
+# covers at least both ends of the interval.  Narrow dents lose less: the
+# speed taken away at a dent carries over the braking and acceleration
+# around it (0.05 m before 2026-12-15: 240 random tight chains 0.2 % slower
+# in total, the NLP-gap cases 1.6 points).
+_REPAIR_HALF_WIDTH = 0.015
 
 
 def _drop_short_pieces(ot, os_, ov, oa):
@@ -487,9 +492,10 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
     idx = np.flatnonzero(bad)
     f = 1.0 - np.clip(0.5 * over[idx], 0.002, 0.05)
     target = np.full(s.shape[0], np.inf)
-    lo = np.searchsorted(s, s[idx] - _REPAIR_HALF_WIDTH)
-    hi = np.searchsorted(s, s[idx] + _REPAIR_HALF_WIDTH, side="right")
     last = s.shape[0] - 1
+    lo = np.searchsorted(s, s[idx] - _REPAIR_HALF_WIDTH)
+    hi = np.maximum(np.searchsorted(s, s[idx] + _REPAIR_HALF_WIDTH, side="right"),
+                    np.minimum(idx + 2, last + 1))
     for a_, b_, fk, k in zip(lo, hi, f, idx):
         vk = max(v_here[k], v_here[min(k + 1, last)])
         if flat:
