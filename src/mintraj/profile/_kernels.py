@@ -157,10 +157,8 @@ def input_bounds(v, a, k, dk, j_r, j_t):
     return c - JT, c + JT
 
 
-# Limit curve: share of the steady-state tangential jerk v^3 kappa^2 <= j_T,max,
-# and share of the (already reserved) radial jerk that the acceleration window
-# of accel_bounds must leave open at the limit speed.
-_LC_JT = 0.965
+# Limit curve: share of the (already reserved) radial jerk that the
+# acceleration window of accel_bounds must leave open at the limit speed.
 _LC_JR = 0.95
 
 
@@ -174,16 +172,22 @@ def _window_gap(v, k, dk, a_t, a_r, jr):
 
 
 @njit(cache=True, error_model="numpy")
-def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t):
-    """Speed limit from v_max, the radial acceleration and the jerk.
+def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
+    """Speed limit from v_max, the radial acceleration and the radial jerk.
 
-    Tangential jerk: holding a speed needs u = v^3 kappa^2, kept a share
-    _LC_JT of the limit (near a speed minimum u > 0 helps, elsewhere the
-    margin is needed to change speed).  Radial jerk j_R = 3 v a kappa +
-    v^3 dkappa/ds: some tangential acceleration a must keep it within the
-    limit; decelerating into a curve (and accelerating out of it) cancels
-    the v^3 dkappa/ds term, so only the existence of such an a is required,
-    not |v^3 dkappa/ds| <= j_R,max at constant speed.
+    Radial jerk j_R = 3 v a kappa + v^3 dkappa/ds: some tangential
+    acceleration a must keep it within the limit; decelerating into a curve
+    (and accelerating out of it) cancels the v^3 dkappa/ds term, so only the
+    existence of such an a is required, not |v^3 dkappa/ds| <= j_R,max at
+    constant speed.
+
+    The tangential jerk gives no static bound here.  Holding a speed on an
+    arc takes u = v^3 kappa^2 (j_T = u - v^3 kappa^2 = 0), so v^3 kappa^2 <=
+    j_T,max holds only where the speed must stay constant for long; through
+    a short curvature peak the optimum passes above it with a_T rising (a
+    single 90-degree turn with the loaded warehouse limits: 0.63 against
+    0.52 m/s at the apex).  Where the motion cannot do that, the greedy's
+    braking test and the verification-repair loop keep the limit.
     """
     n = kappa.shape[0]
     out = np.empty(n)
@@ -195,9 +199,6 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t):
             va = math.sqrt(a_r / k)
             if va < v:
                 v = va
-            vk = _LC_JT * (j_t / (k * k)) ** (1.0 / 3.0)
-            if vk < v:
-                v = vk
         dk = abs(dkappa[i])
         if dk > 0.0 and _window_gap(v, k, dk, a_t, a_r, jr) > 0.0:
             # g(0) = -jr < 0 < g(v): bisect for the largest admissible speed
@@ -1245,10 +1246,10 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     L = S[n - 1]
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
-    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
     for q in range(n):
         vlim[q] *= vscale[q]
-    # The boundary speeds passed the hard checks; the steady-jerk part of the
+    # The boundary speeds passed the hard checks; the radial-jerk part of the
     # limit curve must not reject them (the profile leaves them at once).
     if v_start > vlim[0]:
         vlim[0] = v_start

@@ -354,8 +354,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
-            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[3],
-                                  lim_env[0])
+            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0])
         _lower(s, vlim, vscale, os_, ov, bad, over, it >= _REPAIR_SCALED)
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
@@ -702,9 +701,9 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
                         v_end: float | None = 0.0, ds: float | None = None):
     """Step 1 alone: the speed- and acceleration-limited maximum speed.
 
-    Ignores the jerk limits except through the jerk part of the speed limit
-    curve and the radial-jerk window of the tangential acceleration (set
-    ``j_r_max``/``j_t_max`` very large to remove them).
+    Ignores the jerk limits except through the radial jerk: the speed limit
+    curve and the window of the tangential acceleration keep |j_R| <=
+    j_r_max reachable (set ``j_r_max`` very large to remove them).
 
     Returns
     -------
@@ -716,7 +715,7 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
     lim = _check_limits(limits)
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, split_joints=False)
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
-    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, j_t, a_t)
+    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
     vlim[0] = max(vlim[0], float(v_start))
     w_end = -1.0 if v_end is None else float(v_end) ** 2
     w = K.step1(s, kappa, dkappa, vlim, float(v_start) ** 2, w_end, a_t, a_r, j_r)
