@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from mintraj import ContinuityError, GeometryError, Line, Path, PathFileError, QuinticBezier, demo_path
+
+DATA = FsPath(__file__).parent / "data"
 
 
 def chain(params):
@@ -60,6 +63,8 @@ def test_chains_of_constructions_are_c2_at_every_joint(params):
 
 @given(chain_params, st.floats(0.005, 0.2))
 def test_sample_is_uniform_per_segment_with_joints_among_samples(params, ds):
+    """Each segment is split into ceil(L / ds) equal steps; a curve may have
+    some of them halved (up to six times) where its curvature needs it."""
     path = chain(params)
     sp = path.sample(ds)
     assert sp.s[0] == 0.0 and sp.s[-1] == pytest.approx(path.length, rel=1e-15)
@@ -69,7 +74,18 @@ def test_sample_is_uniform_per_segment_with_joints_among_samples(params, ds):
     np.testing.assert_allclose(sp.s[sp.joint_indices], path.joint_s, rtol=1e-14, atol=1e-14)
     for i, seg in enumerate(path.segments):
         a, b = sp.joint_indices[i], sp.joint_indices[i + 1]
-        np.testing.assert_allclose(np.diff(sp.s[a : b + 1]), seg.length / (b - a), rtol=1e-9)
+        n = max(1, math.ceil(seg.length / ds - 1e-9))
+        step = seg.length / n
+        local = sp.s[a : b + 1] - path.joint_s[i]
+        coarse = np.arange(n + 1) * step
+        # every point of the uniform grid is a sample ...
+        assert np.min(np.abs(local[None, :] - coarse[:, None]), axis=1).max() <= 1e-9 * seg.length
+        # ... and every step is the uniform one halved 0 to 6 times
+        halvings = np.log2(step / np.diff(local))
+        np.testing.assert_allclose(halvings, np.round(halvings), atol=1e-6)
+        assert halvings.min() > -1e-6 and halvings.max() < 6 + 1e-6
+        if isinstance(seg, Line):
+            assert b - a == n
     assert sp.points.shape == (len(sp), 2)
 
 
@@ -229,3 +245,32 @@ def test_unreadable_and_invalid_json(tmp_path):
     f.write_text("{not json")
     with pytest.raises(PathFileError, match="is not valid JSON"):
         Path.from_json(f)
+
+
+def test_samples_are_refined_where_the_hermite_curvature_is_poor():
+    """A near-cusp (random chain 60 of the benchmark's seed 3, curvature up to
+    32 1/m): at 5 mm steps the cubic Hermite interpolant of the curvature
+    missed dkappa/ds by up to 21 %.  With the refined samples it is within
+    1 % of the true dkappa/ds of the curve (evaluated independently at the
+    midpoints and quarter points of every interval), relative to the
+    interval's |dkappa/ds| plus 5 % of the curve's largest."""
+    path = Path.from_json(DATA / "random_chain_seed3_60.json")
+    sp = path.sample(0.005)
+    uniform = sum(max(1, math.ceil(seg.length / 0.005 - 1e-9)) for seg in path.segments) + 1
+    assert uniform < len(sp) < uniform + 200
+    for i, seg in enumerate(path.segments):
+        if isinstance(seg, Line):
+            continue
+        a, b = sp.joint_indices[i], sp.joint_indices[i + 1]
+        local = sp.s[a : b + 1] - path.joint_s[i]
+        # the segment's own values (a joint sample holds one side's dkappa/ds)
+        k, dk = seg.evaluate(local)[3:5]
+        np.testing.assert_allclose(k[1:-1], sp.curvature[a + 1 : b], rtol=1e-12, atol=1e-12)
+        h = np.diff(local)
+        for x in (0.25, 0.5, 0.75):
+            q = local[:-1] + x * h
+            true_dk = seg.evaluate(q)[4]
+            herm = ((6 * x * x - 6 * x) * (k[:-1] - k[1:]) / h
+                    + (3 * x * x - 4 * x + 1) * dk[:-1] + (3 * x * x - 2 * x) * dk[1:])
+            scale = np.maximum(np.abs(dk[:-1]), np.abs(dk[1:])) + 0.05 * np.abs(dk).max()
+            assert np.max(np.abs(herm - true_dk) / scale) < 0.01

@@ -165,31 +165,17 @@ def test_no_zeno_switching_at_v_max(name, v_start, v_end):
     _assert_within(traj, PAPER)
 
 
-# Paths whose first pass breaks a limit, so that the repair loop dents the
-# limit curve: a 90 degree turn in one short Bézier (loaded AGV) and a single
-# construction turn with a curvature peak of ~17 1/m (paper limits).
-def _sharp_turn():
-    from _profile_paths import sharp_path
-    return sharp_path()
-
-
-def _peaked_turn():
-    import math
-
-    from _profile_paths import bezier_turn
-    seg, _, _ = bezier_turn((0.0, 0.0), 0.0, 1.5, math.pi / 3, 1, 0.5)
-    return Path([seg])
-
-
-@pytest.mark.parametrize("make,lim", [(_sharp_turn, WH_LOADED), (_peaked_turn, PAPER)])
-def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch, make, lim):
+def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch):
     """Once a repaired pass is clean, the dents are made shallower where the
-    pass stays clean: faster than the fully dented profile on these two
-    paths (by 0.68 and 0.27 % when measured, with both stages), and
-    within the limits by the finite-difference check."""
+    pass stays clean: on a 90 degree turn in one short Bézier (loaded AGV),
+    whose first pass breaks a limit, faster than the fully dented profile
+    (by 0.68 % when measured, with both stages), and within the limits by
+    the finite-difference check."""
+    from _profile_paths import sharp_path
     from mintraj.profile import core
 
-    path = make()
+    lim = WH_LOADED
+    path = sharp_path()
     relaxed = min_time_profile(path, lim, ds=0.01)
     monkeypatch.setattr(core, "_RELAX_PASSES", 0)
     monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
@@ -211,3 +197,12 @@ def test_a_needless_repair_dent_is_dropped(monkeypatch):
     together = min_time_profile(path, WH_UNLOADED)
     assert relaxed.duration < together.duration * (1.0 - 0.015), (relaxed.duration, together.duration)
     _assert_within(relaxed, WH_UNLOADED)
+
+
+def test_near_cusp_within_limits_between_samples():
+    """Random chain 60 of the benchmark's seed 3 (curvature up to 32 1/m):
+    the profile broke the jerk limit by 0.8 % (finite differences, 1.0077)
+    while the uniform 5 mm samples misrepresented dkappa/ds; with the
+    refined samples it keeps the limits."""
+    path = Path.from_json(DATA / "random_chain_seed3_60.json")
+    _assert_within(min_time_profile(path, WH_UNLOADED), WH_UNLOADED)

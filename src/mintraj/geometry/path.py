@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import ContinuityError, GeometryError
 from ..io import atomic_write
+from . import _kernels
 from .bezier import QuinticBezier
 from .line import Line
 
@@ -83,6 +84,37 @@ class SampledPath:
     def __len__(self) -> int:
         return int(self.s.shape[0])
 
+
+
+# Local refinement of the samples of a curve (see Path.sample): an interval
+# is split where the cubic Hermite interpolant of the curvature, which the
+# speed profile uses between samples, is poor.  Its error in dkappa/ds is
+# estimated, without further geometry, by the jump of the interpolant's
+# second derivative at the interval's ends (times the step; on test curves
+# 3-14 times the true error); an interval is split where that exceeds
+# _REFINE_REL of its |dkappa/ds| (plus _REFINE_FLOOR of the curve's
+# largest), at most _REFINE_LEVELS times.  Smooth curves at the default
+# steps are far below (< 0.3 %); a near-cusp (curvature 32 1/m, dkappa/ds
+# 3,400 1/m^2 at 5 mm steps) is at 71 %, and its profile broke the jerk
+# limit by 0.8 % between the samples.
+_REFINE_REL = 0.01
+_REFINE_FLOOR = 0.05
+_REFINE_LEVELS = 6
+
+
+def _refine_where_hermite_is_poor(seg, local: np.ndarray, values):
+    for _level in range(_REFINE_LEVELS):
+        k = np.ascontiguousarray(values[3], dtype=np.float64)
+        dk = np.ascontiguousarray(values[4], dtype=np.float64)
+        if local.shape[0] < 3 or not (np.all(np.isfinite(k)) and np.all(np.isfinite(dk))):
+            break
+        poor = _kernels.hermite_poor_intervals(local, k, dk, _REFINE_REL, _REFINE_FLOOR)
+        if not poor.any():
+            break
+        mids = 0.5 * (local[:-1][poor] + local[1:][poor])
+        local = np.sort(np.concatenate([local, mids]))
+        values = seg.evaluate(local)
+    return local, values
 
 class Path:
     """A chain of :class:`Line` and :class:`QuinticBezier` segments.
@@ -180,11 +212,15 @@ class Path:
                 dst[mask] = src
         return tuple(out)
 
-    def sample(self, ds: float, *, line_ds: float | None = None) -> SampledPath:
+    def sample(self, ds: float, *, line_ds: float | None = None, refine: bool = True) -> SampledPath:
         """Sample the path at (nearly) uniform arc-length steps.
 
         Each segment of length L is split into ``ceil(L / ds)`` equal steps,
-        so every joint is a sample and no step exceeds `ds`.
+        so every joint is a sample and no step exceeds `ds`.  A curve gets
+        extra samples (halved steps, up to six times) where the cubic
+        Hermite interpolant of its curvature between the samples, which the
+        speed profile uses, would miss dkappa/ds by more than about 0.1-0.3 %
+        (near-cusps); smooth curves at the usual steps get none.
 
         Parameters
         ----------
@@ -195,6 +231,10 @@ class Path:
             into at least 50 steps, or ``ceil(L / ds)`` if fewer).  Their
             curvature is zero everywhere, so finer samples add nothing to a
             speed profile but its cost.  Default: `ds`.
+        refine : bool
+            Halve steps where the Hermite curvature would be poor (above);
+            False keeps the uniform steps (the unverified search objectives
+            of :mod:`mintraj.profile.search` do, for speed).
 
         Returns
         -------
@@ -214,6 +254,20 @@ class Path:
             counts = [min(c, max(50, math.ceil(seg.length / line_ds - 1e-9)))
                       if isinstance(seg, Line) else c
                       for c, seg in zip(counts, self._segments)]
+        if sum(counts) + 1 > MAX_SAMPLES:
+            raise GeometryError(
+                f"sampling step ds = {ds!r} m gives {sum(counts) + 1} samples on a "
+                f"{self.length:.6g} m path, more than {MAX_SAMPLES}"
+            )
+        locals_, values_ = [], []
+        for seg, n in zip(self._segments, counts):
+            local = np.linspace(0.0, seg.length, n + 1)
+            values = seg.evaluate(local)
+            if refine and not isinstance(seg, Line):
+                local, values = _refine_where_hermite_is_poor(seg, local, values)
+            locals_.append(local)
+            values_.append(values)
+        counts = [local.shape[0] - 1 for local in locals_]
         total = sum(counts) + 1
         if total > MAX_SAMPLES:
             raise GeometryError(
@@ -227,9 +281,7 @@ class Path:
         start = 0
         prev_dk_end = 0.0
         prev_curv_end = 0.0
-        for i, (seg, n) in enumerate(zip(self._segments, counts)):
-            local = np.linspace(0.0, seg.length, n + 1)
-            values = seg.evaluate(local)
+        for i, (local, values, n) in enumerate(zip(locals_, values_, counts)):
             joints[i] = start
             s[start : start + n + 1] = self._joint_s[i] + local
             for dst, src in zip(cols, values):

@@ -67,7 +67,7 @@ def _default_ds(length: float) -> float:
 
 
 def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True,
-                   line_ds: float | None = None):
+                   line_ds: float | None = None, refine: bool = True):
     """Sample a path (or accept a SampledPath) and validate its arrays.
 
     With the default `ds`, straight lines are sampled with steps of up to
@@ -95,9 +95,10 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
             raise GeometryError(f"the path has zero length ({length!r} m)")
         if ds is None:
             ds = _default_ds(length)
-            sampled = path.sample(ds, line_ds=None if line_ds is None else max(ds, line_ds))
+            sampled = path.sample(ds, line_ds=None if line_ds is None else max(ds, line_ds),
+                                  refine=refine)
         else:
-            sampled = path.sample(ds)
+            sampled = path.sample(ds, refine=refine)
     else:
         sampled = path
         if ds is not None:
@@ -586,7 +587,7 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
     return st, last, ot, os_, ov, oa
 
 
-def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end):
+def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end, refine: bool = True):
     """Sample the path and check the boundary conditions against the limits
     and the path's ends (shared by every entry point of the fast profile).
 
@@ -601,7 +602,8 @@ def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end):
         raise InfeasibleProfileError(
             f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
         )
-    sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim))
+    sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim),
+                                               refine=refine)
     _check_speed("v_start", v_start, float(kappa[0]), lim)
     _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
     if v_start == 0.0 and a_start < 0.0:

@@ -14,7 +14,10 @@ verified profile over the whole path).  The first pass plans with the same
 internal margins as the verified profile; where its exact motion exceeds a
 limit by more than 0.1 % the verified profile is slower there, so the
 estimate is optimistic by that much (on the racetrack's candidate windows at
-3 cm steps: 0.3 % on average, up to a few per cent on a few of them).
+3 cm steps: 0.3 % on average, up to a few per cent on a few of them).  A
+Path is sampled at uniform steps here, without the verified profile's local
+refinement at near-cusps (:meth:`mintraj.geometry.Path.sample`), unless the
+full repair budget is asked for.
 """
 
 from __future__ import annotations
@@ -80,7 +83,7 @@ def search_travel_time(
         raise InfeasibleProfileError(f"repairs must be an integer >= 0, got {repairs!r}")
     lim = _core._check_limits(limits)
     _sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _core._prepare(
-        path, lim, ds, v_start, a_start, v_end, a_end)
+        path, lim, ds, v_start, a_start, v_end, a_end, refine=repairs >= _core._REPAIR_MAX)
     ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
                               repairs=int(repairs))[0]
     return _duration(ot)
