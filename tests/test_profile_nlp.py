@@ -318,14 +318,13 @@ def _assert_within_one_percent(fast, ref):
     assert rel >= -0.005, f"fast {fast:.5f} s shorter than NLP {ref:.5f} s ({100 * rel:+.3f} %)"
 
 
-@pytest.mark.parametrize("name,limits_name", FAST_CASES)
+def _cases(ci, slow):
+    """CI's cases, then the others marked slow (one test covers both)."""
+    return ci + [pytest.param(*case, marks=pytest.mark.slow) for case in slow]
+
+
+@pytest.mark.parametrize("name,limits_name", _cases(FAST_CASES, FAST_CASES_SLOW))
 def test_fast_profile_within_one_percent_of_nlp(name, limits_name):
-    _fast_vs_nlp(name, limits_name)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name,limits_name", FAST_CASES_SLOW)
-def test_fast_profile_within_one_percent_of_nlp_more(name, limits_name):
     _fast_vs_nlp(name, limits_name)
 
 
@@ -349,14 +348,8 @@ def _fast_vs_nlp_analytic(name, limits_name):
     _assert_within_one_percent(fast, ref)
 
 
-@pytest.mark.parametrize("name,limits_name", ANALYTIC_CASES)
+@pytest.mark.parametrize("name,limits_name", _cases(ANALYTIC_CASES, ANALYTIC_CASES_SLOW))
 def test_fast_profile_on_arcs_within_one_percent_of_nlp(name, limits_name):
-    _fast_vs_nlp_analytic(name, limits_name)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name,limits_name", ANALYTIC_CASES_SLOW)
-def test_fast_profile_on_arcs_within_one_percent_of_nlp_more(name, limits_name):
     _fast_vs_nlp_analytic(name, limits_name)
 
 
