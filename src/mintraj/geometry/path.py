@@ -254,11 +254,8 @@ class Path:
             counts = [min(c, max(50, math.ceil(seg.length / line_ds - 1e-9)))
                       if isinstance(seg, Line) else c
                       for c, seg in zip(counts, self._segments)]
-        if sum(counts) + 1 > MAX_SAMPLES:
-            raise GeometryError(
-                f"sampling step ds = {ds!r} m gives {sum(counts) + 1} samples on a "
-                f"{self.length:.6g} m path, more than {MAX_SAMPLES}"
-            )
+        # before evaluating the uniform grid, and again after its refinement
+        self._check_sample_count(ds, sum(counts) + 1)
         locals_, values_ = [], []
         for seg, n in zip(self._segments, counts):
             local = np.linspace(0.0, seg.length, n + 1)
@@ -269,11 +266,7 @@ class Path:
             values_.append(values)
         counts = [local.shape[0] - 1 for local in locals_]
         total = sum(counts) + 1
-        if total > MAX_SAMPLES:
-            raise GeometryError(
-                f"sampling step ds = {ds!r} m gives {total} samples on a {self.length:.6g} m "
-                f"path, more than {MAX_SAMPLES}"
-            )
+        self._check_sample_count(ds, total)
         s = np.empty(total)
         cols = [np.empty(total) for _ in range(5)]
         joints = np.empty(len(self._segments) + 1, dtype=np.int64)
@@ -311,6 +304,13 @@ class Path:
         for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk):
             arr.setflags(write=False)
         return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk)
+
+    def _check_sample_count(self, ds: float, total: int) -> None:
+        if total > MAX_SAMPLES:
+            raise GeometryError(
+                f"sampling step ds = {ds!r} m gives {total} samples on a {self.length:.6g} m "
+                f"path, more than {MAX_SAMPLES}"
+            )
 
     # ------------------------------------------------------------------ files
     def to_dict(self) -> dict:
