@@ -176,10 +176,11 @@ def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch)
 
     lim = WH_LOADED
     path = sharp_path()
-    relaxed = min_time_profile(path, lim, ds=0.01)
+    # the two-step profile alone (the optimisation stage would hide the dents)
+    relaxed = min_time_profile(path, lim, ds=0.01, polish=False)
     monkeypatch.setattr(core, "_RELAX_PASSES", 0)
     monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    dented = min_time_profile(path, lim, ds=0.01)
+    dented = min_time_profile(path, lim, ds=0.01, polish=False)
     assert relaxed.duration < dented.duration * (1.0 - 1e-3), (relaxed.duration, dented.duration)
     _assert_within(relaxed, lim)
 
@@ -192,9 +193,9 @@ def test_a_needless_repair_dent_is_dropped(monkeypatch):
     from mintraj.profile import core
 
     path = Path.from_json(DATA / "random_chain_seed11_43.json")
-    relaxed = min_time_profile(path, WH_UNLOADED)
+    relaxed = min_time_profile(path, WH_UNLOADED, polish=False)
     monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    together = min_time_profile(path, WH_UNLOADED)
+    together = min_time_profile(path, WH_UNLOADED, polish=False)
     assert relaxed.duration < together.duration * (1.0 - 0.015), (relaxed.duration, together.duration)
     _assert_within(relaxed, WH_UNLOADED)
 

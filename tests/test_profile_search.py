@@ -78,15 +78,18 @@ def test_close_to_the_fine_verified_time_on_racetrack_candidates(seed):
     repairs of the coarse sampling can cost several per cent (16 % once)."""
     g_search, g_coarse = [], []
     for path in _racetrack_candidates(16, seed=seed):
-        t_fine = travel_time(path, LIM, **FREE)
+        # the search estimates the two-step profile (the optimisation stage
+        # is for final profiles only)
+        t_fine = travel_time(path, LIM, polish=False, **FREE)
         t0 = search_travel_time(path, LIM, ds=0.03, **FREE)
         g_search.append(abs(t0 - t_fine) / t_fine)
         try:
-            t_coarse = travel_time(path, LIM, ds=0.03, **FREE)
+            t_coarse = travel_time(path, LIM, ds=0.03, polish=False, **FREE)
         except InfeasibleProfileError:
             continue
         g_coarse.append(abs(t_coarse - t_fine) / t_fine)
-        assert search_travel_time(path, LIM, ds=0.03, repairs=40, **FREE) == t_coarse
+        assert (search_travel_time(path, LIM, ds=0.03, repairs=40, **FREE)
+                == travel_time(path, LIM, ds=0.03, **FREE))
     g_search = np.array(g_search)
     # measured on seeds 3 and 4: at most 2.7 %, median 0.3 %
     assert np.all(g_search < 0.04), g_search
@@ -127,7 +130,10 @@ def test_a_search_result_reports_the_verified_time(repairs):
     t_v = min_time_profile(_one_curve(res.x), LIM, ds=0.03, **FREE).duration
     assert res.time == t_v
     if repairs is None:
-        assert res.time_search == res.time
+        # the objective is the two-step profile, the result the final profile
+        assert res.time_search == min_time_profile(_one_curve(res.x), LIM, ds=0.03,
+                                                   polish=False, **FREE).duration
+        assert res.time <= res.time_search
     else:
         assert res.time_search == search_travel_time(_one_curve(res.x), LIM, ds=0.03,
                                                      repairs=repairs, **FREE)

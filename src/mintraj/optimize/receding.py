@@ -360,8 +360,10 @@ def optimize_chain(
         # Entry state of the next window's prefix, from this window's best profile.
         best_path = build(res.x)
         try:
+            # the two-step profile, as the windows' objective: the optimisation
+            # stage belongs to the final profile only
             traj = min_time_profile(best_path, limits, v_start=prob.v_start, a_start=prob.a_start,
-                                    v_end=None, a_end=None, ds=ds)
+                                    v_end=None, a_end=None, ds=ds, polish=False)
             best_total = float(traj.duration)
             new_from = max(0, k + 1 - prefix_segments)
             if new_from > prefix_from:

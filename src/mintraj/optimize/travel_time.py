@@ -181,8 +181,10 @@ class _Evaluator:
         self.cache[key] = out
         return out
 
-    def time(self, path, search: bool) -> float:
-        """Travel time of `path`, s: the search objective or the verified profile's."""
+    def time(self, path, search: bool, final: bool = False) -> float:
+        """Travel time of `path`, s: the search objective or the verified
+        profile's (the two-step profile as an objective; with `final`, the
+        profile as :func:`mintraj.min_time_profile` returns it)."""
         p = self.p
         kw = dict(v_start=p.v_start, a_start=p.a_start, v_end=p.v_end, a_end=p.a_end, ds=p.ds)
         if search:
@@ -191,7 +193,9 @@ class _Evaluator:
             return float(search_travel_time(path, p.limits, repairs=p.search_repairs, **kw))
         from ..profile import min_time_profile
 
-        traj = min_time_profile(path, p.limits, **kw)
+        # as an objective (evaluated hundreds of times), the two-step profile:
+        # the optimisation stage of the fast profile is for final profiles
+        traj = min_time_profile(path, p.limits, polish=None if final else False, **kw)
         return float(p.time_of(traj, path)) if p.time_of else float(traj.duration)
 
     def verified_best(self, first: int, n_try: int) -> tuple[np.ndarray, float, float] | None:
@@ -202,7 +206,7 @@ class _Evaluator:
         best = None
         for t_s, x in sorted(self.feasible, key=lambda e: e[0])[first:first + n_try]:
             try:
-                t_v = self.time(self.p.build(x), search=False)
+                t_v = self.time(self.p.build(x), search=False, final=True)
             except (MintrajError, FloatingPointError, ZeroDivisionError,
                     np.linalg.LinAlgError) as exc:
                 self.failures["verify:" + type(exc).__name__] = (
@@ -301,6 +305,12 @@ def minimize_travel_time(
         feasible = False
     t, sl = ev(x)
     t_search, verified = t, not ev.search
+    if not ev.search and feasible:
+        # the objective was the two-step profile; the result is the final one
+        try:
+            t = ev.time(problem.build(x), search=False, final=True)
+        except (MintrajError, FloatingPointError, ZeroDivisionError, np.linalg.LinAlgError):
+            pass
     if ev.search and feasible:
         got = ev.verified_best(0, max(1, n_verify))
         if got is None:

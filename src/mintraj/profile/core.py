@@ -310,7 +310,7 @@ _REPAIR_MAX = 40
 
 
 def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end,
-                   repairs: int | None = None):
+                   repairs: int | None = None, polish: bool | None = None):
     """The jerk-limited profile as knot arrays (t, s, v, a), verified.
 
     Raises InfeasibleProfileError (naming the arc length) if the repair loop
@@ -318,6 +318,10 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
 
     ``repairs=k`` (search objectives only, :mod:`mintraj.profile.search`)
     returns the pass after k repairs *unverified*, clean or not.
+
+    ``polish``: run the optimisation stage of :mod:`mintraj.profile.polish`
+    on the verified profile (None: where it is worth it; never with a
+    repair budget below the full one).
     """
     n = s.shape[0]
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
@@ -347,11 +351,16 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         if repairs is not None and it - stuck >= repairs:
             return ot, os_, ov, oa
         if _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j):
-            if it > 0 and (repairs is None or repairs >= _REPAIR_MAX):
+            full = repairs is None or repairs >= _REPAIR_MAX
+            if it > 0 and full:
                 ot, os_, ov, oa = _relax_dents(
                     s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                     v_end, a_end, lim_true, (ot, os_, ov, oa))
-            return _drop_short_pieces(ot, os_, ov, oa)
+            knots = _drop_short_pieces(ot, os_, ov, oa)
+            if full and polish is not False:
+                knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
+                                  always=polish is True)
+            return knots
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
@@ -363,6 +372,28 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         f"s = {s[k]:.6g} m (acceleration ellipse {e_a[k]:.6g}, jerk ellipse {e_j[k]:.6g} "
         f"after {_REPAIR_MAX} repairs)"
     )
+
+
+def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool):
+    """The verified profile, or the optimisation stage's if that is clean
+    under the same exact check and faster."""
+    from . import polish as KP
+
+    if not (always or KP.worth_polishing(s, kappa, dkappa, knots, lim)):
+        return knots
+    better = KP.polish_knots(s, kappa, dkappa, knots, lim, v_end, a_end)
+    if better is None or not better[0][-1] < knots[0][-1]:
+        return knots
+    n = s.shape[0]
+    e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
+    ot, os_, ov, oa = KS.tidy_knots(*better, float(s[-1]))
+    if v_end is not None:
+        ov[-1] = v_end
+        if a_end is not None:
+            oa[-1] = a_end
+    if not _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, strict=False):
+        return knots
+    return _drop_short_pieces(ot, os_, ov, oa)
 
 
 def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
@@ -629,6 +660,7 @@ def min_time_profile(
     a_end: float | None = 0.0,
     ds: float | None = None,
     method: str = "fast",
+    polish: bool | None = None,
 ) -> Trajectory:
     """Minimum-time, speed-, acceleration- and jerk-limited motion along a path.
 
@@ -657,8 +689,18 @@ def min_time_profile(
         ``v_max a_t_max / j_t_max``, at least 50 steps a line).
     method : {"fast", "nlp"}
         ``"fast"``: the compiled two-step algorithm (about a millisecond per
-        thousand samples).  ``"nlp"``: the CasADi/IPOPT reference solver
-        (extra ``mintraj[nlp]``), slow, for checks.
+        thousand samples), then, where it pays, a compiled local
+        optimisation (see `polish`).  ``"nlp"``: the CasADi/IPOPT reference
+        solver (extra ``mintraj[nlp]``), slow, for checks.
+    polish : bool or None, optional
+        The fast method's optimisation stage (:mod:`mintraj.profile.polish`):
+        an interior-point solve started from the two-step profile, kept only
+        if it is verified like it and faster.  None (default): where the
+        radial jerk of the two-step profile reaches 80 % of j_r_max (there
+        the two-step algorithm can be several per cent slower than the
+        optimum; elsewhere it is within a few hundredths of a per cent).
+        True: always; False: never (the paper's algorithm alone).  It costs
+        tens to hundreds of milliseconds per thousand samples.
 
     Returns
     -------
@@ -686,7 +728,10 @@ def min_time_profile(
 
         return solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
                                  v_end=v_end, a_end=a_end)
-    t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end)
+    if polish is not None and not isinstance(polish, bool):
+        raise MintrajError(f"polish must be True, False or None, got {polish!r}")
+    t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
+                                  polish=polish)
     return Trajectory._from_kernel(sampled, t, s_k, v, a, lim)
 
 

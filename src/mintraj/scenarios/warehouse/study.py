@@ -52,11 +52,12 @@ CASES: tuple[tuple[str, str], ...] = (("N", "N"), ("F", "F"), ("F", "N"))
 Progress = Callable[[str], None]
 
 
-def _min_time_profile(path, limits: Limits, ds: float):
+def _min_time_profile(path, limits: Limits, ds: float, polish: bool | None = None):
     # One indirection so that the study has a single call site of the profile.
     from ...profile import min_time_profile
 
-    return min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=0.0, a_end=0.0, ds=ds)
+    return min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=0.0, a_end=0.0, ds=ds,
+                            polish=polish)
 
 
 def _turn_clearance(layout: Layout, plan: LegPlan, shape: TurnShape, n: int = 400) -> float:
@@ -71,7 +72,8 @@ def _turn_clearance(layout: Layout, plan: LegPlan, shape: TurnShape, n: int = 40
     return float(layout.clearance(pts).min())
 
 
-def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limits, ds: float = 0.02):
+def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limits, ds: float = 0.02,
+                   polish: bool | None = None):
     """Minimum-time trajectory of one leg, at rest at both stations.
 
     Parameters
@@ -83,12 +85,16 @@ def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limi
     limits : Limits
     ds : float
         Arc-length step of the speed profile's grid, m.
+    polish : bool or None
+        The speed profile's optimisation stage (see
+        :func:`mintraj.min_time_profile`); the turn optimisation evaluates
+        legs without it.
 
     Returns
     -------
     Trajectory
     """
-    return _min_time_profile(leg_path(layout, plan, shape), limits, ds)
+    return _min_time_profile(leg_path(layout, plan, shape), limits, ds, polish)
 
 
 @dataclass(frozen=True)
@@ -241,7 +247,9 @@ def optimise_turn(
             # 0.1 mm of safety covers what the coarse sampling of
             # _turn_clearance can miss between its points (~3e-5 m).
             short = layout.margin + 1e-4 - _turn_clearance(layout, plan, shape)
-            t = leg_trajectory(layout, plan, shape, limits, ds).duration
+            # the two-step profile: hundreds of evaluations (the final legs
+            # of the study get the optimisation stage)
+            t = leg_trajectory(layout, plan, shape, limits, ds, polish=False).duration
             n_eval += 1
         except MintrajError:
             # A shape the construction or the speed profile rejects (or, for

@@ -1,0 +1,167 @@
+"""The optimisation stage of the fast speed profile (beyond the paper).
+
+:func:`polish_knots` takes the verified greedy profile of
+:mod:`mintraj.profile.core` (knot arrays) and returns a faster one that keeps
+the same limits, or None.  The optimisation itself, a compiled interior-point
+method on the greedy's pieces, is described in
+:mod:`mintraj.profile._polish`; this module builds its problem from the knots
+and turns its solution back into knots.
+
+When it runs (``polish=None``, the default of
+:func:`mintraj.min_time_profile`): where the greedy profile's radial jerk
+reaches _TRIGGER of j_r_max.  Where the radial-jerk limit never binds, the
+jerk ellipse acts as a bound on the tangential jerk, for which the greedy is
+within a few hundredths of a per cent of the optimum (Ruckig's on lines, the
+NLP's on the demo path); where it binds, the greedy can be several per cent
+slower (benchmarks/RESULTS_nlp_gap.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..limits import Limits
+from . import _polish as KP
+
+__all__ = ["polish_knots", "worth_polishing"]
+
+# Share of j_r_max the greedy's radial jerk must reach for the stage to run.
+_TRIGGER = 0.8
+# Pieces of the optimisation: the greedy's knots, merged so that a piece
+# spans at least _MERGE times their median duration (fewer variables; the
+# interior-point method does not need a feasible start).
+_MERGE = 1.0
+# Caps of the limits in the optimisation, below the verification's 1 + 1e-3
+# so that an iterate a hair outside them still passes it.
+_CAP_ACC = 1.0 - 5e-4
+_CAP_JERK = 1.0 - 1.5e-3
+_CAP_SPEED = 1.0 - 1e-4
+# The longest arc length a piece may cover, in sample intervals (or its start
+# length, if longer): the limits are imposed at five points of each piece,
+# which must resolve the curvature between the samples.
+_SPAN = 1.25
+# Bounds of each piece's duration, as shares of its start value.
+_H_LO = 0.25
+_H_HI = 4.0
+_MU0 = 1e-6
+# Largest correction of an input (m/s^3) or a duration (s) that making the
+# knots exact cubics may need (it is of the order of the continuity residual).
+_MAX_CORRECTION = 1e-3
+_MAX_ITER = 100
+_TOL = 1e-9
+
+
+def worth_polishing(s, kappa, dkappa, knots, lim: Limits) -> bool:
+    """Whether the greedy profile's radial jerk reaches _TRIGGER j_r_max."""
+    ot, os_, ov, oa = knots
+    return KP.radial_jerk_peak(s, kappa, dkappa, ot, os_, ov, oa) >= _TRIGGER * lim.j_r_max
+
+
+def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
+                 max_iter: int = _MAX_ITER):
+    """Optimise a clean greedy profile locally.
+
+    Parameters
+    ----------
+    s, kappa, dkappa : ndarray (n,)
+        The kernels' samples: arc length (m), curvature (1/m), dkappa/ds
+        (1/m^2), joints split (see :func:`mintraj.profile.core.sampled_arrays`).
+    knots : tuple of ndarray
+        The greedy profile (t, s, v, a_T): s, m, m/s, m/s^2.
+    lim : Limits
+    v_end, a_end : float or None
+        End conditions (None: free), as given to the profile.
+    max_iter : int
+        Interior-point iterations.
+
+    Returns
+    -------
+    tuple of ndarray or None
+        Knots (t, s, v, a_T) of a profile whose limits hold at the
+        optimisation's points (to be verified exactly by the caller), or
+        None if the optimisation found none.
+    """
+    ot, os_, ov, oa = (np.ascontiguousarray(a, dtype=np.float64) for a in knots)
+    # Joints where dkappa/ds jumps (with the extra sample 1 um after them): a
+    # knot pinned to each, so that no evaluation point crosses the jump; the
+    # piece from it covers the extra interval at once (a piece that short
+    # would be dropped from the output, and its neighbours' jerk with it).
+    joints = np.flatnonzero(np.diff(s) < KP._SHORT_INTERVAL)
+    for j in joints:
+        ot, os_, ov, oa = KP.split_at(ot, os_, ov, oa, float(s[j]))
+    pinned = np.zeros(ot.shape[0], dtype=bool)
+    inside = np.zeros(ot.shape[0], dtype=bool)
+    for j in joints:
+        pinned |= np.abs(os_ - s[j]) <= 1e-12
+        inside |= (os_ > s[j] + 1e-12) & (os_ <= s[j + 1] + 1e-12)
+    keep = _merged(ot, pinned) & ~inside
+    keep[-1] = True
+    ot, os_, ov, oa, pinned = ot[keep], os_[keep], ov[keep], oa[keep], pinned[keep]
+    N = ot.shape[0] - 1
+    if N < 2:
+        return None
+    h = np.diff(ot)
+    X0 = np.zeros(8 * N + 3)
+    X0[0:8 * N:8] = os_[:-1]
+    X0[1:8 * N:8] = ov[:-1]
+    X0[2:8 * N:8] = oa[:-1]
+    X0[3:8 * N:8] = np.diff(oa) / h
+    X0[4:8 * N:8] = h
+    X0[8 * N:] = os_[-1], ov[-1], oa[-1]
+    fixed = np.zeros(8 * N + 3, dtype=np.bool_)
+    fixed[0:3] = True  # the start state
+    fixed[8 * N] = True  # the end of the path
+    fixed[8 * N + 1] = v_end is not None
+    fixed[8 * N + 2] = v_end is not None and a_end is not None
+    fixed[0:8 * N + 1:8] |= pinned
+    scale = np.ones(8 * N + 3)
+    scale[1::8] = lim.v_max
+    scale[2::8] = lim.a_t_max
+    scale[3:8 * N:8] = lim.j_t_max
+    scale[4:8 * N:8] = h
+    l4 = np.array([lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max])
+    caps = np.array([_CAP_ACC, _CAP_JERK, lim.v_max * _CAP_SPEED, _H_LO, _H_HI])
+    span = _SPAN * np.maximum(np.diff(os_), _sample_spacing(s, os_[:-1]))
+    s_joint = np.where(pinned[1:], os_[1:], np.nan)
+    at_rest = ov[0] == 0.0 and oa[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
+    _, X, _, found, _ = KP.polish(s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span, s_joint,
+                                  bool(at_rest), _MU0, int(max_iter), _TOL)
+    if not found:
+        return None
+    n_end = 1 if v_end is None else (2 if a_end is None else 3)
+    t, s_k, v_k, a_k, corr = KP.consistent_knots(X, N, n_end)
+    if not (corr < _MAX_CORRECTION and np.all(np.diff(t) > 0.0)
+            and np.all(np.diff(s_k) >= -1e-12) and np.all(v_k >= -1e-12)):
+        return None
+    return t, s_k, v_k, a_k
+
+
+def _sample_spacing(s, at):
+    """Length of the sample interval at each arc length in `at` (m); an
+    extra interval at a joint counts as the one after it."""
+    gaps = np.diff(s)
+    short = np.flatnonzero(gaps < KP._SHORT_INTERVAL)
+    if short.size:
+        gaps = gaps.copy()
+        gaps[short] = gaps[np.minimum(short + 1, gaps.shape[0] - 1)]
+    i = np.clip(np.searchsorted(s, at, side="right") - 1, 0, gaps.shape[0] - 1)
+    return gaps[i]
+
+
+def _merged(ot, pinned):
+    """Knots kept for the optimisation: the ends, the pinned ones, and
+    others at least _MERGE median piece durations apart."""
+    m = ot.shape[0]
+    keep = np.zeros(m, dtype=bool)
+    keep[0] = keep[-1] = True
+    keep |= pinned
+    gap = _MERGE * float(np.median(np.diff(ot)))
+    last = ot[0]
+    end = ot[-1]
+    for q in range(1, m - 1):
+        if keep[q]:
+            last = ot[q]
+        elif ot[q] - last >= gap and end - ot[q] >= gap:
+            keep[q] = True
+            last = ot[q]
+    return keep
