@@ -63,9 +63,29 @@ def test_free_end_and_start_speed(tmp_path):
     assert free["v_end"] is None and free["duration_s"] < stop["duration_s"]
 
 
+def test_polish_choice(tmp_path):
+    """--polish on/off/auto reach the profile: on a tight turn with the
+    loaded AGV's limits (auto runs the stage there) the stage is faster."""
+    from _profile_paths import sharp_path
+
+    f = tmp_path / "sharp.json"
+    sharp_path().to_json(f)
+    lim = ["--v-max", 1.0, "--a-r-max", 2.0, "--a-t-max", 1.0, "--j-r-max", 4.0,
+           "--j-t-max", 4.0]
+    times = {}
+    for mode in ("off", "on", "auto"):
+        res = run("profile", f, *lim, "--polish", mode, "--json")
+        assert res.exit_code == 0, res.output
+        doc = json.loads(res.output)
+        assert doc["max_jerk_ellipse"] <= 1.005 and doc["max_accel_ellipse"] <= 1.005
+        times[mode] = doc["duration_s"]
+    assert times["on"] < times["off"] and times["auto"] == times["on"]
+
+
 @pytest.mark.parametrize(
     "args, msg",
     [
+        (["--polish", "always"], "'always' is not one of 'auto', 'on', 'off'"),
         (["--v-start", "5"], "v_start = 5.0 m/s is above v_max"),
         (["--v-max", "-1"], "v_max must be finite and > 0"),
         (["--v-end", "fast"], "expected a speed in m/s or 'free'"),

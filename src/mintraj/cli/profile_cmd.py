@@ -39,9 +39,13 @@ def _end_speed(value: str):
               help="Time step of the CSV output and of the limit check, s.")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), help="Write the trajectory CSV.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Write the speed figure.")
+@click.option("--polish", type=click.Choice(["auto", "on", "off"]), default="auto",
+              show_default=True,
+              help="The optimisation stage after the paper's two-step algorithm: where "
+                   "the radial jerk reaches 80 % of its limit (auto), always, or never.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, v_start, v_end,
-            dt, out_file, plot_file, as_json):
+            dt, out_file, plot_file, polish, as_json):
     """Minimum-time, jerk-limited speed profile along the path in PATH.json.
 
     Limits come from --limits, overridden by the individual flags; without
@@ -64,7 +68,8 @@ def profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, v
         raise MintrajError(f"--dt must be > 0, got {dt!r} s")
     path = Path.from_json(path_file)
     traj = min_time_profile(path, limits, v_start=v_start, v_end=end,
-                            a_end=None if end is None else 0.0)
+                            a_end=None if end is None else 0.0,
+                            polish={"auto": None, "on": True, "off": False}[polish])
     check = check_trajectory(traj, limits, dt=min(dt, traj.duration / 4.0))
     if out_file is not None:
         traj.to_csv(out_file, dt=dt)

@@ -429,38 +429,48 @@ def _band_solve(B, m, p, r):
 
 
 @njit(cache=True, error_model="numpy")
-def _factor(B, Hb, W, Z, N, m, gI, JE, active, fixed, scale, delta_w):
-    """Assemble the condensed, scaled Newton matrix with primal
-    regularisation delta_w and factorise it; returns the number of negative
-    pivots (-1: singular)."""
-    B[:, :] = 0.0
+def _assemble(K, Hb, W, Z, N, m, gI, JE, active, fixed, scale):
+    """The condensed, scaled Newton matrix without regularisation, as a
+    lower band K[i, d] = M[i, i - d]."""
+    K[:, :] = 0.0
+    D = np.empty(_NI)
     for k in range(N):
         b = k * _STRIDE
+        for j in range(_NI):
+            D[j] = Z[k, j] / W[k, j] if active[k, j] else 0.0
         for r in range(_NX):
             for c in range(r + 1):
                 acc = Hb[k, r, c]
                 for j in range(_NI):
-                    if active[k, j]:
-                        acc += (Z[k, j] / W[k, j]) * gI[k, j, r] * gI[k, j, c]
-                B[b + r, r - c] = acc
+                    if D[j] != 0.0:
+                        acc += D[j] * gI[k, j, r] * gI[k, j, c]
+                K[b + r, r - c] = acc
         for mm in range(3):
             row = b + _NX + mm
             for c in range(_NX):
-                B[row, row - (b + c)] = JE[k, mm, c]
-            B[row, 0] = -_DUAL_REG
+                K[row, row - (b + c)] = JE[k, mm, c]
+            K[row, 0] = -_DUAL_REG
             nb = b + _STRIDE + mm
-            B[nb, nb - row] = -1.0
+            K[nb, nb - row] = -1.0
     for i in range(m):
         if fixed[i]:
             for d in range(_BAND + 1):
-                B[i, d] = 0.0
+                K[i, d] = 0.0
             for d in range(1, _BAND + 1):
                 if i + d < m:
-                    B[i + d, d] = 0.0
-            B[i, 0] = 1.0
+                    K[i + d, d] = 0.0
+            K[i, 0] = 1.0
     for i in range(m):
         for d in range(min(i, _BAND) + 1):
-            B[i, d] *= scale[i] * scale[i - d]
+            K[i, d] *= scale[i] * scale[i - d]
+
+
+@njit(cache=True, error_model="numpy")
+def _factor(B, K, N, m, fixed, delta_w):
+    """B = the assembled matrix K with primal regularisation delta_w,
+    factorised; returns the number of negative pivots (-1: singular)."""
+    B[:, :] = K
+    for i in range(m):
         if not fixed[i] and (i >= N * _STRIDE or i % _STRIDE < _NX):
             B[i, 0] += delta_w
     return _band_ldl(B, m, _BAND)
@@ -770,6 +780,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
             best_T += X[k * _STRIDE + 4]
         found = True
     B = np.zeros((m, _BAND + 1))
+    K = np.zeros((m, _BAND + 1))
     dx = np.zeros(m)
     dsoc = np.zeros(m)
     dW = np.zeros((N, _NI))
@@ -807,8 +818,9 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
         else:
             delta_w = 0.0 if delta_last == 0.0 else max(_DELTA_MIN, delta_last / 3.0)
         ok = False
+        _assemble(K, Hb, W, Z, N, m, gI, JE, active, fixed, scale)
         while True:
-            neg = _factor(B, Hb, W, Z, N, m, gI, JE, active, fixed, scale, delta_w)
+            neg = _factor(B, K, N, m, fixed, delta_w)
             if neg == 3 * N:
                 ok = True
                 break

@@ -58,7 +58,7 @@ def worth_polishing(s, kappa, dkappa, knots, lim: Limits) -> bool:
 
 
 def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
-                 max_iter: int = _MAX_ITER):
+                 max_iter: int | None = None):
     """Optimise a clean greedy profile locally.
 
     Parameters
@@ -71,8 +71,8 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     lim : Limits
     v_end, a_end : float or None
         End conditions (None: free), as given to the profile.
-    max_iter : int
-        Interior-point iterations.
+    max_iter : int, optional
+        Interior-point iterations (default _MAX_ITER).
 
     Returns
     -------
@@ -125,7 +125,8 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     s_joint = np.where(pinned[1:], os_[1:], np.nan)
     at_rest = ov[0] == 0.0 and oa[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
     _, X, _, found, _ = KP.polish(s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span, s_joint,
-                                  bool(at_rest), _MU0, int(max_iter), _TOL)
+                                  bool(at_rest), _MU0,
+                                  int(_MAX_ITER if max_iter is None else max_iter), _TOL)
     if not found:
         return None
     n_end = 1 if v_end is None else (2 if a_end is None else 3)
