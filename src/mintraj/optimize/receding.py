@@ -324,6 +324,9 @@ def optimize_chain(
                 a_end=None,
                 ds=ds,
                 search_repairs=search_repairs,
+                # a window's profile is not the final one (the study times
+                # the whole path once more)
+                polish=False,
             )
             res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps,
                                        ftol=ftol)

@@ -68,6 +68,11 @@ class TravelTimeProblem:
         :func:`mintraj.profile.search.search_travel_time` with at most k
         repairs (0: the first pass, several times cheaper on awkward paths).
         The result is timed with the verified profile either way.
+    polish : bool or None
+        The speed profile's optimisation stage for the result's verified
+        time (as :func:`mintraj.min_time_profile`; the objective never runs
+        it).  A receding-horizon window, whose profile is not the final
+        one, passes False.
     """
 
     build: Callable[[np.ndarray], Any]
@@ -81,6 +86,7 @@ class TravelTimeProblem:
     ds: float = 0.03
     time_of: Callable[[Any, Any], float] | None = None
     search_repairs: int | None = 0
+    polish: bool | None = None
 
 
 @dataclass
@@ -195,7 +201,7 @@ class _Evaluator:
 
         # as an objective (evaluated hundreds of times), the two-step profile:
         # the optimisation stage of the fast profile is for final profiles
-        traj = min_time_profile(path, p.limits, polish=None if final else False, **kw)
+        traj = min_time_profile(path, p.limits, polish=p.polish if final else False, **kw)
         return float(p.time_of(traj, path)) if p.time_of else float(traj.duration)
 
     def verified_best(self, first: int, n_try: int) -> tuple[np.ndarray, float, float] | None:
