@@ -4,6 +4,7 @@ time, repair passes, wall time, and the independent limit check.
 Run by hand from the repository root:
 
     PYTHONPATH=src python benchmarks/bench_random_chains.py [--chains 80] [--seed 7] [--check]
+                                                          [--polish auto|on|off]
 
 About a minute for 80 chains. Each chain (lines and construction Bézier
 turns, tests/_profile_paths.random_chain) is timed with three limit sets:
@@ -13,7 +14,9 @@ all profiles is the number to compare between two versions of the kernels
 (lower is better; a refusal is reported, never hidden); "passes" counts the
 verification passes (1 = the first pass was clean). With --check every
 trajectory also goes through mintraj.verify.check_trajectory (finite
-differences of x(t), y(t)), and the worst values are printed.
+differences of x(t), y(t)), and the worst values are printed.  --polish
+chooses the profile's optimisation stage (min_time_profile's polish; default
+auto, off gives the paper's two-step algorithm alone).
 """
 
 from __future__ import annotations
@@ -46,7 +49,9 @@ def main(argv=None):
     ap.add_argument("--chains", type=int, default=80)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--check", action="store_true", help="also run check_trajectory")
+    ap.add_argument("--polish", choices=("auto", "on", "off"), default="auto")
     args = ap.parse_args(argv)
+    polish = {"auto": None, "on": True, "off": False}[args.polish]
 
     src = RandomSource(random.Random(args.seed))
     total = 0.0
@@ -66,7 +71,7 @@ def main(argv=None):
                 counter.calls = 0
                 t0 = time.perf_counter()
                 try:
-                    traj = min_time_profile(path, lim)
+                    traj = min_time_profile(path, lim, polish=polish)
                 except InfeasibleProfileError as exc:
                     refusals.append((c, name, str(exc)))
                     continue
@@ -79,8 +84,8 @@ def main(argv=None):
                     worst = [max(w, x) for w, x in zip(worst, (r.speed, r.accel, r.jerk))]
     ms = 1e3 * np.asarray(times)
     pc = np.asarray(pass_counts)
-    print(f"seed {args.seed}, {args.chains} chains x {len(LIMITS)} limit sets: {n_ok} profiles, "
-          f"{len(refusals)} refused")
+    print(f"seed {args.seed}, {args.chains} chains x {len(LIMITS)} limit sets, polish "
+          f"{args.polish}: {n_ok} profiles, {len(refusals)} refused")
     print(f"total travel time {total:.3f} s; passes {pc.sum()} (mean {pc.mean():.2f}, "
           f"max {pc.max()}, first pass clean in {np.mean(pc == 1) * 100:.0f} %)")
     print(f"wall time per profile: median {np.median(ms):.2f} ms, mean {ms.mean():.2f} ms, "

@@ -1,4 +1,6 @@
-"""The minimum-time speed profile: fast compiled core, and a reference NLP (``nlp``)."""
+"""The minimum-time speed profile: the paper's two-step algorithm compiled, an
+optimisation stage after it where it pays (``polish``), and a reference NLP
+(``nlp``)."""
 
 from __future__ import annotations
 

@@ -46,6 +46,7 @@ CONVERGED = 0
 MAX_ITER = 1
 FAILED = 2  # the line search gave up
 SINGULAR = 3  # the inertia correction gave up
+STALLED = 4  # the iterates stopped improving, the best is as fast as they are
 
 # Variables of one piece: s, v, a at its start, its input u and duration h;
 # then the multipliers of its three continuity conditions.
@@ -92,9 +93,13 @@ _BACKTRACK_MAX = 24
 _FILTER_SIZE = 1000
 # Gauss-Newton steps of the final projection onto the continuity conditions.
 _PROJECT_STEPS = 4
-# Iterations between two projections of the current iterate (from a third
-# of the iteration limit on).
+# Iterations between two projections of the current iterate (from
+# _PROJECT_FROM on); the iterations stop once the iterates' duration moves by
+# less than _STALL_GAIN (relative) between two of them and the best profile
+# that keeps the limits is as fast.
 _PROJECT_EVERY = 10
+_PROJECT_FROM = 20
+_STALL_GAIN = 1e-4
 # The most an iterate may be slowed down to keep the limits.
 _DILATION_MAX = 1.005
 _DELTA_MIN = 1e-8
@@ -800,6 +805,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
     theta_min = 1e-4 * max(1.0, theta_start)
     delta_last = 0.0
     stalls = 0
+    checked_T = math.inf
     status = MAX_ITER
     it = 0
     while it < max_iter:
@@ -935,7 +941,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
                 best_T = T
                 best[:] = X
                 found = True
-        elif it % _PROJECT_EVERY == 0 and 3 * it >= max_iter and it < max_iter:
+        elif it % _PROJECT_EVERY == 0 and it >= _PROJECT_FROM and it < max_iter:
             # the iterates keep the limits only near convergence: a copy
             # with its continuity restored may already
             best_T, found = _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span,
@@ -943,6 +949,18 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
                                            best_T, found, Xt, cIt, gI, cEt, JE, Hb, B, dsoc)
             _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 2, Z, cI,
                       gI, cE, JE, Hb)
+        if it % _PROJECT_EVERY == 0 and it >= _PROJECT_FROM:
+            # converged in effect: the iterates' duration moved by less than
+            # _STALL_GAIN over the last _PROJECT_EVERY iterations, and the
+            # best profile that keeps the limits is as fast as they are
+            T = 0.0
+            for k in range(N):
+                T += X[k * _STRIDE + 4]
+            if (found and abs(checked_T - T) < _STALL_GAIN * T
+                    and best_T <= T * (1.0 + _STALL_GAIN)):
+                status = STALLED
+                break
+            checked_T = T
     best_T, found = _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
                                    active, fixed, scale, v_max, dilatable, best, best_T, found, Xt,
                                    cIt, gI, cEt, JE, Hb, B, dsoc)

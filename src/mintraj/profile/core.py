@@ -19,6 +19,12 @@ the pass runs again (_RECOVER_MAX times) before the error is raised.  Once a
 repaired pass is clean, a few more passes look for shallower dents that keep
 it clean and make it faster: _RELAX_PASSES bisect one depth factor of all
 dents, then up to _RELAX_DENT_PASSES drop or halve single dents.
+
+Beyond the paper, where the two-step profile's radial jerk comes close to its
+limit (there it can be several per cent slower than the optimum), an
+optimisation stage (:mod:`mintraj.profile.polish`) starts from it and solves
+the minimum-time problem locally; its result is kept only if it passes the
+same exact verification and is faster.
 """
 
 from __future__ import annotations
