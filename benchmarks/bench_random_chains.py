@@ -60,7 +60,8 @@ def main(argv=None):
     times = []
     pass_counts = []
     worst = [0.0, 0.0, 0.0]
-    min_time_profile(random_chain(RandomSource(random.Random(0))), LIMITS["paper"])  # JIT warm-up
+    # JIT warm-up, the optimisation stage's kernels included
+    min_time_profile(random_chain(RandomSource(random.Random(0))), LIMITS["loaded"], polish=True)
     with counting_passes() as counter:
         for c in range(args.chains):
             try:

@@ -15,10 +15,14 @@ steps:
   ``s, v, a_T`` at its start, a constant input ``u = da_T/dt`` and a free
   duration ``h`` (within a factor of 4 of the start's); the chain is
   integrated exactly, so continuity is three polynomial equations per piece;
-* the speed, acceleration-ellipse and jerk-ellipse limits imposed at the same
-  five points of every piece (both ends and the quarter points) and with the
-  same Hermite curvature between samples as the exact verification of
-  :mod:`mintraj.profile._check`, so that a feasible result passes it;
+* the speed, acceleration-ellipse and jerk-ellipse limits imposed at nine
+  points of every piece (every eighth of it), with the same Hermite
+  curvature between samples as the exact verification of
+  :mod:`mintraj.profile._check`; the output splits every piece in two, so
+  that the verification's five points per half are these nine and a
+  feasible result passes it.  Each piece covers a bounded arc length, and at
+  a joint where dkappa/ds jumps a knot is pinned and the jerk is imposed
+  with the curvature on both sides;
 * a primal-dual interior-point method in the manner of IPOPT: slacks with a
   log barrier, Fiacco-McCormick decrease of the barrier parameter, the
   fraction-to-the-boundary rule, a filter line search with second-order
@@ -27,11 +31,16 @@ steps:
   the regularisation of its primal block is raised until the inertia is
   right, so every step is a descent step of the barrier problem.
 
-Cost: O(N) time and memory per iteration for N pieces.  The iterate with the
+Cost: O(N) time and memory per iteration for N pieces (about 3 ms per
+iteration at 570 pieces), up to 100 iterations.  The iterate with the
 shortest duration among those that keep every limit (within the
-verification's tolerance) is returned; the wrapper in
-:mod:`mintraj.profile.core` verifies it exactly and keeps it only if it is
-clean and faster than the greedy profile.
+verification's tolerance) is returned; every 10 iterations a copy of the
+current one is projected onto the continuity conditions to count too, and
+from rest to rest it may be slowed down uniformly by up to 0.5 % to keep
+them.  :func:`consistent_knots` turns the result into knots that are exact
+cubics to rounding; the wrapper in :mod:`mintraj.profile.core` verifies them
+exactly and keeps them only if they are clean and faster than the greedy
+profile.
 """
 
 from __future__ import annotations
@@ -1021,11 +1030,33 @@ def _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
 @njit(cache=True, error_model="numpy")
 def radial_jerk_peak(S_, kappa, dkappa, ot, os_, ov, oa):
     """Largest |j_R| (m/s^3) at the knots of a profile, with the Hermite
-    curvature (what decides whether the optimisation stage is worth it)."""
+    curvature (what decides whether the optimisation stage is worth it).
+    One pass: the knots' arc lengths do not decrease."""
+    n = S_.shape[0]
     peak = 0.0
+    i = 0
     for p in range(ot.shape[0]):
-        k, dk, _, _ = _curvature3(S_, kappa, dkappa, os_[p], 1)
-        jr = abs(3.0 * ov[p] * oa[p] * k + ov[p] ** 3 * dk)
+        s = os_[p]
+        while i < n - 2 and s >= S_[i + 1]:
+            i += 1
+        h = S_[i + 1] - S_[i]
+        x = (s - S_[i]) / h if h > 0.0 else 0.0
+        x = min(max(x, 0.0), 1.0)
+        x2 = x * x
+        x3 = x2 * x
+        k0 = kappa[i]
+        k1 = kappa[i + 1]
+        d0 = dkappa[i]
+        d1 = dkappa[i + 1]
+        k = ((2.0 * x3 - 3.0 * x2 + 1.0) * k0 + (x3 - 2.0 * x2 + x) * h * d0
+             + (-2.0 * x3 + 3.0 * x2) * k1 + (x3 - x2) * h * d1)
+        if h > 0.0:
+            dk = ((6.0 * x2 - 6.0 * x) * (k0 - k1) / h
+                  + (3.0 * x2 - 4.0 * x + 1.0) * d0 + (3.0 * x2 - 2.0 * x) * d1)
+        else:
+            dk = d1
+        v = ov[p]
+        jr = abs(3.0 * v * oa[p] * k + v * v * v * dk)
         if jr > peak:
             peak = jr
     return peak

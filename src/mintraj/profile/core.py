@@ -41,6 +41,7 @@ from ..trajectory import Trajectory
 from . import _check as KC
 from . import _kernels as K
 from . import _samples as KS
+from . import polish as KPol
 
 __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
 
@@ -383,11 +384,9 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
 def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool):
     """The verified profile, or the optimisation stage's if that is clean
     under the same exact check and faster."""
-    from . import polish as KP
-
-    if not (always or KP.worth_polishing(s, kappa, dkappa, knots, lim)):
+    if not (always or KPol.worth_polishing(s, kappa, dkappa, knots, lim)):
         return knots
-    better = KP.polish_knots(s, kappa, dkappa, knots, lim, v_end, a_end)
+    better = KPol.polish_knots(s, kappa, dkappa, knots, lim, v_end, a_end)
     if better is None or not better[0][-1] < knots[0][-1]:
         return knots
     n = s.shape[0]
