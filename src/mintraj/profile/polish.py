@@ -28,16 +28,19 @@ __all__ = ["polish_knots", "worth_polishing"]
 # Share of j_r_max the greedy's radial jerk must reach for the stage to run.
 _TRIGGER = 0.8
 # Pieces of the optimisation: the greedy's knots, merged so that a piece
-# spans at least _MERGE times their median duration (fewer variables; the
-# interior-point method does not need a feasible start).
+# lasts at least _MERGE times their median duration (this drops the greedy's
+# very short pieces; the interior-point method does not need a feasible
+# start).  Merging more (2.5) halved the cost but let the optimum exploit
+# the sparser evaluation points.
 _MERGE = 1.0
-# Caps of the limits in the optimisation, below the verification's 1 + 1e-3
-# so that an iterate a hair outside them still passes it.
+# Caps of the limits in the optimisation (ellipse values, and v/v_max), below
+# the verification's 1 + 1e-3 so that an iterate a hair outside them still
+# passes it.
 _CAP_ACC = 1.0 - 5e-4
 _CAP_JERK = 1.0 - 1.5e-3
 _CAP_SPEED = 1.0 - 1e-4
 # The longest arc length a piece may cover, in sample intervals (or its start
-# length, if longer): the limits are imposed at five points of each piece,
+# length, if longer): the limits are imposed at nine points of each piece,
 # which must resolve the curvature between the samples.
 _SPAN = 1.25
 # Bounds of each piece's duration, as shares of its start value.
