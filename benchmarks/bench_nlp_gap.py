@@ -8,7 +8,7 @@ Run by hand (needs casadi, ``pip install '.[nlp]'``), from the repository root:
 
     PYTHONPATH=src python benchmarks/bench_nlp_gap.py [--no-write]
 
-About three minutes: the NLPs take 1-10 s each. Per case it prints the NLP's
+About five minutes: the NLPs take 1-10 s each. Per case it prints the NLP's
 travel time, the fast profile's (verified) travel time and its gap, the gap
 of the kernels' first pass (before the verification-repair loop: what the
 repairs cost is the difference), the number of passes the verified profile
