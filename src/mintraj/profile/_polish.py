@@ -50,6 +50,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ._kernels import _curvature_at
+
 # Status codes.
 CONVERGED = 0
 MAX_ITER = 1
@@ -155,17 +157,12 @@ def _curvature3(S, kappa, dkappa, s, side):
         if side > 0:
             return kappa[i + 1], dkappa[i + 1], 0.0, 0.0
         return kappa[i], dkappa[i], 0.0, 0.0
+    k, dk = _curvature_at(S, kappa, dkappa, i, s)
     k0 = kappa[i]
     k1 = kappa[i + 1]
     d0 = dkappa[i]
     d1 = dkappa[i + 1]
     x = (s - S[i]) / h
-    x2 = x * x
-    x3 = x2 * x
-    k = ((2.0 * x3 - 3.0 * x2 + 1.0) * k0 + (x3 - 2.0 * x2 + x) * h * d0
-         + (-2.0 * x3 + 3.0 * x2) * k1 + (x3 - x2) * h * d1)
-    dk = ((6.0 * x2 - 6.0 * x) * (k0 - k1) / h
-          + (3.0 * x2 - 4.0 * x + 1.0) * d0 + (3.0 * x2 - 2.0 * x) * d1)
     ddk = ((12.0 * x - 6.0) * (k0 - k1) / h + (6.0 * x - 4.0) * d0 + (6.0 * x - 2.0) * d1) / h
     d3k = (12.0 * (k0 - k1) / h + 6.0 * d0 + 6.0 * d1) / (h * h)
     return k, dk, ddk, d3k
@@ -443,6 +440,30 @@ def _band_solve(B, m, p, r):
 
 
 @njit(cache=True, error_model="numpy")
+def _constraint_rows(K, N, m, JE, fixed):
+    """Into a lower band K whose primal block is filled: the continuity
+    rows (Jacobian JE, -1 in the next knot's s, v, a, a small negative
+    diagonal) and identity rows and columns for the fixed variables."""
+    for k in range(N):
+        b = k * _STRIDE
+        for mm in range(3):
+            row = b + _NX + mm
+            for c in range(_NX):
+                K[row, row - (b + c)] = JE[k, mm, c]
+            K[row, 0] = -_DUAL_REG
+            nb = b + _STRIDE + mm
+            K[nb, nb - row] = -1.0
+    for i in range(m):
+        if fixed[i]:
+            for d in range(_BAND + 1):
+                K[i, d] = 0.0
+            for d in range(1, _BAND + 1):
+                if i + d < m:
+                    K[i + d, d] = 0.0
+            K[i, 0] = 1.0
+
+
+@njit(cache=True, error_model="numpy")
 def _assemble(K, Hb, W, Z, N, m, gI, JE, active, fixed, scale):
     """The condensed, scaled Newton matrix without regularisation, as a
     lower band K[i, d] = M[i, i - d]."""
@@ -459,21 +480,7 @@ def _assemble(K, Hb, W, Z, N, m, gI, JE, active, fixed, scale):
                     if D[j] != 0.0:
                         acc += D[j] * gI[k, j, r] * gI[k, j, c]
                 K[b + r, r - c] = acc
-        for mm in range(3):
-            row = b + _NX + mm
-            for c in range(_NX):
-                K[row, row - (b + c)] = JE[k, mm, c]
-            K[row, 0] = -_DUAL_REG
-            nb = b + _STRIDE + mm
-            K[nb, nb - row] = -1.0
-    for i in range(m):
-        if fixed[i]:
-            for d in range(_BAND + 1):
-                K[i, d] = 0.0
-            for d in range(1, _BAND + 1):
-                if i + d < m:
-                    K[i + d, d] = 0.0
-            K[i, 0] = 1.0
+    _constraint_rows(K, N, m, JE, fixed)
     for i in range(m):
         for d in range(min(i, _BAND) + 1):
             K[i, d] *= scale[i] * scale[i - d]
@@ -669,24 +676,10 @@ def _project(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint, activ
             b = k * _STRIDE
             for r in range(_NX):
                 B[b + r, 0] = 1.0 / (scale[b + r] * scale[b + r])
-            for mm in range(3):
-                row = b + _NX + mm
-                for c in range(_NX):
-                    B[row, row - (b + c)] = JE[k, mm, c]
-                B[row, 0] = -_DUAL_REG
-                nb = b + _STRIDE + mm
-                B[nb, nb - row] = -1.0
         for c in range(3):
             i = N * _STRIDE + c
             B[i, 0] = 1.0 / (scale[i] * scale[i])
-        for i in range(m):
-            if fixed[i]:
-                for d in range(_BAND + 1):
-                    B[i, d] = 0.0
-                for d in range(1, _BAND + 1):
-                    if i + d < m:
-                        B[i + d, d] = 0.0
-                B[i, 0] = 1.0
+        _constraint_rows(B, N, m, JE, fixed)
         if _band_ldl(B, m, _BAND) != 3 * N:
             return math.inf
         for i in range(m):
@@ -1039,22 +1032,7 @@ def radial_jerk_peak(S_, kappa, dkappa, ot, os_, ov, oa):
         s = os_[p]
         while i < n - 2 and s >= S_[i + 1]:
             i += 1
-        h = S_[i + 1] - S_[i]
-        x = (s - S_[i]) / h if h > 0.0 else 0.0
-        x = min(max(x, 0.0), 1.0)
-        x2 = x * x
-        x3 = x2 * x
-        k0 = kappa[i]
-        k1 = kappa[i + 1]
-        d0 = dkappa[i]
-        d1 = dkappa[i + 1]
-        k = ((2.0 * x3 - 3.0 * x2 + 1.0) * k0 + (x3 - 2.0 * x2 + x) * h * d0
-             + (-2.0 * x3 + 3.0 * x2) * k1 + (x3 - x2) * h * d1)
-        if h > 0.0:
-            dk = ((6.0 * x2 - 6.0 * x) * (k0 - k1) / h
-                  + (3.0 * x2 - 4.0 * x + 1.0) * d0 + (3.0 * x2 - 2.0 * x) * d1)
-        else:
-            dk = d1
+        k, dk = _curvature_at(S_, kappa, dkappa, i, s)
         v = ov[p]
         jr = abs(3.0 * v * oa[p] * k + v * v * v * dk)
         if jr > peak:

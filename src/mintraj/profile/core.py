@@ -391,11 +391,7 @@ def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool
         return knots
     n = s.shape[0]
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
-    ot, os_, ov, oa = KS.tidy_knots(*better, float(s[-1]))
-    if v_end is not None:
-        ov[-1] = v_end
-        if a_end is not None:
-            oa[-1] = a_end
+    ot, os_, ov, oa = _tidy(*better, float(s[-1]), v_end, a_end)
     if not _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, strict=False):
         return knots
     return _drop_short_pieces(ot, os_, ov, oa)
@@ -615,12 +611,19 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
     )
     if st != K.OK:
         return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
+    ot, os_, ov, oa = _tidy(ot, os_, ov, oa, L, v_end, a_end)
+    return st, last, ot, os_, ov, oa
+
+
+def _tidy(ot, os_, ov, oa, L, v_end, a_end):
+    """Knots tidied (see _samples.tidy_knots), ending exactly in the end
+    state asked for."""
     ot, os_, ov, oa = KS.tidy_knots(ot, os_, ov, oa, L)
     if v_end is not None:
         ov[-1] = v_end
         if a_end is not None:
             oa[-1] = a_end
-    return st, last, ot, os_, ov, oa
+    return ot, os_, ov, oa
 
 
 def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end, refine: bool = True):
