@@ -63,8 +63,9 @@ def test_chains_of_constructions_are_c2_at_every_joint(params):
 
 @given(chain_params, st.floats(0.005, 0.2))
 def test_sample_is_uniform_per_segment_with_joints_among_samples(params, ds):
-    """Each segment is split into ceil(L / ds) equal steps; a curve may have
-    some of them halved (up to six times) where its curvature needs it."""
+    """Each segment is split into ceil(L / ds) equal steps (a curve into at
+    least 8); a curve may have some of them halved (up to 20 times) where its
+    curvature needs it."""
     path = chain(params)
     sp = path.sample(ds)
     assert sp.s[0] == 0.0 and sp.s[-1] == pytest.approx(path.length, rel=1e-15)
@@ -74,16 +75,16 @@ def test_sample_is_uniform_per_segment_with_joints_among_samples(params, ds):
     np.testing.assert_allclose(sp.s[sp.joint_indices], path.joint_s, rtol=1e-14, atol=1e-14)
     for i, seg in enumerate(path.segments):
         a, b = sp.joint_indices[i], sp.joint_indices[i + 1]
-        n = max(1, math.ceil(seg.length / ds - 1e-9))
+        n = max(1 if isinstance(seg, Line) else 8, math.ceil(seg.length / ds - 1e-9))
         step = seg.length / n
         local = sp.s[a : b + 1] - path.joint_s[i]
         coarse = np.arange(n + 1) * step
         # every point of the uniform grid is a sample ...
         assert np.min(np.abs(local[None, :] - coarse[:, None]), axis=1).max() <= 1e-9 * seg.length
-        # ... and every step is the uniform one halved 0 to 6 times
+        # ... and every step is the uniform one halved 0 to 20 times
         halvings = np.log2(step / np.diff(local))
         np.testing.assert_allclose(halvings, np.round(halvings), atol=1e-6)
-        assert halvings.min() > -1e-6 and halvings.max() < 6 + 1e-6
+        assert halvings.min() > -1e-6 and halvings.max() < 20 + 1e-6
         if isinstance(seg, Line):
             assert b - a == n
     assert sp.points.shape == (len(sp), 2)

@@ -166,38 +166,3 @@ def frenet(coef, lam):
         ) / (sp2 * sp2 * sp)
         dkappa[q] = dk_dlam / sp
     return x, y, heading, kappa, dkappa
-
-
-@njit(cache=True)
-def hermite_poor_intervals(local, k, dk, rel, floor):
-    """Intervals where the cubic Hermite interpolant of the curvature is poor.
-
-    The error of its dkappa/ds on interval i is estimated by the step times
-    the larger jump of the interpolant's second derivative at the interval's
-    ends; interval i is poor where that exceeds ``rel`` times its larger
-    |dkappa/ds| plus ``floor`` times the largest |dkappa/ds| of the curve.
-    Returns a boolean array (one per interval).
-    """
-    n = local.shape[0]
-    poor = np.zeros(n - 1, dtype=np.bool_)
-    if n < 3:
-        return poor
-    dk_max = 0.0
-    for i in range(n):
-        if abs(dk[i]) > dk_max:
-            dk_max = abs(dk[i])
-    jump = np.zeros(n)
-    prev_end = 0.0
-    for i in range(n - 1):
-        h = local[i + 1] - local[i]
-        dkk = k[i + 1] - k[i]
-        start = 6.0 * dkk / (h * h) - (4.0 * dk[i] + 2.0 * dk[i + 1]) / h
-        if i > 0:
-            jump[i] = abs(prev_end - start)
-        prev_end = -6.0 * dkk / (h * h) + (2.0 * dk[i] + 4.0 * dk[i + 1]) / h
-    for i in range(n - 1):
-        h = local[i + 1] - local[i]
-        err = h * max(jump[i], jump[i + 1])
-        scale = max(abs(dk[i]), abs(dk[i + 1])) + floor * dk_max
-        poor[i] = err > rel * scale
-    return poor

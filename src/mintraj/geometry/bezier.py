@@ -31,6 +31,12 @@ _TO_POWER = np.array(
 _LENGTH_RTOL = 1e-14
 _MAX_DEPTH = 40
 
+# A curve whose parametric speed |dr/dlam| falls to this share of its length
+# (its mean speed) has a cusp, or nearly: the radius of curvature there is
+# of the order of 1e-10 of the length.  Sharp curves above it are left to the
+# sampling, which refines them or refuses them where it cannot follow.
+_CUSP_SPEED = 1e-5
+
 # Below this |sin(phi5 - phi1)| the two lines that locate P3 count as parallel.
 _PARALLEL_TOL = 1e-9
 
@@ -46,8 +52,9 @@ class QuinticBezier:
     Raises
     ------
     GeometryError
-        If the array is not (6, 2), holds non-finite values, or all points
-        coincide (a curve of zero length).
+        If the array is not (6, 2), holds non-finite values, all points
+        coincide (a curve of zero length), or the parametric speed
+        |dr/dlam| falls to 1e-5 of the length somewhere (a cusp or nearly).
 
     Notes
     -----
@@ -80,6 +87,32 @@ class QuinticBezier:
         self._points.setflags(write=False)
         self._coef = np.ascontiguousarray(_TO_POWER @ pts)
         self._build_length_table()
+        self._refuse_cusp()
+
+    def _refuse_cusp(self) -> None:
+        """Refuse a curve whose parametric speed |dr/dlam| vanishes or nearly.
+
+        There the curvature is unbounded (a cusp: the control polygon folds
+        back, or P0 == P5 with short handles), so no motion with bounded
+        acceleration follows it.  |dr/dlam|^2 is a polynomial of degree 8;
+        its minimum over [0, 1] is at an end or a root of its derivative.
+        """
+        dx = np.polynomial.Polynomial(self._coef[:, 0]).deriv()
+        dy = np.polynomial.Polynomial(self._coef[:, 1]).deriv()
+        speed2 = dx * dx + dy * dy
+        roots = speed2.deriv().roots()
+        lam = np.concatenate([[0.0, 1.0], roots.real[(np.abs(roots.imag) < 1e-9)
+                                                     & (roots.real > 0.0) & (roots.real < 1.0)]])
+        values = speed2(lam)
+        k = int(np.argmin(values))
+        slowest = math.sqrt(max(float(values[k]), 0.0))
+        if slowest <= _CUSP_SPEED * self._length:
+            raise GeometryError(
+                f"the curve's parametric speed |dr/dlam| falls to {slowest:.3g} m at "
+                f"lam = {float(lam[k]):.6g} (its length is {self._length:.6g} m): a cusp or a "
+                f"fold-back of the control polygon, whose curvature is unbounded; control "
+                f"points {self._points.tolist()}"
+            )
 
     def _build_length_table(self) -> None:
         lam, s = _k.adaptive_arclength_table(

@@ -13,7 +13,6 @@ from numpy.typing import ArrayLike
 
 from ..errors import ContinuityError, GeometryError
 from ..io import atomic_write
-from . import _kernels
 from .bezier import QuinticBezier
 from .line import Line
 
@@ -59,6 +58,14 @@ class SampledPath:
     joint_dcurvature : numpy.ndarray, shape (n_segments + 1, 2), or None
         dkappa/ds on the incoming and the outgoing side of every segment
         boundary, 1/m^2 (at the two ends both columns hold the one value).
+    added_samples : int
+        Samples added to the uniform steps where the Hermite curvature
+        missed the curve (see :meth:`Path.sample`).
+    sampling : dict or None
+        The arguments of :meth:`Path.sample` that made these samples (``ds``,
+        ``line_ds``, ``refine``, ``kappa_tol``, ``dkappa_tol``), so that the
+        speed profile can tell whether they follow the curve closely enough
+        for its limits, and resample if not.
     """
 
     s: np.ndarray
@@ -70,6 +77,8 @@ class SampledPath:
     joint_indices: np.ndarray
     path: "Path"
     joint_dcurvature: np.ndarray | None = None
+    added_samples: int = 0
+    sampling: dict | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -86,35 +95,72 @@ class SampledPath:
 
 
 
-# Local refinement of the samples of a curve (see Path.sample): an interval
-# is split where the cubic Hermite interpolant of the curvature, which the
-# speed profile uses between samples, is poor.  Its error in dkappa/ds is
-# estimated, without further geometry, by the jump of the interpolant's
-# second derivative at the interval's ends (times the step; on test curves
-# 3-14 times the true error); an interval is split where that exceeds
-# _REFINE_REL of its |dkappa/ds| (plus _REFINE_FLOOR of the curve's
-# largest), at most _REFINE_LEVELS times.  Smooth curves at the default
-# steps are far below (< 0.3 %); a near-cusp (curvature 32 1/m, dkappa/ds
-# 3,400 1/m^2 at 5 mm steps) is at 71 %, and its profile broke the jerk
-# limit by 0.8 % between the samples.
-_REFINE_REL = 0.01
+# Local refinement of the samples of a curve (see Path.sample): the speed
+# profile uses the cubic Hermite interpolant of the sampled curvature and
+# dkappa/ds between samples, so an interval is halved wherever that
+# interpolant, compared with the curve itself at the interval's midpoint,
+# misses the curvature by more than kappa_tol or dkappa/ds by more than
+# dkappa_tol.  The interpolation error of a smooth function is led by a term
+# x^2 (1 - x)^2 (x the position in the interval), largest at the midpoint;
+# its slope is largest at x = 0.5 -+ 0.289, where it is _SLOPE_OF_MID = 3.08
+# times the midpoint error over the step: the dkappa/ds miss is taken as
+# that plus the (odd-order) miss seen at the midpoint itself.
+# Default tolerances, relative: _REFINE_REL of the interval's |dkappa/ds|
+# plus _REFINE_FLOOR of the curve's largest (smooth curves at the usual
+# steps are far below; a near-cusp with curvature 32 1/m at 5 mm steps
+# missed dkappa/ds by 21 %).  A curve that still misses after
+# _REFINE_LEVELS halvings (steps below a millionth of the first) has a
+# cusp or nearly: it is refused.
+_REFINE_REL = 0.003
 _REFINE_FLOOR = 0.05
-_REFINE_LEVELS = 6
+_REFINE_LEVELS = 20
+_SLOPE_OF_MID = 3.08
+_MIN_CURVE_STEPS = 8
+_STRAIGHT_FLOOR = 1e-6
 
 
-def _refine_where_hermite_is_poor(seg, local: np.ndarray, values):
-    for _level in range(_REFINE_LEVELS):
-        k = np.ascontiguousarray(values[3], dtype=np.float64)
-        dk = np.ascontiguousarray(values[4], dtype=np.float64)
-        if local.shape[0] < 3 or not (np.all(np.isfinite(k)) and np.all(np.isfinite(dk))):
-            break
-        poor = _kernels.hermite_poor_intervals(local, k, dk, _REFINE_REL, _REFINE_FLOOR)
-        if not poor.any():
-            break
-        mids = 0.5 * (local[:-1][poor] + local[1:][poor])
-        local = np.sort(np.concatenate([local, mids]))
+def _hermite_misses(seg, local, k, dk, kappa_tol, dkappa_tol):
+    """Boolean per interval: where the Hermite curvature misses the curve."""
+    h = np.diff(local)
+    mid = local[:-1] + 0.5 * h
+    _, _, _, k_mid, dk_mid = seg.evaluate(mid)
+    herm_k = 0.5 * (k[:-1] + k[1:]) + 0.125 * h * (dk[:-1] - dk[1:])
+    herm_dk = 1.5 * (k[1:] - k[:-1]) / h - 0.25 * (dk[:-1] + dk[1:])
+    miss_k = np.abs(herm_k - k_mid)
+    miss_dk = _SLOPE_OF_MID * miss_k / h + np.abs(herm_dk - dk_mid)
+    length = float(local[-1] - local[0])
+    # the curve's own slope scale: its largest |dkappa/ds|, and for a nearly
+    # straight curve its curvature over its length (else rounding of a
+    # vanishing slope would be chased down to nothing)
+    floor = (_REFINE_FLOOR * np.abs(dk).max()
+             + _STRAIGHT_FLOOR * (np.abs(k).max() + 1.0 / length) / length)
+    scale = np.maximum(np.abs(dk[:-1]), np.abs(dk[1:])) + floor
+    tol_dk = np.minimum(_REFINE_REL * scale, dkappa_tol)
+    bad = ~((miss_k <= kappa_tol) & (miss_dk <= tol_dk))
+    return bad, mid
+
+
+def _refine_where_hermite_misses(seg, local: np.ndarray, values, kappa_tol: float,
+                                 dkappa_tol: float, seg_index: int, seg_start: float):
+    for _level in range(_REFINE_LEVELS + 1):
+        k = values[3]
+        dk = values[4]
+        if not (np.all(np.isfinite(k)) and np.all(np.isfinite(dk))):
+            return local, values
+        bad, mid = _hermite_misses(seg, local, k, dk, kappa_tol, dkappa_tol)
+        if not bad.any():
+            return local, values
+        if _level == _REFINE_LEVELS or local.shape[0] + int(bad.sum()) > MAX_SAMPLES:
+            where = seg_start + float(mid[np.argmax(bad)])
+            raise GeometryError(
+                f"segment {seg_index} has a cusp or nearly (its curvature changes too fast "
+                f"to follow at arc length {where:.6g} m even at steps of "
+                f"{float(np.diff(local).min()):.3g} m)"
+            )
+        local = np.sort(np.concatenate([local, mid[bad]]))
         values = seg.evaluate(local)
     return local, values
+
 
 class Path:
     """A chain of :class:`Line` and :class:`QuinticBezier` segments.
@@ -212,12 +258,14 @@ class Path:
                 dst[mask] = src
         return tuple(out)
 
-    def sample(self, ds: float, *, line_ds: float | None = None, refine: bool = True) -> SampledPath:
+    def sample(self, ds: float, *, line_ds: float | None = None, refine: bool = True,
+               kappa_tol: float = math.inf, dkappa_tol: float = math.inf) -> SampledPath:
         """Sample the path at (nearly) uniform arc-length steps.
 
-        Each segment of length L is split into ``ceil(L / ds)`` equal steps,
-        so every joint is a sample and no step exceeds `ds`.  A curve gets
-        extra samples (halved steps, up to six times) where the cubic
+        Each segment of length L is split into ``ceil(L / ds)`` equal steps
+        (a curve into at least 8), so every joint is a sample and no step
+        exceeds `ds`.  A curve gets
+        extra samples (halved steps) where the cubic
         Hermite interpolant of its curvature between the samples, which the
         speed profile uses, would miss dkappa/ds by more than about 0.1-0.3 %
         (near-cusps); smooth curves at the usual steps get none.
@@ -232,13 +280,23 @@ class Path:
             curvature is zero everywhere, so finer samples add nothing to a
             speed profile but its cost.  Default: `ds`.
         refine : bool
-            Halve steps where the Hermite curvature would be poor (above);
-            False keeps the uniform steps (the unverified search objectives
-            of :mod:`mintraj.profile.search` do, for speed).
+            Halve steps where the Hermite curvature misses (above); False
+            keeps the uniform steps (the unverified search objectives of
+            :mod:`mintraj.profile.search` do, for speed).
+        kappa_tol, dkappa_tol : float
+            Largest miss of the Hermite curvature (1/m) and of its slope
+            (1/m^2) at the interval midpoints; the speed profile derives them
+            from the limits.  Default: only the relative test above.
 
         Returns
         -------
         SampledPath
+
+        Raises
+        ------
+        GeometryError
+            A bad step, too many samples, or a curve whose curvature still
+            misses after 20 halvings (a cusp or nearly).
         """
 
         if isinstance(ds, bool) or not isinstance(ds, (int, float, np.floating, np.integer)):
@@ -246,7 +304,10 @@ class Path:
         ds = float(ds)
         if not math.isfinite(ds) or ds <= 0.0:
             raise GeometryError(f"sampling step ds must be finite and > 0, got {ds!r} m")
-        counts = [max(1, math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
+        # a curve gets at least _MIN_CURVE_STEPS steps: the midpoint test of
+        # the refinement needs a few intervals to see a curvature peak
+        counts = [max(1 if isinstance(seg, Line) else _MIN_CURVE_STEPS,
+                      math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
         if line_ds is not None:
             if (isinstance(line_ds, bool) or not isinstance(line_ds, (int, float, np.floating))
                     or not math.isfinite(line_ds) or line_ds < ds):
@@ -261,9 +322,12 @@ class Path:
             local = np.linspace(0.0, seg.length, n + 1)
             values = seg.evaluate(local)
             if refine and not isinstance(seg, Line):
-                local, values = _refine_where_hermite_is_poor(seg, local, values)
+                local, values = _refine_where_hermite_misses(
+                    seg, local, values, kappa_tol, dkappa_tol, len(locals_),
+                    float(self._joint_s[len(locals_)]))
             locals_.append(local)
             values_.append(values)
+        uniform_total = sum(counts) + 1
         counts = [local.shape[0] - 1 for local in locals_]
         total = sum(counts) + 1
         self._check_sample_count(ds, total)
@@ -303,7 +367,10 @@ class Path:
             )
         for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk):
             arr.setflags(write=False)
-        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk)
+        sampling = dict(ds=ds, line_ds=line_ds, refine=refine, kappa_tol=kappa_tol,
+                        dkappa_tol=dkappa_tol)
+        return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk,
+                           total - uniform_total, sampling)
 
     def _check_sample_count(self, ds: float, total: int) -> None:
         if total > MAX_SAMPLES:
