@@ -31,7 +31,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from _passes import counting_passes  # noqa: E402
 from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, bezier_turn  # noqa: E402
 
 from mintraj.errors import InfeasibleProfileError  # noqa: E402
@@ -89,21 +88,24 @@ def _nlp(sampled, lim):
 
 def measure():
     rows = []
-    with counting_passes() as counter:
-        for name, sampled in _cases():
-            for lim_name, lim in LIMITS.items():
-                t_nlp = _nlp(sampled, lim)
-                _fast(sampled, lim)  # warm (numba, caches)
-                counter.calls = 0
-                t0 = time.perf_counter()
+    for name, sampled in _cases():
+        for lim_name, lim in LIMITS.items():
+            t_nlp = _nlp(sampled, lim)
+            _fast(sampled, lim)  # warm (numba, caches)
+            t0 = time.perf_counter()
+            if getattr(sampled, "path", None) is not None:
+                traj = min_time_profile(sampled, lim)
+                fast = traj.duration
+                passes = traj.info.passes + traj.info.relax_passes
+            else:  # analytic curves: no Path, no Trajectory, no diagnostics
                 fast = _fast(sampled, lim)
-                wall = time.perf_counter() - t0
-                passes = counter.calls
-                first = search_travel_time(sampled, lim, repairs=0)
-                rows.append((name, lim_name, t_nlp, fast, first, passes, wall))
-                print(f"{name:8s} {lim_name:9s} NLP {t_nlp:8.4f} s  fast {fast:8.4f} s "
-                      f"({_gap(fast, t_nlp):+.2f} %)  first pass {_gap(first, t_nlp):+.2f} %  "
-                      f"{passes} passes, {1e3 * wall:.1f} ms", flush=True)
+                passes = -1
+            wall = time.perf_counter() - t0
+            first = search_travel_time(sampled, lim, repairs=0)
+            rows.append((name, lim_name, t_nlp, fast, first, passes, wall))
+            print(f"{name:8s} {lim_name:9s} NLP {t_nlp:8.4f} s  fast {fast:8.4f} s "
+                  f"({_gap(fast, t_nlp):+.2f} %)  first pass {_gap(first, t_nlp):+.2f} %  "
+                  f"{passes} passes, {1e3 * wall:.1f} ms", flush=True)
     return rows
 
 

@@ -34,7 +34,6 @@ sys.path.insert(0, str(ROOT / "tests"))
 import numpy as np  # noqa: E402
 from _profile_paths import RandomSource, random_chain  # noqa: E402
 
-from _passes import counting_passes  # noqa: E402
 
 from mintraj import check_trajectory, min_time_profile  # noqa: E402
 from mintraj.errors import GeometryError, InfeasibleProfileError  # noqa: E402
@@ -62,27 +61,25 @@ def main(argv=None):
     worst = [0.0, 0.0, 0.0]
     # JIT warm-up, the optimisation stage's kernels included
     min_time_profile(random_chain(RandomSource(random.Random(0))), LIMITS["loaded"], polish=True)
-    with counting_passes() as counter:
-        for c in range(args.chains):
+    for c in range(args.chains):
+        try:
+            path = random_chain(src)
+        except GeometryError:
+            continue  # a draw whose construction fails (as the property test skips it)
+        for name, lim in LIMITS.items():
+            t0 = time.perf_counter()
             try:
-                path = random_chain(src)
-            except GeometryError:
-                continue  # a draw whose construction fails (as the property test skips it)
-            for name, lim in LIMITS.items():
-                counter.calls = 0
-                t0 = time.perf_counter()
-                try:
-                    traj = min_time_profile(path, lim, polish=polish)
-                except InfeasibleProfileError as exc:
-                    refusals.append((c, name, str(exc)))
-                    continue
-                times.append(time.perf_counter() - t0)
-                pass_counts.append(counter.calls)
-                total += traj.duration
-                n_ok += 1
-                if args.check:
-                    r = check_trajectory(traj, lim)
-                    worst = [max(w, x) for w, x in zip(worst, (r.speed, r.accel, r.jerk))]
+                traj = min_time_profile(path, lim, polish=polish)
+            except InfeasibleProfileError as exc:
+                refusals.append((c, name, str(exc)))
+                continue
+            times.append(time.perf_counter() - t0)
+            pass_counts.append(traj.info.passes + traj.info.relax_passes)
+            total += traj.duration
+            n_ok += 1
+            if args.check:
+                r = check_trajectory(traj, lim)
+                worst = [max(w, x) for w, x in zip(worst, (r.speed, r.accel, r.jerk))]
     ms = 1e3 * np.asarray(times)
     pc = np.asarray(pass_counts)
     print(f"seed {args.seed}, {args.chains} chains x {len(LIMITS)} limit sets, polish "

@@ -405,4 +405,6 @@ def test_line_property_ruckig(length, v_max, a_max, j_max):
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     ref = ruckig_duration(length, v_max, a_max, j_max)
     assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3
-    assert traj.v.max() <= v_max
+    # the published speed guarantee is v_max (1 + 1e-6); the planning
+    # itself overshoots by rounding only
+    assert traj.v.max() <= v_max * (1.0 + 1e-9) + 1e-12

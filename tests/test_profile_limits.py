@@ -185,19 +185,24 @@ def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch)
     _assert_within(relaxed, lim)
 
 
-def test_a_needless_repair_dent_is_dropped(monkeypatch):
+def test_tight_chain_with_repairs_against_the_nlp():
     """A random tight chain (seed 11, chain 43 of benchmarks/bench_random_chains.py)
-    whose repairs leave dents of which one can go or be halved on its own,
-    which scaling all of them together does not find: 3.1 % faster when
-    measured.  The result is still within the limits."""
-    from mintraj.profile import core
-
+    whose first pass breaks a limit and is repaired: the two-step result is
+    proven within the limits and keeps them by finite differences, is never
+    faster than the NLP optimum, and the default (with the optimisation
+    stage, which the radial jerk triggers here) is within 1 % of it."""
     path = Path.from_json(DATA / "random_chain_seed11_43.json")
-    relaxed = min_time_profile(path, WH_UNLOADED, polish=False)
-    monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    together = min_time_profile(path, WH_UNLOADED, polish=False)
-    assert relaxed.duration < together.duration * (1.0 - 0.015), (relaxed.duration, together.duration)
-    _assert_within(relaxed, WH_UNLOADED)
+    two_step = min_time_profile(path, WH_UNLOADED, polish=False)
+    assert two_step.info.repairs > 0
+    assert max(two_step.info.bound_accel, two_step.info.bound_jerk) <= 1.0 + 5e-4
+    _assert_within(two_step, WH_UNLOADED)
+    default = min_time_profile(path, WH_UNLOADED)
+    assert default.info.polish_ran
+    _assert_within(default, WH_UNLOADED)
+    pytest.importorskip("casadi")
+    optimum = min_time_profile(path, WH_UNLOADED, method="nlp").duration
+    assert two_step.duration >= optimum * (1.0 - 5e-3)
+    assert default.duration <= optimum * 1.01, (default.duration, optimum)
 
 
 def test_near_cusp_within_limits_between_samples():

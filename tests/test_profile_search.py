@@ -35,12 +35,15 @@ def _curated():
 @pytest.mark.parametrize("ends", [{}, FREE], ids=["rest_to_rest", "free_end"])
 @pytest.mark.parametrize("ds", [None, 0.03])
 def test_close_to_the_verified_time_on_smooth_paths(ends, ds):
+    # The search estimates the two-step profile (the optimisation stage runs
+    # on the optimisers' results only).
     for name, path in _curated().items():
-        t_v = travel_time(path, LIM, ds=ds, **ends)
+        t_v = travel_time(path, LIM, ds=ds, polish=False, **ends)
         t_s = search_travel_time(path, LIM, ds=ds, **ends)
         assert t_s == pytest.approx(t_v, rel=1e-2), name
         # With the verified profile's own repair budget it is the verified profile.
-        assert search_travel_time(path, LIM, ds=ds, repairs=40, **ends) == t_v, name
+        assert (search_travel_time(path, LIM, ds=ds, repairs=40, **ends)
+                == travel_time(path, LIM, ds=ds, **ends)), name
 
 
 def _racetrack_candidates(n: int, seed: int):
@@ -74,8 +77,10 @@ def _racetrack_candidates(n: int, seed: int):
 def test_close_to_the_fine_verified_time_on_racetrack_candidates(seed):
     """The search times 3 cm samples; what counts is the verified profile at the
     default 5 mm step (the study's final profile).  The first pass at 3 cm is
-    close to it, closer on average than the verified profile at 3 cm, whose
-    repairs of the coarse sampling can cost several per cent (16 % once)."""
+    close to it.  The verified profile at 3 cm refines its samples where the
+    Hermite curvature misses the curve by more than the limits allow, so it
+    is close too (without that its repairs of the coarse sampling once cost
+    16 %)."""
     g_search, g_coarse = [], []
     for path in _racetrack_candidates(16, seed=seed):
         # the search estimates the two-step profile (the optimisation stage
@@ -94,7 +99,7 @@ def test_close_to_the_fine_verified_time_on_racetrack_candidates(seed):
     # measured on seeds 3 and 4: at most 2.7 %, median 0.3 %
     assert np.all(g_search < 0.04), g_search
     assert np.median(g_search) < 0.01
-    assert np.mean(g_search) <= np.mean(g_coarse)
+    assert np.max(g_coarse) < 0.01, g_coarse
 
 
 def test_same_input_checks_as_the_verified_profile():

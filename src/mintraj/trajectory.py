@@ -2,11 +2,15 @@
 
 A :class:`Trajectory` is built from knots (t, s, v, a_t).  Between two knots
 the arc length s(t) is the quintic Hermite polynomial that matches s, v and
-a_t at both ends, so speed and acceleration are continuous everywhere.  The
-profiles of :func:`mintraj.min_time_profile` have a constant
-``u = d2v/dt2`` between knots, i.e. s(t) is cubic there, and the quintic
-reproduces it exactly: evaluating between knots is exact kinematics, not an
-approximation.
+a_t at both ends, so speed and acceleration are continuous everywhere.
+
+The profiles of :func:`mintraj.min_time_profile` have a constant
+``u = d2v/dt2`` between knots, i.e. s(t) is cubic there.  Such a trajectory
+evaluates every piece as that cubic from its left knot (``u = (a_1 - a_0) /
+h``): the exact motion the profile was planned and proved for, and well
+conditioned however short a piece is (a quintic Hermite divides rounding of
+s by h^3, so pieces of microseconds, which huge jerk limits produce, could
+not be represented).
 """
 
 from __future__ import annotations
@@ -100,6 +104,10 @@ class Trajectory:
         Tangential and radial jerk, m/s^3: j_t = d2v/dt2 - v^3 kappa^2,
         j_r = 3 v a_t kappa + v^3 dkappa/ds, evaluated just after each knot
         (just before the last one).
+    info : mintraj.profile.diagnostics.ProfileInfo or None
+        What :func:`mintraj.min_time_profile` did (samples, passes, repairs,
+        optimisation stage, the proof's bounds); None for a Trajectory built
+        from knots directly.
     """
 
     def __init__(
@@ -146,10 +154,12 @@ class Trajectory:
         self._t, self._s, self._v, self._a = t_, s_, v_, a_
         self.limits = limits
         self._source = _source
+        self._cubic = False
+        self.info = None
         self._cache: dict[str, np.ndarray] = {}
 
     @classmethod
-    def _from_kernel(cls, path, t, s, v, a_t, limits) -> "Trajectory":
+    def _from_kernel(cls, path, t, s, v, a_t, limits, info=None) -> "Trajectory":
         """A Trajectory from the profile kernels' knots (float64 arrays that
         the kernels and the verification already hold to every invariant the
         constructor checks): skips the checks, which cost as much as a
@@ -162,6 +172,8 @@ class Trajectory:
         self._t, self._s, self._v, self._a = t, s, v, a_t
         self.limits = limits
         self._source = None
+        self._cubic = True
+        self.info = info
         self._cache = {}
         return self
 
@@ -211,10 +223,17 @@ class Trajectory:
     def _kinematics(self, tq: np.ndarray, right: bool = True):
         """s, v, a, d2v/dt2 at times tq (clipped to [0, duration])."""
         t, s, v, a = self._t, self._s, self._v, self._a
-        h, c3, c4, c5 = self._coefficients()
         tq = np.clip(tq, 0.0, self.duration)
         side = "right" if right else "left"
         k = np.clip(np.searchsorted(t, tq, side=side) - 1, 0, len(t) - 2)
+        if self._cubic:
+            tau = tq - t[k]
+            u = (a[k + 1] - a[k]) / (t[k + 1] - t[k])
+            sq = s[k] + tau * (v[k] + tau * (0.5 * a[k] + tau * u / 6.0))
+            vq = v[k] + tau * (a[k] + 0.5 * u * tau)
+            aq = a[k] + u * tau
+            return sq, np.maximum(vq, 0.0), aq, u
+        h, c3, c4, c5 = self._coefficients()
         hk = h[k]
         x = (tq - t[k]) / hk
         C3, C4, C5 = c3[k], c4[k], c5[k]
@@ -278,7 +297,9 @@ class Trajectory:
         src = self._source if self._source is not None else self
         sq, vq, aq, _ = src._kinematics(tg)
         sq = np.maximum.accumulate(sq)
-        return Trajectory(self._path, tg, sq, vq, aq, self.limits, _source=src)
+        out = Trajectory(self._path, tg, sq, vq, aq, self.limits, _source=src)
+        out.info = self.info
+        return out
 
     # ------------------------------------------------------ knot arrays
     def _state_at_knots(self) -> TrajectoryState:

@@ -1,9 +1,11 @@
-"""The minimum-time speed profile: the paper's two-step algorithm compiled, an
-optimisation stage after it where it pays (``polish``), and a reference NLP
-(``nlp``)."""
+"""The minimum-time speed profile: the paper's two-step algorithm compiled,
+proven within the limits over the whole motion (``_bound``), an optimisation
+stage after it where it pays (``polish``), and a reference NLP (``nlp``)."""
 
 from __future__ import annotations
 
-from .core import accel_limited_speed, min_time_profile, travel_time
+from .core import accel_limited_speed, curvature_tolerance, min_time_profile, travel_time
+from .diagnostics import ProfileInfo
 
-__all__ = ["accel_limited_speed", "min_time_profile", "travel_time"]
+__all__ = ["ProfileInfo", "accel_limited_speed", "curvature_tolerance", "min_time_profile",
+           "travel_time"]

@@ -54,11 +54,14 @@ ERR_STALL = 4  # speed fell to zero in the interior
 ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
-# Longest run of greedy steps between two braking tests (see greedy()).
+# Longest run of greedy steps between two braking tests (see greedy()):
+# _LAZY_MAX, or a _LAZY_SHARE-th of the samples the last test spanned.
 _LAZY_MAX = 16
+_LAZY_SHARE = 4
 # Iterations without progress before the greedy stops switching and follows
 # the boundary of the safe set with a constant input (see greedy()).
 _ZENO = 8
+_CHATTER = 8
 _ZENO_GIVE_UP = 64
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
@@ -709,9 +712,11 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
 @njit(cache=True, error_model="numpy")
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
-    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
-    return st != 1
+    """Whether the braking test passes, and the samples its manoeuvre spans."""
+    st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
+                                          cone_s0, lim, s, v, a, t, i, False, dummy, dummy,
+                                          dummy, dummy, 0)
+    return st != 1, i_end - i
 
 
 @njit(cache=True, error_model="numpy")
@@ -753,7 +758,8 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     oa[0] = a
     m = 1
     vs[i0] = v
-    if not _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i, dummy):
+    if not _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+                 dummy)[0]:
         return ERR_START, m, i
     on_count = 0
     s_prev = -1.0
@@ -769,7 +775,18 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on = s, v, a, t, i, m, on_count
     zeno = 0
     s_iter = -1.0
+    i_iter = -1
+    in_interval = 0
     while i < n - 1:
+        # Iterations spent inside one sample interval: with very large jerk
+        # limits a bang-bang switch at the boundary of the safe set chatters
+        # in pieces of nanoseconds that do advance (not Zeno by the test
+        # below); past _CHATTER of them the boundary is followed as for Zeno.
+        if i == i_iter:
+            in_interval += 1
+        else:
+            i_iter = i
+            in_interval = 0
         # Iterations that advance by rounding only (a switch found at the
         # boundary of the safe set, again and again): see below.
         if 0.0 <= s - s_iter < 1e-10:
@@ -928,11 +945,14 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 ok = True
                 pending += 1
             else:
-                ok = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
-                           s1, v1, a1, t + tau, i1, dummy)
+                ok, reach = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                                  s1, v1, a1, t + tau, i1, dummy)
                 if ok:
                     pending = 0
-                    if stride < _LAZY_MAX and i1 > careful_to:
+                    # a test costs the samples its manoeuvre spans: test
+                    # that much more rarely, so that fine sampling costs
+                    # O(1) tests per braking distance, not per sample
+                    if stride < max(_LAZY_MAX, reach // _LAZY_SHARE) and i1 > careful_to:
                         stride *= 2
                 elif pending > 0:
                     # back to the last tested state; halve the run length
@@ -1017,7 +1037,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 side = 1
             if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
                 break
-        if (tl <= 1e-9 * tau or zeno >= _ZENO) and reached:
+        if (tl <= 1e-9 * tau or zeno >= _ZENO or in_interval >= _CHATTER) and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
             ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)

@@ -38,10 +38,11 @@ from ..errors import GeometryError, InfeasibleProfileError, LimitsError, Mintraj
 from ..geometry import Line
 from ..limits import Limits
 from ..trajectory import Trajectory
-from . import _check as KC
+from . import _bound
 from . import _kernels as K
 from . import _samples as KS
 from . import polish as KPol
+from .diagnostics import Counts, ProfileInfo
 
 __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
 
@@ -69,16 +70,65 @@ def _default_line_ds(lim: Limits) -> float:
     return min(_DEFAULT_LINE_DS, 0.1 * lim.v_max * lim.a_t_max / lim.j_t_max)
 
 
+class _EndDefault:
+    """The default of `a_end`: 0 with a given end speed, free with a free end."""
+
+    def __repr__(self) -> str:
+        return "0.0 (free with v_end=None)"
+
+
+END_DEFAULT: Any = _EndDefault()
+
+# Share of each limit that the sampled curvature may cost against the true
+# one (see curvature_tolerance); with the proof's 1e-3 on the squared ellipse values
+# (5e-4 on the values) the true motion keeps them within 1 + 1e-3.
+_GEOMETRY_SHARE = 1e-4
+
+
+def curvature_tolerance(lim: Limits) -> tuple[float, float]:
+    """How closely the sampled curvature must follow the path (1/m, 1/m^2).
+
+    A curvature miss dk changes a_R = v^2 kappa by up to v_max^2 dk, j_T by
+    2 v^3 kappa dk <= 2 v_max a_r_max dk and j_R by 3 v a kappa-term <=
+    3 v_max a_t_max dk; a slope miss ddk changes j_R by up to v_max^3 ddk.
+    Each is held to _GEOMETRY_SHARE of its limit.
+    """
+    e = _GEOMETRY_SHARE
+    k_tol = e * min(lim.a_r_max / lim.v_max ** 2,
+                    lim.j_t_max / (2.0 * lim.v_max * lim.a_r_max),
+                    lim.j_r_max / (3.0 * lim.v_max * lim.a_t_max))
+    return k_tol, e * lim.j_r_max / lim.v_max ** 3
+
+
+def _close_enough(sampled, refine: bool, curvature_tol: tuple[float, float]):
+    """A SampledPath of mintraj's, resampled (same steps) with the refinement
+    the limits need if it was made without it; samples from elsewhere (no
+    record of their sampling) are taken as they are."""
+    how = getattr(sampled, "sampling", None)
+    if not refine or how is None:
+        return sampled
+    if (how["refine"] and how["kappa_tol"] <= curvature_tol[0]
+            and how["dkappa_tol"] <= curvature_tol[1]):
+        return sampled
+    return sampled.path.sample(how["ds"], line_ds=how["line_ds"], refine=True,
+                               kappa_tol=min(how["kappa_tol"], curvature_tol[0]),
+                               dkappa_tol=min(how["dkappa_tol"], curvature_tol[1]))
+
+
 def _default_ds(length: float) -> float:
     return min(_DEFAULT_MAX_DS, length / _DEFAULT_MIN_STEPS)
 
 
 def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True,
-                   line_ds: float | None = None, refine: bool = True):
+                   line_ds: float | None = None, refine: bool = True,
+                   curvature_tol: tuple[float, float] = (math.inf, math.inf)):
     """Sample a path (or accept a SampledPath) and validate its arrays.
 
     With the default `ds`, straight lines are sampled with steps of up to
     `line_ds` (m; default: like the curves).
+
+    `curvature_tol` = (kappa_tol, dkappa_tol) is passed to
+    :meth:`~mintraj.geometry.Path.sample` (1/m, 1/m^2).
 
     With `split_joints`, a joint where dkappa/ds jumps gets an extra sample
     1 um after it so that both one-sided values are present (the jerk
@@ -103,13 +153,16 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
         if ds is None:
             ds = _default_ds(length)
             sampled = path.sample(ds, line_ds=None if line_ds is None else max(ds, line_ds),
-                                  refine=refine)
+                                  refine=refine, kappa_tol=curvature_tol[0],
+                                  dkappa_tol=curvature_tol[1])
         else:
-            sampled = path.sample(ds, refine=refine)
+            sampled = path.sample(ds, refine=refine, kappa_tol=curvature_tol[0],
+                                  dkappa_tol=curvature_tol[1])
     else:
         sampled = path
         if ds is not None:
             raise GeometryError("ds cannot be given with an already sampled path")
+        sampled = _close_enough(sampled, refine, curvature_tol)
     try:
         # Writable float64 copies: read-only arrays (a frozen SampledPath's)
         # would make numba compile every kernel a second time.
@@ -149,8 +202,6 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
     return sampled, s, kappa, dkappa
 
 
-# Shortest piece kept in the output, s.
-_MIN_PIECE = 1e-5
 # Length of the extra interval at a joint where dkappa/ds jumps, m.
 _JOINT_EPS = 1e-6
 
@@ -300,7 +351,7 @@ def _check_accel(name: str, a: float, v: float, kappa0: float, dkappa0: float, l
 
 def _internal(lim: Limits):
     return (
-        lim.v_max * (1.0 - 1e-6),
+        lim.v_max,
         lim.a_t_max * _ACC_MARGIN,
         lim.a_r_max * _ACC_MARGIN,
         lim.j_r_max * _JERK_MARGIN,
@@ -317,7 +368,8 @@ _REPAIR_MAX = 40
 
 
 def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end,
-                   repairs: int | None = None, polish: bool | None = None):
+                   repairs: int | None = None, polish: bool | None = None,
+                   counts: Counts | None = None):
     """The jerk-limited profile as knot arrays (t, s, v, a), verified.
 
     Raises InfeasibleProfileError (naming the arc length) if the repair loop
@@ -329,7 +381,12 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     ``polish``: run the optimisation stage of :mod:`mintraj.profile.polish`
     on the verified profile (None: where it is worth it; never with a
     repair budget below the full one).
+
+    ``counts`` (a :class:`~mintraj.profile.diagnostics.Counts`) receives the
+    tallies of what was done and the proof's bounds of the result.
     """
+    if counts is None:
+        counts = Counts()
     n = s.shape[0]
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
     lim_fwd = np.array([a_t, a_r, j_r, j_t, _ENV_TOL])
@@ -346,6 +403,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     for it in range(_REPAIR_MAX):
         st, last, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                               vscale, v_start, a_start, v_end, a_end)
+        counts.passes += 1
         if st != K.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
                 _raise_status(st, last, s, v_start, a_start, v_end, a_end)
@@ -353,21 +411,23 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
             stuck += 1
+            counts.recoveries += 1
             _lower_around(s, vscale, last, stuck)
             continue
         if repairs is not None and it - stuck >= repairs:
             return ot, os_, ov, oa
-        if _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j):
+        if _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts):
             full = repairs is None or repairs >= _REPAIR_MAX
             if it > 0 and full:
                 ot, os_, ov, oa = _relax_dents(
                     s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
-                    v_end, a_end, lim_true, (ot, os_, ov, oa))
-            knots = _drop_short_pieces(ot, os_, ov, oa)
+                    v_end, a_end, lim_true, (ot, os_, ov, oa), counts)
+            knots = (ot, os_, ov, oa)
             if full and polish is not False:
                 knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
-                                  always=polish is True)
+                                  always=polish is True, counts=counts)
             return knots
+        counts.repairs += 1
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
@@ -381,34 +441,42 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     )
 
 
-def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool):
+def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool,
+              counts: Counts):
     """The verified profile, or the optimisation stage's if that is clean
     under the same exact check and faster."""
     if not (always or KPol.worth_polishing(s, kappa, dkappa, knots, lim)):
         return knots
-    better = KPol.polish_knots(s, kappa, dkappa, knots, lim, v_end, a_end)
+    counts.polish_ran = True
+    better, counts.polish_iterations = KPol.polish_knots(s, kappa, dkappa, knots, lim,
+                                                         v_end, a_end)
     if better is None or not better[0][-1] < knots[0][-1]:
         return knots
     n = s.shape[0]
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     ot, os_, ov, oa = _tidy(*better, float(s[-1]), v_end, a_end)
-    if not _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, strict=False):
+    if not _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts,
+                  strict=False):
         return knots
-    return _drop_short_pieces(ot, os_, ov, oa)
+    counts.polish_kept = True
+    return ot, os_, ov, oa
 
 
-def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
+def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts: Counts,
            strict: bool = True) -> bool:
-    """Whether a pass keeps every limit (exactly, inside the pieces too);
-    fills the per-sample excess arrays e_v, e_a, e_j.  A non-finite knot is
+    """Whether the proof (:mod:`mintraj.profile._bound`) bounds every limit
+    of a pass within its tolerance over the whole motion; fills the
+    per-sample bound arrays e_v, e_a, e_j, and, if so, the bounds in
+    `counts` (every caller keeps a pass found clean).  A non-finite knot is
     an internal error with `strict`, else only not clean."""
-    worst, worst_v = KC.piece_excess(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
-                                     e_v, e_a, e_j)
+    worst, worst_v = _bound.piece_bounds(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
+                                         e_v, e_a, e_j, 1.0 + _REPAIR_TOL)
     if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
         if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum() + worst + worst_v):
             if strict:
                 raise MintrajError("internal error: the speed profile has a non-finite knot")
             return False
+        counts.bounds = (worst_v, math.sqrt(e_a.max()), math.sqrt(e_j.max()))
         return True
     return False
 
@@ -422,7 +490,7 @@ _DENT_GAP = 0.1  # m
 
 
 def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
-                 v_end, a_end, lim_true, clean):
+                 v_end, a_end, lim_true, clean, counts: Counts):
     """Make the repair dents of a clean pass shallower where the pass stays
     clean and gets faster.
 
@@ -442,9 +510,10 @@ def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_s
         nonlocal best, best_scale
         st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                            trial_scale, v_start, a_start, v_end, a_end)
+        counts.relax_passes += 1
         if (st == K.OK and ot[-1] < best[0][-1]
                 and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
-                           strict=False)):
+                           counts, strict=False)):
             best = (ot, os_, ov, oa)
             best_scale = trial_scale
             return True
@@ -495,19 +564,6 @@ def _dents(s, vscale):
 # around it (0.05 m before 2026-12-15: 240 random tight chains 0.2 % slower
 # in total, the NLP-gap cases 1.6 points).
 _REPAIR_HALF_WIDTH = 0.015
-
-
-def _drop_short_pieces(ot, os_, ov, oa):
-    """Drop knots closer than _MIN_PIECE in time (e.g. across the extra
-    interval at a joint): a quintic Hermite piece that short is ill
-    conditioned (rounding of s / h^2 in the acceleration), and merging it
-    into its neighbour changes the motion only by O(h) in the jerk."""
-    gap = np.diff(ot)
-    if ot.shape[0] < 3 or gap.min() >= _MIN_PIECE:
-        return ot, os_, ov, oa
-    keep = np.ones(ot.shape[0], dtype=bool)
-    keep[1:-1] = gap[1:] >= _MIN_PIECE  # drop the knot that starts a short piece
-    return ot[keep], os_[keep], ov[keep], oa[keep]
 
 
 # Repairs before the dents become flat caps (see _lower).
@@ -636,13 +692,17 @@ def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end, refine: bool
     v_start = _finite("v_start", v_start)
     a_start = _finite("a_start", a_start)
     v_end = _finite("v_end", v_end, allow_none=True)
+    if a_end is END_DEFAULT:
+        # a free end frees both; a given end speed is reached at rest in a_T
+        a_end = None if v_end is None else 0.0
     a_end = _finite("a_end", a_end, allow_none=True)
     if v_end is None and a_end is not None:
         raise InfeasibleProfileError(
-            f"a_end = {a_end!r} m/s^2 needs a v_end; use a_end=None for a free end"
+            f"a_end = {a_end!r} m/s^2 needs a v_end: with v_end=None the end is free in "
+            f"speed and acceleration"
         )
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim),
-                                               refine=refine)
+                                               refine=refine, curvature_tol=curvature_tolerance(lim))
     _check_speed("v_start", v_start, float(kappa[0]), lim)
     _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
     if v_start == 0.0 and a_start < 0.0:
@@ -665,7 +725,7 @@ def min_time_profile(
     v_start: float = 0.0,
     a_start: float = 0.0,
     v_end: float | None = 0.0,
-    a_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
     ds: float | None = None,
     method: str = "fast",
     polish: bool | None = None,
@@ -688,9 +748,10 @@ def min_time_profile(
         Speed (m/s) and tangential acceleration (m/s^2) at the start.
     v_end, a_end : float or None, optional
         Speed and acceleration at the end.  ``v_end=None`` leaves the end
-        free (then `a_end` must be None too); ``a_end=None`` with a given
-        `v_end` lets the final acceleration be anything down to the hardest
-        braking the limits allow.
+        free in both (a number for `a_end` is then an error); ``a_end=None``
+        with a given `v_end` lets the final acceleration be anything down to
+        the hardest braking the limits allow.  Default: at rest (0, 0), and
+        `a_end` 0 with a given `v_end` or free with a free end.
     ds : float, optional
         Sampling step of a Path, m.  Default: ``min(0.005, length/1000)``,
         with longer steps on straight lines (up to 2 cm and a tenth of
@@ -713,8 +774,24 @@ def min_time_profile(
     Returns
     -------
     Trajectory
-        Exact kinematics between its knots (see :mod:`mintraj.trajectory`).
-        Building it is cheap; for the travel time alone see :func:`travel_time`.
+        Exact kinematics between its knots (see :mod:`mintraj.trajectory`);
+        ``.info`` says what the solver did (:class:`ProfileInfo`).  Building
+        it is cheap; for the travel time alone see :func:`travel_time`.
+
+    Guarantee
+    ---------
+    With ``method="fast"``, every returned trajectory keeps, for the exact
+    continuous motion (between knots included), ``v <= v_max (1 + 1e-6)``
+    and both ellipse values ``sqrt((a_R/a_r_max)^2 + (a_T/a_t_max)^2)`` and
+    ``sqrt((j_R/j_r_max)^2 + (j_T/j_t_max)^2)`` within ``1 + 1e-3``, and
+    meets the boundary state.  The profile proves it before returning
+    (:mod:`mintraj.profile._bound`: upper bounds over every piece, within
+    ``1 + 5e-4`` on the piecewise-polynomial curvature of the samples; the
+    samples of a Path are refined until that curvature follows the curve
+    within :func:`curvature_tolerance` at every interval's midpoint, which
+    costs at most another ``3e-4``).  A result that cannot be proven is never returned: an
+    InfeasibleProfileError is raised instead.  Samples given without their
+    Path are taken as the curvature.
 
     Raises
     ------
@@ -734,13 +811,18 @@ def min_time_profile(
     if method == "nlp":
         from .nlp import solve_nlp_profile
 
-        return solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
+        traj = solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
                                  v_end=v_end, a_end=a_end)
+        traj.info = ProfileInfo("nlp", int(s.shape[0]),
+                                int(getattr(sampled, "added_samples", 0)))
+        return traj
     if polish is not None and not isinstance(polish, bool):
         raise MintrajError(f"polish must be True, False or None, got {polish!r}")
+    counts = Counts()
     t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
-                                  polish=polish)
-    return Trajectory._from_kernel(sampled, t, s_k, v, a, lim)
+                                  polish=polish, counts=counts)
+    info = counts.info("fast", int(s.shape[0]), int(getattr(sampled, "added_samples", 0)))
+    return Trajectory._from_kernel(sampled, t, s_k, v, a, lim, info)
 
 
 def travel_time(path, limits: Limits, **kwargs) -> float:

@@ -79,10 +79,12 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
 
     Returns
     -------
-    tuple of ndarray or None
+    knots : tuple of ndarray or None
         Knots (t, s, v, a_T) of a profile whose limits hold at the
-        optimisation's points (to be verified exactly by the caller), or
-        None if the optimisation found none.
+        optimisation's points (to be proven by the caller), or None if the
+        optimisation found none.
+    iterations : int
+        Interior-point iterations run.
     """
     ot, os_, ov, oa = (np.ascontiguousarray(a, dtype=np.float64) for a in knots)
     # Joints where dkappa/ds jumps (with the extra sample 1 um after them): a
@@ -102,7 +104,7 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     ot, os_, ov, oa, pinned = ot[keep], os_[keep], ov[keep], oa[keep], pinned[keep]
     N = ot.shape[0] - 1
     if N < 2:
-        return None
+        return None, 0
     h = np.diff(ot)
     X0 = np.zeros(8 * N + 3)
     X0[0:8 * N:8] = os_[:-1]
@@ -127,17 +129,18 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     span = _SPAN * np.maximum(np.diff(os_), _sample_spacing(s, os_[:-1]))
     s_joint = np.where(pinned[1:], os_[1:], np.nan)
     at_rest = ov[0] == 0.0 and oa[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
-    _, X, _, found, _ = KP.polish(s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span, s_joint,
-                                  bool(at_rest), _MU0,
-                                  int(_MAX_ITER if max_iter is None else max_iter), _TOL)
+    _, X, iterations, found, _ = KP.polish(s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span,
+                                           s_joint, bool(at_rest), _MU0,
+                                           int(_MAX_ITER if max_iter is None else max_iter), _TOL)
+    iterations = int(iterations)
     if not found:
-        return None
+        return None, iterations
     n_end = 1 if v_end is None else (2 if a_end is None else 3)
     t, s_k, v_k, a_k, corr = KP.consistent_knots(X, N, n_end)
     if not (corr < _MAX_CORRECTION and np.all(np.diff(t) > 0.0)
             and np.all(np.diff(s_k) >= -1e-12) and np.all(v_k >= -1e-12)):
-        return None
-    return t, s_k, v_k, a_k
+        return None, iterations
+    return (t, s_k, v_k, a_k), iterations
 
 
 def _sample_spacing(s, at):

@@ -40,7 +40,7 @@ def search_travel_time(
     v_start: float = 0.0,
     a_start: float = 0.0,
     v_end: float | None = 0.0,
-    a_end: float | None = 0.0,
+    a_end: float | None = _core.END_DEFAULT,
     ds: float | None = None,
     repairs: int = 0,
 ) -> float:

@@ -1,0 +1,189 @@
+"""The speed profile's published guarantee, on inputs found from outside
+(``../shared/cases``) and on random inputs over the whole range a user may give.
+
+Every returned trajectory keeps the limits over the exact continuous motion:
+the profile proves it (``Trajectory.info``'s bounds, 1 = at the limit, within
+1 + 5e-4 on the ellipse values and 1 + 1e-6 on the speed), and an
+independent check by finite differences of the output positions
+(:func:`mintraj.check_trajectory`, squared ellipse values) agrees.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path as FsPath
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from mintraj import (
+    GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
+    min_time_profile,
+)
+
+CASES = FsPath(__file__).resolve().parents[2] / "shared" / "cases"
+
+# The proof's bounds (ellipse values, not squared) and the finite-difference
+# check's allowance on the squared values (its own truncation error at 1 ms
+# steps is of the order of 1e-4 on these paths).
+PROOF_ELLIPSE = 1.0 + 5e-4
+PROOF_SPEED = 1.0 + 1e-6
+FD_ELLIPSE_SQ = 1.0 + 2e-3
+
+
+def _case(name: str) -> dict:
+    file = CASES / name
+    if not file.exists():
+        pytest.skip(f"{file} is not there (the cases live beside the repository)")
+    return json.loads(file.read_text())
+
+
+def _assert_proven_and_checked(traj, lim: Limits, dt: float = 1e-3) -> None:
+    info = traj.info
+    assert info.bound_speed <= PROOF_SPEED, info
+    assert info.bound_accel <= PROOF_ELLIPSE, info
+    assert info.bound_jerk <= PROOF_ELLIPSE, info
+    check = check_trajectory(traj, lim, dt=dt)
+    assert check.speed <= 1.0 + 1e-6, check
+    assert check.accel <= FD_ELLIPSE_SQ, check
+    assert check.jerk <= FD_ELLIPSE_SQ, check
+
+
+# ------------------------------------------------------------ shared cases
+def test_cusp_is_refused_up_front():
+    """A Bézier whose control polygon folds back was accepted and gave an
+    acceleration ellipse of about 3e6."""
+    with pytest.raises(MintrajError, match="cusp"):
+        Path.from_dict(_case("cusp.json"))
+
+
+def test_p0_equal_p5_construction_is_refused():
+    with pytest.raises(GeometryError, match="cusp"):
+        QuinticBezier.from_construction(p0=(0, 0), phi1=0.0, d1=1.0, kappa0=0.0,
+                                        p5=(0, 0), phi5=0.0, d5=1.0, kappa5=0.0)
+
+
+def test_limits_hold_between_knots_with_a_huge_tangential_jerk_limit():
+    """Huge j_t_max, small a_t_max: pieces of microseconds.  Merging the
+    shortest into their neighbours once broke a_T between knots by 23 %."""
+    case = _case("broken-between-knots.json")
+    lim = Limits(**case["limits"])
+    traj = min_time_profile(Path.from_dict(case["path"]), lim, v_start=case["v_start"],
+                            v_end=case["v_end"])
+    _assert_proven_and_checked(traj, lim, dt=2e-4)
+
+
+@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
+                   reason="known false refusal (small j_r_max, large j_t_max): the greedy "
+                          "pass stalls where the radial jerk forces acceleration; the NLP "
+                          "finds about 14.1 s")
+def test_feasible_rest_to_rest_problem_is_solved():
+    case = _case("false-refusal.json")
+    lim = Limits(**case["limits"])
+    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    _assert_proven_and_checked(traj, lim)
+
+
+# ------------------------------------------------ coarse sampling, end states
+def _tour_path() -> Path:
+    turn = QuinticBezier.from_construction(
+        p0=(2.0, 0.0), phi1=0.0, d1=0.8, kappa0=0.0,
+        p5=(4.0, 2.0), phi5=math.pi / 2, d5=0.8, kappa5=0.0)
+    return Path([Line((0, 0), (2, 0)), turn, Line((4, 2), (4, 4))])
+
+
+TOUR_LIMITS = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16, j_t_max=12)
+
+
+@pytest.mark.parametrize("ds", [0.5, 10.0])
+def test_a_coarse_step_is_refined_and_the_result_keeps_the_limits(ds):
+    """ds = 10 m once gave 6.50 s with the acceleration ellipse at 2.1 x its
+    limit: the profile trusted a curvature interpolated over 10 m."""
+    traj = min_time_profile(_tour_path(), TOUR_LIMITS, ds=ds)
+    assert traj.info.added_samples > 0
+    _assert_proven_and_checked(traj, TOUR_LIMITS)
+    fine = min_time_profile(_tour_path(), TOUR_LIMITS, ds=0.002)
+    assert traj.duration == pytest.approx(fine.duration, rel=5e-3)
+
+
+def test_a_sampled_path_without_refinement_is_resampled():
+    sp = _tour_path().sample(1.0, refine=False)
+    traj = min_time_profile(sp, TOUR_LIMITS)
+    assert traj.info.added_samples > 0
+    _assert_proven_and_checked(traj, TOUR_LIMITS)
+
+
+@pytest.mark.parametrize("v_start,v_end", [(0.0, 1.75), (1.75, 1.75), (1.75, 0.0)])
+def test_every_end_speed_up_to_v_max_on_a_line(v_start, v_end):
+    ruckig = pytest.importorskip("ruckig")
+    line = Path([Line((0, 0), (10, 0))])
+    traj = min_time_profile(line, TOUR_LIMITS, v_start=v_start, v_end=v_end)
+    assert traj.v[-1] == v_end
+    _assert_proven_and_checked(traj, TOUR_LIMITS)
+    inp = ruckig.InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v_start], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [10.0], [v_end], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.75], [0.8], [12.0]
+    out = ruckig.Trajectory(1)
+    ruckig.Ruckig(1).calculate(inp, out)
+    assert out.duration * (1 - 1e-9) <= traj.duration <= out.duration * 1.005
+
+
+def test_a_free_end_frees_speed_and_acceleration():
+    line = Path([Line((0, 0), (10, 0))])
+    traj = min_time_profile(line, TOUR_LIMITS, v_end=None)
+    assert traj.v[-1] == pytest.approx(1.75, rel=1e-5)
+    with pytest.raises(InfeasibleProfileError, match="a_end = 0.0"):
+        min_time_profile(line, TOUR_LIMITS, v_end=None, a_end=0.0)
+
+
+# ------------------------------------------------------------ random inputs
+def _log_uniform(lo: float, hi: float):
+    return st.floats(math.log(lo), math.log(hi)).map(math.exp)
+
+
+limits_over_decades = st.builds(
+    lambda v, ar, at, jr, jt: Limits(v_max=v, a_r_max=ar, a_t_max=at, j_r_max=jr, j_t_max=jt),
+    _log_uniform(0.2, 5.0), _log_uniform(0.1, 10.0), _log_uniform(0.1, 10.0),
+    _log_uniform(0.5, 1e4), _log_uniform(0.5, 1e4))
+
+
+@st.composite
+def chains(draw):
+    """A C2 chain of 1-3 construction Béziers (straight joints), 5 cm to 20 m."""
+    scale = draw(_log_uniform(0.05, 20.0))
+    n = draw(st.integers(1, 3))
+    point = np.zeros(2)
+    heading = 0.0
+    segs = []
+    for _ in range(n):
+        turn = draw(st.floats(-2.0, 2.0))
+        length = scale / n * draw(st.floats(0.5, 1.5))
+        end_heading = heading + turn
+        chord = heading + 0.5 * turn
+        p5 = point + length * np.array([math.cos(chord), math.sin(chord)])
+        d = length * draw(st.floats(0.2, 0.45))
+        segs.append(QuinticBezier.from_construction(
+            p0=point, phi1=heading, d1=d, kappa0=0.0, p5=p5, phi5=end_heading, d5=d,
+            kappa5=0.0))
+        point, heading = p5, end_heading
+    return Path(segs)
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(path=chains(), lim=limits_over_decades, free_end=st.booleans())
+def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
+    """Limits over four decades, paths from 5 cm to 20 m, free and fixed
+    ends: a result is proven and passes the finite-difference check; a
+    refusal is an InfeasibleProfileError (the known false refusals are
+    counted by benchmarks/bench_random_profiles.py)."""
+    try:
+        traj = min_time_profile(path, lim, v_end=None if free_end else 0.0)
+    except InfeasibleProfileError:
+        return
+    dt = min(1e-3, traj.duration / 2000)
+    _assert_proven_and_checked(traj, lim, dt=dt)
