@@ -55,13 +55,32 @@ def test_constant_jerk_pieces_are_reproduced_exactly():
     assert np.allclose(traj.j_t, [2.0, 0.0, -2.0, -2.0])
 
 
-def test_at_time_vectorised_and_clipped():
+def test_at_time_vectorised_and_clamped_on_request():
     t, s, v, a, _ = _cubic_knots()
     traj = Trajectory(LINE, t, s, v, a, LIM)
-    st = traj.at_time(np.array([-1.0, 0.25, 99.0]))
+    st = traj.at_time(np.array([-1.0, 0.25, 99.0]), extrapolate="clamp")
     assert st.s.shape == (3,)
     assert st.s[0] == 0.0 and st.s[2] == pytest.approx(s[-1])
     assert st.x[1] == pytest.approx(st.s[1]) and st.y[1] == 0.0
+
+
+@pytest.mark.parametrize("tq", [-1.0, -1e-6, 2.0 + 1e-6, 99.0, [0.5, 100.0]])
+def test_at_time_outside_the_trajectory_raises(tq):
+    t, s, v, a, _ = _cubic_knots()
+    traj = Trajectory(LINE, t, s, v, a, LIM)
+    with pytest.raises(MintrajError, match="outside the trajectory"):
+        traj.at_time(tq)
+    with pytest.raises(MintrajError, match="outside the trajectory"):
+        traj.sample(0.3).at_time(tq)
+    with pytest.raises(MintrajError, match="extrapolate"):
+        traj.at_time(0.5, extrapolate="linear")
+
+
+def test_at_time_accepts_the_ends_to_rounding():
+    t, s, v, a, _ = _cubic_knots()
+    traj = Trajectory(LINE, t, s, v, a, LIM)
+    assert traj.at_time(traj.duration * (1 + 1e-15)).s == pytest.approx(s[-1])
+    assert traj.at_time(-1e-15).s == 0.0
 
 
 def test_sample_keeps_the_motion():

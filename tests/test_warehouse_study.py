@@ -155,16 +155,20 @@ def test_cli_writes_every_output(tmp_path):
     assert np.allclose(np.diff(t)[:-1], 0.01) and 0 < t[-1] - t[-2] <= 0.01 + 1e-12
     for png in ("floorplan.png", "profiles.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert (out / "table3.md").read_text().count("\n") == 12
+    assert (out / "table3.md").read_text().count("\n") == 14  # the table, a blank line, the note
 
 
-def test_cli_reports_progress_unless_quiet(tmp_path):
+def test_study_reports_progress_and_the_cli_is_quiet_off_a_terminal(tmp_path):
+    messages: list[str] = []
+    run_study(default_layout(), max_evaluations=0, grid=1, progress=messages.append)
+    assert "optimising path F on A -> A' (loaded)" in messages
+    assert any(m.startswith("study done in") for m in messages)
+    # the command shows its progress on a terminal only (CliRunner's stderr is not one)
     res = CliRunner().invoke(
         main, ["warehouse", "--out", str(tmp_path / "o"), "--max-evaluations", "0", "--grid", "1"]
     )
     assert res.exit_code == 0, res.output
-    assert "optimising path F on A -> A' (loaded)" in res.output
-    assert "study done in" in res.output
+    assert res.stderr == "" and res.stdout.startswith("| Circular route case")
 
 
 def test_cli_progress_and_bad_layout(tmp_path):

@@ -2,7 +2,8 @@
 
 Every error a user can cause by bad input is a :class:`MintrajError` (a
 ``ValueError``), whose message names the offending value.  The command line
-turns these into one sentence on stderr and exit status 2.
+turns these into one sentence on stderr and exit status 2.  A result that
+breaks a limit is a :class:`LimitViolationError` instead (exit status 1).
 """
 
 from __future__ import annotations
@@ -42,3 +43,13 @@ class LayoutError(MintrajError):
 
 class OutputError(MintrajError):
     """An output file cannot be written (missing directory, no permission, full disk)."""
+
+
+class LimitViolationError(RuntimeError):
+    """A computed result breaks a kinematic limit or leaves its corridor.
+
+    Not an input error (not a :class:`MintrajError`): the inputs were valid
+    and the method produced something it must not return as an answer.  The
+    command line prints the message (what broke, and where) as one sentence
+    and exits with status 1.
+    """

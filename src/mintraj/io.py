@@ -11,7 +11,9 @@ from typing import IO, Iterator
 
 from .errors import OutputError
 
-__all__ = ["atomic_write", "make_output_dir", "read_toml"]
+__all__ = [
+    "atomic_write", "check_figure_file", "check_output_dir", "check_output_file", "make_output_dir", "read_toml",
+]
 
 
 @contextlib.contextmanager
@@ -74,6 +76,80 @@ def make_output_dir(directory: str | PathLike[str]) -> str:
     if not os.access(path, os.W_OK | os.X_OK):
         raise OutputError(f"the output directory {path!r} is not writable")
     return path
+
+
+def check_output_dir(directory: str | PathLike[str]) -> str:
+    """Check, without creating anything, that `directory` can be made and written.
+
+    It is either a writable directory, or missing with a writable directory
+    as its nearest existing ancestor.  Commands call this before their work
+    (a bad ``--out`` must not cost a long run) and create the directory only
+    once there is something to write into it.
+
+    Raises
+    ------
+    OutputError
+        If a part of the path is a file, or nothing can be written there.
+    """
+    path = os.fspath(directory)
+    probe = os.path.abspath(path)
+    while not os.path.exists(probe):
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        raise OutputError(f"cannot create the output directory {path!r}: {probe!r} is a file")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        what = "output directory" if probe == os.path.abspath(path) else "directory"
+        raise OutputError(f"cannot write the output directory {path!r}: the {what} "
+                          f"{probe!r} is not writable")
+    return path
+
+
+def check_output_file(file: str | PathLike[str]) -> str:
+    """Check, without creating anything, that `file` can be written.
+
+    Its directory must exist and be writable, and `file` must not be a
+    directory.
+
+    Raises
+    ------
+    OutputError
+        Naming the file and what is wrong.
+    """
+    name = os.fspath(file)
+    directory = os.path.dirname(os.path.abspath(name))
+    if os.path.isdir(name):
+        raise OutputError(f"cannot write {name!r}: it is a directory")
+    if not os.path.isdir(directory):
+        raise OutputError(f"cannot write {name!r}: the directory {directory!r} does not exist")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write {name!r}: the directory {directory!r} is not writable")
+    return name
+
+
+def check_figure_file(file: str | PathLike[str]) -> str:
+    """The matplotlib format of a figure file name (its extension), checked.
+
+    Raises
+    ------
+    OutputError
+        If the extension is missing or not a format matplotlib can write,
+        or the file cannot be written (see :func:`check_output_file`).
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    name = os.fspath(file)
+    formats = FigureCanvasBase.get_supported_filetypes()
+    ext = os.path.splitext(name)[1].lstrip(".").lower()
+    if ext not in formats:
+        raise OutputError(
+            f"figure file {name!r}: unknown format {ext or '(no extension)'!r}; "
+            f"use one of {', '.join(sorted(formats))}"
+        )
+    check_output_file(name)
+    return ext
 
 
 def read_toml(file: str | PathLike[str], kind: str, error: type[Exception]) -> dict:

@@ -77,8 +77,13 @@ class Limits:
         return cls(**{n: table[n] for n in names})
 
     @classmethod
-    def from_toml(cls, file: str | PathLike[str], table: str | None = None) -> "Limits":
-        """Load limits from a TOML file.
+    def from_toml(
+        cls,
+        file: str | PathLike[str],
+        table: str | None = None,
+        overrides: Mapping[str, float] | None = None,
+    ) -> "Limits":
+        """Load limits from a TOML file, completed and overridden by `overrides`.
 
         Parameters
         ----------
@@ -87,11 +92,16 @@ class Limits:
             ``[limits]`` does, or the table named by `table`.
         table : str, optional
             Name of the table to read (dotted names are not supported).
+        overrides : mapping, optional
+            Limit name -> value (SI units); these replace the file's values
+            and supply the keys the file leaves out (the command line's
+            ``--v-max`` and the others).
 
         Raises
         ------
         LimitsError
-            If the file cannot be read or parsed, or the values are invalid.
+            If the file cannot be read or parsed, a key is missing from both
+            the file and `overrides`, or a value is invalid.
         """
         doc = read_toml(file, "limits", LimitsError)
         if table is not None:
@@ -100,8 +110,10 @@ class Limits:
             doc = doc[table]
         elif "limits" in doc and isinstance(doc["limits"], dict):
             doc = doc["limits"]
+        values = dict(doc)
+        values.update(overrides or {})
         try:
-            return cls.from_mapping(doc)
+            return cls.from_mapping(values)
         except LimitsError as exc:
             raise LimitsError(f"limits file {str(file)!r}: {exc}") from None
 

@@ -224,21 +224,49 @@ class Trajectory:
         uq = ((60.0 * C5 * x + 24.0 * C4) * x + 6.0 * C3) / (hk**3)
         return sq, np.maximum(vq, 0.0), aq, uq
 
-    def at_time(self, t: ArrayLike) -> TrajectoryState:
-        """The motion at time(s) `t` (s), clipped to [0, duration].
+    def at_time(self, t: ArrayLike, *, extrapolate: str = "raise") -> TrajectoryState:
+        """The motion at time(s) `t`, s.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times, s, in [0, duration].  Times past an end by less than
+            1e-9 x max(1, duration) s (rounding of a time grid) count as the end.
+        extrapolate : {"raise", "clamp"}
+            What a time outside [0, duration] means: an error (default), or
+            the state at the nearer end ("clamp": the start state before 0,
+            the final state after `duration`, with the same speed and
+            acceleration; it is not a motion that continues).
 
         Returns
         -------
         TrajectoryState
             Floats for a scalar `t`, arrays otherwise.
+
+        Raises
+        ------
+        MintrajError
+            If a time is not finite, or outside [0, duration] with
+            ``extrapolate="raise"``.
         """
+        if extrapolate not in ("raise", "clamp"):
+            raise MintrajError(f"extrapolate must be 'raise' or 'clamp', got {extrapolate!r}")
         tq = np.asarray(t, dtype=float)
         scalar = tq.ndim == 0
         tq1 = np.atleast_1d(tq)
         if not np.all(np.isfinite(tq1)):
             raise MintrajError("at_time: times must be finite")
+        if extrapolate == "raise" and tq1.size:
+            tol = 1e-9 * max(1.0, self.duration)
+            lo, hi = float(tq1.min()), float(tq1.max())
+            if lo < -tol or hi > self.duration + tol:
+                bad = lo if lo < -tol else hi
+                raise MintrajError(
+                    f"at_time: t = {bad!r} s is outside the trajectory [0, {self.duration!r}] s "
+                    f"(pass extrapolate='clamp' for the end states)"
+                )
         if self._source is not None:
-            return self._source.at_time(t)
+            return self._source.at_time(t, extrapolate="clamp")
         sq, vq, aq, uq = self._kinematics(tq1)
         x, y, hd, k, dk = self._geom.evaluate(np.clip(sq, 0.0, None))
         st = _state(np.clip(tq1, 0.0, self.duration), sq, x, y, hd, k, dk, vq, aq, uq)

@@ -1,8 +1,10 @@
 """The ``mintraj`` command line: parses arguments, calls the library, prints.
 
 Every subcommand lives in a module of its own beside this file; this module
-only gathers them and turns input errors into one line on stderr and exit
-status 2.
+only gathers them and turns errors into one line on stderr: an input error
+(:class:`~mintraj.errors.MintrajError`) exits with status 2, a result that
+breaks a limit or leaves its corridor
+(:class:`~mintraj.errors.LimitViolationError`) with status 1.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import sys
 
 import click
 
-from ..errors import MintrajError
+from ..errors import LimitViolationError, MintrajError
 
 
 class _Group(click.Group):
@@ -21,6 +23,9 @@ class _Group(click.Group):
         except MintrajError as exc:
             click.echo(f"mintraj: error: {exc}", err=True)
             ctx.exit(2)
+        except LimitViolationError as exc:
+            click.echo(f"mintraj: error: {exc}", err=True)
+            ctx.exit(1)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})

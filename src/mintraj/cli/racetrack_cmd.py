@@ -2,34 +2,12 @@
 
 from __future__ import annotations
 
-import sys
-import time
+import math
 
 import click
 
+from ..errors import MintrajError
 from . import main
-
-
-class _Progress:
-    """One updating line on stderr: segments done and the current best window time."""
-
-    def __init__(self, quiet: bool):
-        self.quiet = quiet
-        self.t0 = time.perf_counter()
-        self.tty = sys.stderr.isatty()
-
-    def __call__(self, text: str) -> None:
-        if self.quiet:
-            return
-        line = f"[{time.perf_counter() - self.t0:6.1f} s] {text}"
-        if self.tty:
-            click.echo("\r" + line.ljust(78), err=True, nl=False)
-        else:
-            click.echo(line, err=True)
-
-    def done(self) -> None:
-        if not self.quiet and self.tty:
-            click.echo("", err=True)
 
 
 @main.command("racetrack")
@@ -45,51 +23,102 @@ class _Progress:
 @click.option("--margin", type=float, default=0.0, show_default=True,
               help="Clearance kept from both edges, m (the robot's half-width).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="racetrack-out",
-              show_default=True, help="Output directory.")
+              show_default=True, help="Output directory (created when the results are written).")
 @click.option("--table", is_flag=True, help="Run all six (n_seg, n_free) combinations of Table 1.")
 @click.option("--continuation/--no-continuation", default=True, show_default=True,
               help="Run N_seg = 1 .. n-seg in turn, each started from the previous result "
                    "(as --table does), instead of one run from the heuristic guess.")
+@click.option("--keep-infeasible", is_flag=True,
+              help="Write the outputs even if a run leaves the corridor or breaks a limit "
+                   "(marked by INFEASIBLE.txt; exit status 1 all the same).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
-              quiet):
-    """Optimise a minimum-time path through a racetrack corridor (paper section 6.1)."""
-    from ..limits import Limits
-    from ..scenarios.racetrack.study import (
-        PAPER_LIMITS, run_continued, run_racetrack, run_table, write_run, write_table,
-        table_rows,
-    )
-    from ..io import make_output_dir
-    from ..scenarios.racetrack.track import load_track
+              keep_infeasible, quiet):
+    """Optimise a minimum-time path through a racetrack corridor (paper section 6.1).
 
-    track = load_track(track_file)
+    A run whose path leaves the corridor (or comes closer to an edge than
+    --margin) or whose profile breaks a limit is an error: the command says
+    what and where and exits with status 1, writing nothing unless
+    --keep-infeasible is given.
+    """
+    from ._progress import CompileNotice
+
+    with CompileNotice(quiet):
+        _racetrack(track_file, n_seg, int(n_free), limits_file, margin, out_dir, table,
+                   continuation, keep_infeasible, quiet)
+
+
+def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
+               keep_infeasible, quiet):
+    from ..feasibility import racetrack_violation, require, write_infeasible_marker
+    from ..io import check_output_dir, make_output_dir
+    from ..limits import Limits
+    from ..scenarios.racetrack.segmentation import segment_track
+    from ..scenarios.racetrack.study import (
+        PAPER_LIMITS, TABLE_RUNS, default_bounds, run_continued, run_racetrack, run_table,
+        table_rows, write_run, write_table,
+    )
+    from ..scenarios.racetrack.track import load_track
+    from ._progress import Progress
+
+    # every input first: a bad value must neither cost the run nor leave a folder
+    if not (math.isfinite(margin) and margin >= 0.0):
+        raise MintrajError(f"--margin must be finite and >= 0, got {margin!r} m")
+    check_output_dir(out_dir)
     limits = Limits.from_toml(limits_file) if limits_file else PAPER_LIMITS
-    make_output_dir(out_dir)  # before the run: a bad --out must not cost the run
-    progress = _Progress(quiet)
+    track = load_track(track_file)
+    segmentation = segment_track(track)
+    default_bounds(segmentation, margin)  # raises if the track is too narrow for the margin
+    n_segments = len(segmentation.gates) - 1
+
     if table:
-        results = run_table(track, limits, margin=margin, progress=progress)
-        progress.done()
+        runs = TABLE_RUNS
+    elif continuation:
+        runs = tuple((k, n_free) for k in range(1, n_seg + 1))
+    else:
+        runs = ((n_seg, n_free),)
+    with Progress(quiet, total=n_segments * len(runs), unit="segment",
+                  desc=f"racetrack {track.name}") as bar:
+        if table:
+            results = run_table(track, limits, margin=margin, segmentation=segmentation,
+                                progress=bar.step)
+        elif continuation:
+            results = [run_continued(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
+                                     segmentation=segmentation, progress=bar.step)]
+        else:
+            results = [run_racetrack(
+                track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
+                segmentation=segmentation,
+                progress=lambda done, total, best: bar.step(
+                    f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}"),
+            )]
+
+    problems = [p for p in map(racetrack_violation, results) if p is not None]
+    problem = None
+    if problems:
+        problem = problems[0] + (f" (and {len(problems) - 1} more runs)" if len(problems) > 1
+                                 else "")
+        if not keep_infeasible:
+            require(problem + "; nothing written (--keep-infeasible writes it anyway)")
+
+    make_output_dir(out_dir)
+    if table:
         write_table(results, out_dir)
         header, rows = table_rows(results)
         click.echo(" ".join(f"{h:>8}" for h in header))
         for r in rows:
             click.echo(" ".join(f"{v:>8}" for v in r))
         click.echo(f"wrote {out_dir}/table1.csv, table1.md and one folder per run")
-        return
-    if continuation:
-        res = run_continued(track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
-                            progress=progress)
     else:
-        res = run_racetrack(
-            track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
-            progress=lambda done, total, best: progress(
-                f"segment {done}/{total}, window time {best:.3f} s"),
-        )
-    progress.done()
-    write_run(res, out_dir)
-    times = ", ".join(f"{t:.2f}" for t in res.segment_times_s)
-    click.echo(f"track {track.name}: {len(res.segment_times_s)} segments, N_seg={n_seg}, N_free={n_free}")
-    click.echo(f"segment times [s]: {times}")
-    click.echo(f"total time {res.total_time_s:.3f} s, min clearance {res.min_clearance:.3f} m, "
-               f"runtime {res.runtime_s:.1f} s")
-    click.echo(f"wrote {out_dir}/")
+        res = results[0]
+        write_run(res, out_dir)
+        times = ", ".join(f"{t:.2f}" for t in res.segment_times_s)
+        click.echo(f"track {track.name}: {len(res.segment_times_s)} segments, N_seg={n_seg}, "
+                   f"N_free={n_free}")
+        click.echo(f"segment times [s]: {times}")
+        click.echo(f"total time {res.total_time_s:.3f} s, min clearance "
+                   f"{res.min_clearance:.3f} m, runtime {res.runtime_s:.1f} s")
+        click.echo(f"wrote {out_dir}/")
+    if problem is not None:
+        marker = write_infeasible_marker(out_dir, problem)
+        require(problem + f" (outputs kept on request, marked by {marker})")

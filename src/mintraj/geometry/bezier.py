@@ -61,7 +61,12 @@ class QuinticBezier:
     __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length")
 
     def __init__(self, control_points: ArrayLike) -> None:
-        pts = np.array(control_points, dtype=float, copy=True)
+        try:
+            pts = np.array(control_points, dtype=float, copy=True)
+        except (TypeError, ValueError):
+            raise GeometryError(
+                f"control points must be numbers of shape (6, 2), got {control_points!r}"
+            ) from None
         if pts.shape != (6, 2):
             raise GeometryError(
                 f"a quintic Bézier curve needs 6 control points of shape (6, 2), "

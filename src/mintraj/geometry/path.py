@@ -148,7 +148,17 @@ class Path:
         heading_tol: float = HEADING_TOL,
         curvature_tol: float = CURVATURE_TOL,
     ) -> None:
-        segs = list(segments)
+        if isinstance(segments, (Line, QuinticBezier)):
+            raise GeometryError(
+                f"a path takes a sequence of segments, got one {type(segments).__name__}: "
+                f"write Path([segment])"
+            )
+        try:
+            segs = list(segments)
+        except TypeError:
+            raise GeometryError(
+                f"a path takes a sequence of segments, got {type(segments).__name__}"
+            ) from None
         if not segs:
             raise GeometryError("a path needs at least one segment, got none")
         for i, seg in enumerate(segs):
@@ -324,19 +334,22 @@ class Path:
             fh.write("\n")
 
     @classmethod
-    def from_dict(cls, doc, *, check: bool = True) -> "Path":
+    def from_dict(cls, doc, *, check: bool = True, **tolerances: float) -> "Path":
         """Build a path from the path-file form; see :meth:`from_json`."""
         from .pathfile import segments_from_document
 
-        return cls(segments_from_document(doc), check=check)
+        return cls(segments_from_document(doc), check=check, **tolerances)
 
     @classmethod
-    def from_json(cls, file: str | PathLike[str], *, check: bool = True) -> "Path":
+    def from_json(cls, file: str | PathLike[str], *, check: bool = True,
+                  **tolerances: float) -> "Path":
         """Read a path file.
 
         The format is ``{"segments": [{"type": "line", "start": [x, y],
         "end": [x, y]}, {"type": "bezier", "control_points": [[x, y], ...6]}]}``
-        in metres.
+        in metres.  `tolerances` (``position_tol``, ``heading_tol``,
+        ``curvature_tol``) loosen the joint check as in :class:`Path`, for
+        files written with few decimals by other tools.
 
         Raises
         ------
@@ -348,7 +361,7 @@ class Path:
         """
         from .pathfile import read_document
 
-        return cls.from_dict(read_document(file), check=check)
+        return cls.from_dict(read_document(file), check=check, **tolerances)
 
     def __len__(self) -> int:
         return len(self._segments)

@@ -375,7 +375,9 @@ def optimize_chain(
                 a_cut = float(np.interp(s_cut, traj.s, traj.a_t))
                 state_v, state_a, prefix_from = v_cut, a_cut, new_from
         except MintrajError:
-            pass  # keep the previous entry state; the next window falls back if needed
+            # keep the previous entry state (the next window falls back if
+            # needed); the progress report must not repeat an old window's time
+            best_total = math.nan
         if progress is not None:
             progress(k + 1, n, best_total)
     return ChainResult(joints=joints, d1=d1, d5=d5, segments=kept, windows=windows,

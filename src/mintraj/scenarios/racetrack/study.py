@@ -413,8 +413,9 @@ def run_table(
         cb = None
         if progress is not None:
             def cb(finished, total, best, n_seg=n_seg, n_free=n_free):
-                progress(f"N_seg={n_seg} N_free={n_free}: segment {finished}/{total}, "
-                         f"window time {best:.3f} s")
+                timed = (f"window time {best:.3f} s" if math.isfinite(best)
+                         else "the window's profile failed")
+                progress(f"N_seg={n_seg} N_free={n_free}: segment {finished}/{total}, {timed}")
         previous = done.get((n_seg - 1, n_free)) if continuation else None
         res = run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
                             segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
@@ -516,9 +517,13 @@ def write_table(results: list[RacetrackResult], out_dir: str | PathLike[str], *,
     csv_path = os.path.join(os.fspath(out_dir), "table1.csv")
     md_path = os.path.join(os.fspath(out_dir), "table1.md")
     with atomic_write(csv_path, "w", encoding="utf-8", newline="\n") as fh:
+        # full precision in the CSV; the markdown and the printed table round
         fh.write(",".join(header) + "\n")
-        for r in rows:
-            fh.write(",".join(r) + "\n")
+        for res in results:
+            ts = [repr(float(t)) for t in res.segment_times_s[:-1]]
+            ts += [""] * (len(header) - 3 - len(ts))
+            fh.write(",".join([str(res.n_seg), str(res.n_free)] + ts
+                              + [repr(res.total_time_s)]) + "\n")
     n = len(header) - 3
     md_head = ["N_seg", "N_free"] + [f"t_{i} [s]" for i in range(1, n + 1)] + [
         f"sum_{{i=1}}^{{{n + 1}}} t_i [s]"]

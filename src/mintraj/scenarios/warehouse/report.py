@@ -107,9 +107,8 @@ def _write_figures(result: StudyResult, out: str) -> list[str]:
             leg_path(layout, layout.leg(st.symmetric_dop, st.pup), shape),
         ]
     files = []
-    fig = Figure(figsize=(10, 6))
+    fig = Figure(figsize=(10, 7), layout="constrained")
     plot_floorplan(layout, paths, ax=fig.subplots())
-    fig.tight_layout()
     p = os.path.join(out, "floorplan.png")
     with atomic_write(p, "wb") as fh:
         fig.savefig(fh, format="png", dpi=130)

@@ -485,6 +485,15 @@ def run_study(
     return StudyResult(layout=layout, turns=turns, rows=rows, legs=legs, seconds=elapsed)
 
 
+#: What the route cases of Table 3 mean (printed under the table).
+TABLE3_NOTE = (
+    "Path F is the turn optimised for the loaded AGV (F = full), path N the one optimised "
+    "for the unloaded AGV (N = none); the subscript is the load a leg is driven with, so "
+    "N_F is path N driven loaded (PUP -> DOP) and F_N path F driven unloaded (DOP -> PUP). "
+    "μ: the route's travel time above the fastest case of the same pair, %."
+)
+
+
 def table3_markdown(result: StudyResult) -> str:
     """Table 3 as a Markdown table in the paper's layout.
 
@@ -504,6 +513,7 @@ def table3_markdown(result: StudyResult) -> str:
         c1 = f"{case[0]}_F" if first else ""
         c2 = f"{case[1]}_N" if first else ""
         lines.append(f"| {c1} | {c2} | {r.pup} | {r.dop} | {r.travel_time_s:.2f} | {r.mu_percent:.2f} |")
+    lines += ["", TABLE3_NOTE]
     return "\n".join(lines) + "\n"
 
 
