@@ -47,3 +47,13 @@ def test_progress_bar_on_a_terminal_only(monkeypatch, capsys):
             bar.step("x")
             bar.note("y")
         assert capsys.readouterr().err == ""
+
+
+def test_stages_count_when_they_end(monkeypatch, capsys):
+    _terminal(monkeypatch)
+    with Progress(False, unit="stage", desc="warehouse") as bar:
+        for text in ("optimising path F", "optimising path N", "timing the legs"):
+            bar.stage(text)
+            assert bar._bar.n == bar._stages - 1  # the running stage is not done yet
+    err = capsys.readouterr().err
+    assert "3stage" in err.replace(" ", "") and "timing the legs" in err

@@ -32,6 +32,7 @@ class Progress:
                  desc: str = "") -> None:
         self.enabled = not quiet and sys.stderr.isatty()
         self._bar = None
+        self._stages = 0
         if self.enabled:
             from tqdm import tqdm
 
@@ -45,6 +46,14 @@ class Progress:
                 self._bar.set_postfix_str(text, refresh=False)
             self._bar.update(n)
 
+    def stage(self, text: str) -> None:
+        """A new stage begins: the one before it counts as done, `text` says what runs now."""
+        if self._bar is not None:
+            if self._stages:
+                self._bar.update(1)
+            self._stages += 1
+            self._bar.set_postfix_str(text)
+
     def describe(self, text: str) -> None:
         """Replace the text before the bar."""
         if self._bar is not None:
@@ -57,6 +66,8 @@ class Progress:
 
     def close(self) -> None:
         if self._bar is not None:
+            if self._stages:
+                self._bar.update(1)  # the last stage
             self._bar.close()
             self._bar = None
 

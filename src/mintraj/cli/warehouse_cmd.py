@@ -59,11 +59,11 @@ def _warehouse(layout_file, out_dir, max_evaluations, grid, free_joint_curvature
             if msg.startswith(" "):
                 bar.note(msg.strip())
             else:
-                bar.step(msg)
+                bar.stage(msg)
 
         result = run_study(layout, max_evaluations=max_evaluations, grid=grid,
                            free_joint_curvature=free_joint_curvature, progress=progress)
-        bar.describe("warehouse: checking the legs")
+        bar.stage("checking every leg against its limits")
         problem = warehouse_violation(result)
     if problem is not None and not keep_infeasible:
         require(problem + "; nothing written (--keep-infeasible writes it anyway)")

@@ -458,6 +458,7 @@ def run_study(
             path = leg_path(layout, plan, turns[turn].shape)
             check_leg_clear(layout, path, f"path {turn} on leg {a!r} -> {b!r}")
             limits = layout.loaded if load == "loaded" else layout.unloaded
+            say(f"timing the {load} leg {a} -> {b} on path {turn}")
             legs[key] = _min_time_profile(path, limits, leg_ds)
         return legs[key]
 
