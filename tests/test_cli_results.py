@@ -94,28 +94,41 @@ def test_racetrack_violation_names_the_place(tmp_path):
     assert tr.clearance(np.array([[x, y]]))[0] == pytest.approx(res.min_clearance, abs=2e-3)
 
 
-def test_racetrack_cli_exits_1_and_writes_nothing_for_an_infeasible_run(tmp_path, monkeypatch):
-    """The command's wiring: whatever racetrack_violation reports ends the command
-    with status 1 before any file exists, or after writing them with --keep-infeasible."""
-    import mintraj.feasibility as feas
-    from mintraj.scenarios.racetrack.track import default_track
+def _polyline_distance(point, poly):
+    """Distance from a point to a polyline, numpy only (independent of the library)."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    t = np.clip(((point - a) * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+    return float(np.min(np.hypot(*(a + t[:, None] * ab - point).T)))
 
-    full = default_track()
-    n = int(np.searchsorted(full.s, 3.5))
+
+def test_racetrack_run_closer_to_the_edge_than_the_margin_exits_1(tmp_path):
+    """A zigzag corridor (±0.3 m every metre, 0.5 m to each edge) with a 0.4 m
+    margin: the path cannot keep it, the command says where and writes nothing;
+    with --keep-infeasible it writes the run, marked."""
     from mintraj.scenarios.racetrack.track import Track
 
-    f = tmp_path / "small.csv"
-    Track(full.centerline[:n], full.w_right[:n], full.w_left[:n], name="small").to_csv(f)
-    monkeypatch.setattr(feas, "racetrack_violation", lambda r: "the run leaves the corridor here")
+    f = tmp_path / "zigzag.csv"
+    f.write_text("".join(f"{float(i)},{0.3 if i % 2 == 0 else -0.3},0.5,0.5\n" for i in range(11)))
     out = tmp_path / "out"
-    args = ["racetrack", "--track", f, "--n-seg", 1, "--n-free", 2, "--out", out, "--quiet"]
+    args = ["racetrack", "--track", f, "--margin", 0.4, "--n-seg", 1, "--n-free", 2,
+            "--no-continuation", "--out", out, "--quiet"]
     res = run(*args)
-    assert res.exit_code == 1 and "leaves the corridor here; nothing written" in res.output
+    assert res.exit_code == 1, res.output
+    (line,) = res.output.strip().splitlines()
+    assert "the N_seg=1, N_free=2 run on track 'zigzag'" in line and "nothing written" in line
+    x = float(line.split("x = ")[1].split(" m")[0])
+    y = float(line.split("y = ")[1].split(" m")[0])
+    track = Track.from_csv(f)
+    edge = min(_polyline_distance(np.array([x, y]), track.right_boundary),
+               _polyline_distance(np.array([x, y]), track.left_boundary))
+    assert edge < 0.4
     assert not out.exists()
     res = run(*args, "--keep-infeasible")
     assert res.exit_code == 1
-    assert (out / "summary.json").exists()
-    assert "leaves the corridor here" in (out / "INFEASIBLE.txt").read_text()
+    assert json.loads((out / "summary.json").read_text())["inside_corridor"] is False
+    assert "comes too close to the edge" in (out / "INFEASIBLE.txt").read_text() or \
+        "leaves the corridor" in (out / "INFEASIBLE.txt").read_text()
 
 
 def test_warehouse_violation_checks_every_leg_against_its_load():
