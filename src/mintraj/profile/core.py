@@ -6,19 +6,22 @@ duration) and :func:`accel_limited_speed` (step 1 alone: speed and
 acceleration limits, no jerk).  The algorithm is described in
 :mod:`mintraj.profile._kernels`.
 
-Guarantee: every pass of the kernels is verified exactly
-(:mod:`mintraj.profile._check`: speed, acceleration and jerk ellipses at the
-knots and inside every piece, with the kernels' Hermite curvature).  Where a
-value exceeds 1 + _REPAIR_TOL the limit curve is lowered locally (the
-paper's interval repair as an outer loop) and the pass is run again; a
-profile that cannot be made clean in _REPAIR_MAX passes is refused with an
-InfeasibleProfileError naming the arc length, never returned.  A pass that
-gives up (it stalls, makes no progress, or cannot meet the end state) is
-treated alike: the limit curve is lowered around the place it gave up and
-the pass runs again (_RECOVER_MAX times) before the error is raised.  Once a
-repaired pass is clean, a few more passes look for shallower dents that keep
-it clean and make it faster: _RELAX_PASSES bisect one depth factor of all
-dents, then up to _RELAX_DENT_PASSES drop or halve single dents.
+Guarantee: every pass of the kernels is proven or rejected
+(:mod:`mintraj.profile._bound`: upper bounds of the speed and of both
+ellipses over every piece, between knots included; the margins and how
+they add up to the published guarantee are in
+:mod:`mintraj.profile.tolerances`).  Where a bound exceeds its limit the
+limit curve is lowered locally (the paper's interval repair as an outer
+loop, at most _REPAIR_MAX passes) and the pass is run again; a profile that
+cannot be proven is refused with an InfeasibleProfileError naming the arc
+length, never returned.  A pass that gives up (it stalls, makes no
+progress, or cannot meet the end state) is treated alike: the limit curve
+is lowered around the place it gave up and the pass runs again
+(_RECOVER_MAX times) before the error is raised.  Once a repaired pass is
+proven, a few more passes look for shallower dents that keep it proven and
+make it faster: _RELAX_PASSES bisect one depth factor of all dents, then up
+to _RELAX_DENT_PASSES drop or halve single dents.  What was done is counted
+in the result's ``info`` (:class:`~mintraj.profile.diagnostics.ProfileInfo`).
 
 Beyond the paper, where the two-step profile's radial jerk comes close to its
 limit (there it can be several per cent slower than the optimum), an
@@ -39,6 +42,7 @@ from ..geometry import Line
 from ..limits import Limits
 from ..trajectory import Trajectory
 from . import _bound
+from . import tolerances as T
 from . import _kernels as K
 from . import _samples as KS
 from . import polish as KPol
@@ -46,14 +50,12 @@ from .diagnostics import Counts, ProfileInfo
 
 __all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
 
-# Internal safety factors: the profile is planned a hair inside the limits so
-# that the exact motion between knots (where kappa and v vary along a piece of
-# constant input) stays inside them too.  On straight lines they cost < 0.1 %.
-_ACC_MARGIN = 1.0 - 1e-4
-_JERK_MARGIN = 1.0 - 4e-3
-_ENV_TOL = 1e-9
-_ENV_ACC = 1.0 - 2e-4
-_ENV_JERK = 1.0 - 1e-3
+# Planning margins and the proof's acceptance levels: see tolerances.
+_ACC_MARGIN = T.PLAN_ACCEL
+_JERK_MARGIN = T.PLAN_JERK
+_ENV_TOL = T.ENVELOPE_SPEED
+_ENV_ACC = T.ENVELOPE_ACCEL
+_ENV_JERK = T.ENVELOPE_JERK
 
 # Default sampling: steps of at most 5 mm and at least 1000 steps.  On
 # straight lines the cost grows with the samples a braking test spans while
@@ -79,10 +81,7 @@ class _EndDefault:
 
 END_DEFAULT: Any = _EndDefault()
 
-# Share of each limit that the sampled curvature may cost against the true
-# one (see curvature_tolerance); with the proof's 1e-3 on the squared ellipse values
-# (5e-4 on the values) the true motion keeps them within 1 + 1e-3.
-_GEOMETRY_SHARE = 1e-4
+_GEOMETRY_SHARE = T.GEOMETRY_SHARE
 
 
 def curvature_tolerance(lim: Limits) -> tuple[float, float]:
@@ -362,8 +361,8 @@ def _internal(lim: Limits):
 # Verification-repair: every pass is evaluated exactly (at the knots and
 # inside the pieces); where a value exceeds 1 + _REPAIR_TOL the limit curve is
 # lowered there and the pass is run again.
-_REPAIR_TOL = 1e-3
-_REPAIR_SPEED_TOL = 5e-7
+_REPAIR_TOL = T.PROOF_ELLIPSE_SQ
+_REPAIR_SPEED_TOL = T.PROOF_SPEED
 _REPAIR_MAX = 40
 
 
