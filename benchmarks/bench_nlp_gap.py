@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
-import math
+import json
 import os
 import platform
 import subprocess
@@ -31,10 +31,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, bezier_turn  # noqa: E402
+from _profile_paths import NLP_GAP_SAMPLE_DS, nlp_gap_cases  # noqa: E402
 
 from mintraj.errors import InfeasibleProfileError  # noqa: E402
-from mintraj.geometry import Path as MintrajPath  # noqa: E402
 from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
 from mintraj.profile import min_time_profile  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
@@ -43,7 +42,7 @@ from mintraj.profile.search import search_travel_time  # noqa: E402
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  # noqa: E402
 
 # The same samples and NLP resolution as tests/test_profile_nlp.py.
-SAMPLE_DS = 0.01
+SAMPLE_DS = NLP_GAP_SAMPLE_DS
 NLP_INTERVALS = 80
 NLP_INTERVALS_FALLBACK = 120
 LIMITS = {"paper": PAPER_RACETRACK_LIMITS, "unloaded": UNLOADED_LIMITS, "loaded": LOADED_LIMITS}
@@ -59,24 +58,6 @@ def _fast(sampled, lim):
     return search_travel_time(sampled, lim, repairs=_core._REPAIR_MAX)
 
 
-# Single construction turns from rest to rest (kappa 0 at both ends), as a
-# warehouse AGV drives them: (radius m, turn angle rad, d as a share of the
-# arc length).  The last one's short d gives a curvature peak of ~17 1/m.
-TURNS = [(1.0, math.pi / 2, 0.4), (0.5, math.pi / 2, 0.3), (0.6, 2.5, 0.3),
-         (1.5, math.pi / 3, 0.5)]
-
-
-def _cases():
-    for name, make in NLP_PATHS.items():
-        yield name, make().sample(SAMPLE_DS)
-    for name, curve in ANALYTIC_CURVES.items():
-        yield name, curve.sample()
-    for radius, angle, d_frac in TURNS:
-        seg, _, _ = bezier_turn((0.0, 0.0), 0.0, radius, angle, 1, d_frac)
-        yield (f"turn r={radius:g} m, {math.degrees(angle):.0f}°",
-               MintrajPath([seg]).sample(SAMPLE_DS))
-
-
 def _nlp(sampled, lim):
     """The NLP's travel time; IPOPT does not converge on every case at 80
     intervals (one turn with the unloaded limits): then 120."""
@@ -88,7 +69,7 @@ def _nlp(sampled, lim):
 
 def measure():
     rows = []
-    for name, sampled in _cases():
+    for name, sampled in nlp_gap_cases():
         for lim_name, lim in LIMITS.items():
             t_nlp = _nlp(sampled, lim)
             _fast(sampled, lim)  # warm (numba, caches)
@@ -168,7 +149,16 @@ def main(argv=None):
             if marker in old:
                 analysis = old[old.index(marker):]
         out.write_text(text + analysis)
-        print(f"wrote {out}")
+        refs = ROOT / "tests" / "data" / "nlp_references.json"
+        refs.write_text(json.dumps({
+            "about": "NLP optimum (method='nlp', CasADi + IPOPT) of the cases of "
+                     "tests/_profile_paths.nlp_gap_cases, rest to rest; written by "
+                     "benchmarks/bench_nlp_gap.py",
+            "sample_ds_m": SAMPLE_DS, "nlp_intervals": NLP_INTERVALS,
+            "cases": [{"path": name, "limits": lim_name, "nlp_s": t_nlp}
+                      for name, lim_name, t_nlp, *_ in rows],
+        }, indent=1, ensure_ascii=False) + "\n")
+        print(f"wrote {out} and {refs}")
 
 
 if __name__ == "__main__":

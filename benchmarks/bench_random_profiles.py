@@ -134,6 +134,7 @@ def population(name: str, make_limits, lo: float, hi: float, n: int, rng, with_p
     two_step, default, step1, ratio_inf = [], [], [], []
     peer_ratio = {"toppra": [], "copp TOPP2": []}
     refused, proof_worst, fd_worst, polished = [], 0.0, 0.0, 0
+    left_to_forced = []
     for k in range(n):
         path = random_chain(rng, lo, hi)
         lim = make_limits(rng)
@@ -154,6 +155,10 @@ def population(name: str, make_limits, lo: float, hi: float, n: int, rng, with_p
         td, traj_d = best_of(lambda: min_time_profile(sp, lim), reps=1)
         default.append(td)
         polished += bool(traj_d.info.polish_ran)
+        if k % 4 == 0:
+            # what the trigger leaves against running the stage everywhere, %
+            forced = min_time_profile(sp, lim, polish=True).duration
+            left_to_forced.append(100.0 * (traj_d.duration / forced - 1.0))
         for tr in (traj, traj_d):
             info = tr.info
             proof_worst = max(proof_worst, info.bound_accel, info.bound_jerk)
@@ -171,6 +176,7 @@ def population(name: str, make_limits, lo: float, hi: float, n: int, rng, with_p
     print(f"{'step 1 alone':28s} {pct(step1)}")
     if no_jerk:
         print(f"{'two-step / step 1':28s} {pct(ratio_inf)}")
+    print(f"{'default vs polish=True, %':28s} {pct(left_to_forced)}  (every 4th path)")
     for peer, r in peer_ratio.items():
         if r:
             print(f"{peer + ' / step 1':28s} {pct(r)}")

@@ -190,3 +190,25 @@ ANALYTIC_CURVES = {
     "sharp-clothoid": clothoid_arc(0.2, 1.0, 2.0),
     "s-curve": s_curve(8.0, 1.5),
 }
+
+
+# The cases against the NLP optimum (benchmarks/bench_nlp_gap.py, whose NLP
+# durations tests/data/nlp_references.json keeps): the curved paths above and
+# single construction turns from rest to rest (kappa 0 at both ends), as a
+# warehouse AGV drives them: (radius m, turn angle rad, d as a share of the
+# arc length).  The last one's short d gives a curvature peak of ~17 1/m.
+NLP_GAP_SAMPLE_DS = 0.01
+TURNS = [(1.0, math.pi / 2, 0.4), (0.5, math.pi / 2, 0.3), (0.6, 2.5, 0.3),
+         (1.5, math.pi / 3, 0.5)]
+
+
+def nlp_gap_cases():
+    """(name, sampled path) of every case compared with the NLP."""
+    for name, make in NLP_PATHS.items():
+        yield name, make().sample(NLP_GAP_SAMPLE_DS)
+    for name, curve in ANALYTIC_CURVES.items():
+        yield name, curve.sample()
+    for radius, angle, d_frac in TURNS:
+        seg, _, _ = bezier_turn((0.0, 0.0), 0.0, radius, angle, 1, d_frac)
+        yield (f"turn r={radius:g} m, {math.degrees(angle):.0f}°",
+               Path([seg]).sample(NLP_GAP_SAMPLE_DS))
