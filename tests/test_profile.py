@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from mintraj import (
+    ArgumentError,
     GeometryError,
     InfeasibleProfileError,
     MintrajError,
@@ -269,8 +270,10 @@ def test_start_speed_above_curvature_limit():
 def test_negative_and_nonfinite_speeds():
     with pytest.raises(InfeasibleProfileError, match="v_start"):
         min_time_profile(CURVED["demo"](), PAPER, v_start=-0.1)
-    with pytest.raises(InfeasibleProfileError, match="v_end"):
+    with pytest.raises(ArgumentError, match="v_end must be finite, got nan"):
         min_time_profile(CURVED["demo"](), PAPER, v_end=float("nan"))
+    with pytest.raises(ArgumentError, match="a_start must be a number, got 'fast'"):
+        min_time_profile(CURVED["demo"](), PAPER, a_start="fast")
 
 
 def test_stop_too_short_to_brake():

@@ -107,7 +107,7 @@ def test_same_input_checks_as_the_verified_profile():
     for kw, exc in ((dict(v_start=10.0), InfeasibleProfileError),
                     (dict(v_start=-0.1), InfeasibleProfileError),
                     (dict(v_end=None, a_end=0.0), InfeasibleProfileError),
-                    (dict(v_start=math.nan), InfeasibleProfileError)):
+                    (dict(v_start=math.nan), MintrajError)):
         with pytest.raises(exc):
             min_time_profile(path, LIM, **kw)
         with pytest.raises(exc):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 
 from .errors import (
+    ArgumentError,
     ContinuityError,
     GeometryError,
     InfeasibleProfileError,
@@ -21,6 +22,7 @@ from .errors import (
     LimitsError,
     LimitViolationError,
     MintrajError,
+    NlpUnavailableError,
     OutputError,
     PathFileError,
     TrackError,
@@ -43,6 +45,7 @@ _LAZY = {
 }
 
 __all__ = [
+    "ArgumentError",
     "ContinuityError",
     "GeometryError",
     "InfeasibleProfileError",
@@ -57,6 +60,7 @@ __all__ = [
     "LimitsError",
     "LimitViolationError",
     "MintrajError",
+    "NlpUnavailableError",
     "OutputError",
     "PathFileError",
     "TrackError",

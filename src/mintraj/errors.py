@@ -29,8 +29,16 @@ class LimitsError(MintrajError):
     """A kinematic limit is missing, non-finite or not positive."""
 
 
+class ArgumentError(MintrajError):
+    """An argument has the wrong type, or a value no input may have (NaN)."""
+
+
 class InfeasibleProfileError(MintrajError):
     """No speed profile satisfies the limits and boundary conditions on this path."""
+
+
+class NlpUnavailableError(MintrajError, ImportError):
+    """CasADi (and with it IPOPT), which ``method="nlp"`` needs, is not installed."""
 
 
 class TrackError(MintrajError):

@@ -37,7 +37,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import GeometryError, InfeasibleProfileError, LimitsError, MintrajError
+from ..errors import (
+    ArgumentError, GeometryError, InfeasibleProfileError, LimitsError, MintrajError,
+)
 from ..geometry import Line
 from ..limits import Limits
 from ..trajectory import Trajectory
@@ -317,10 +319,10 @@ def _finite(name: str, value, allow_none: bool = False) -> float | None:
     if value is None and allow_none:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InfeasibleProfileError(f"{name} must be a number, got {value!r}")
+        raise ArgumentError(f"{name} must be a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise InfeasibleProfileError(f"{name} must be finite, got {value!r}")
+        raise ArgumentError(f"{name} must be finite, got {value!r}")
     return value
 
 
@@ -807,7 +809,14 @@ def min_time_profile(
         raise MintrajError(f"method must be 'fast' or 'nlp', got {method!r}")
     sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
         path, lim, ds, v_start, a_start, v_end, a_end)
+    if polish is not None and not isinstance(polish, bool):
+        raise ArgumentError(f"polish must be True, False or None, got {polish!r}")
     if method == "nlp":
+        if polish is not None:
+            raise ArgumentError(
+                f"polish = {polish!r} belongs to method='fast'; the NLP is solved to its "
+                f"optimum (leave polish=None)"
+            )
         from .nlp import solve_nlp_profile
 
         traj = solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
@@ -815,8 +824,6 @@ def min_time_profile(
         traj.info = ProfileInfo("nlp", int(s.shape[0]),
                                 int(getattr(sampled, "added_samples", 0)))
         return traj
-    if polish is not None and not isinstance(polish, bool):
-        raise MintrajError(f"polish must be True, False or None, got {polish!r}")
     counts = Counts()
     t, s_k, v, a = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
                                   polish=polish, counts=counts)

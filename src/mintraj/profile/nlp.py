@@ -53,16 +53,12 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from ..errors import InfeasibleProfileError, MintrajError
+from ..errors import InfeasibleProfileError, MintrajError, NlpUnavailableError
 from ..limits import Limits
 
 __all__ = ["NlpSolution", "solve_nlp_profile", "solve_nlp_knots"]
 
 _INSTALL_HINT = "pip install 'mintraj[nlp]'"
-
-
-class NlpUnavailableError(MintrajError, ImportError):
-    """CasADi (and with it IPOPT) is not installed."""
 
 
 def _import_casadi() -> Any:
