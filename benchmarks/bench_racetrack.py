@@ -107,9 +107,9 @@ def _dump_failed_final_profiles(out: str | None) -> None:
 
     orig = study._final_profile
 
-    def final(mtp, path, limits, v_end, ds):
+    def final(path, *args):
         try:
-            return orig(mtp, path, limits, v_end, ds)
+            return orig(path, *args)
         except Exception:
             os.makedirs(out, exist_ok=True)
             f = os.path.join(out, f"final_profile_failed_{time.strftime('%H%M%S')}.json")

@@ -50,9 +50,17 @@ class _Progress:
 @click.option("--continuation/--no-continuation", default=True, show_default=True,
               help="Run N_seg = 1 .. n-seg in turn, each started from the previous result "
                    "(as --table does), instead of one run from the heuristic guess.")
+@click.option("--start", type=click.Choice(["flying", "standing"]), default=None,
+              help="flying: the path is C2 across the start line and the lap is timed with "
+                   "the same free state at both ends (closed tracks; their default); "
+                   "standing: from rest (open tracks' default).")
+@click.option("--refine", is_flag=True,
+              help="After the paper's receding horizon, cut every segment in two and "
+                   "optimise all segments together for the lap time (summary.json's "
+                   "total_time_s is the refined lap; refine.paper_total_time_s the paper's).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
-              quiet):
+              start, refine, quiet):
     """Optimise a minimum-time path through a racetrack corridor (paper section 6.1)."""
     from ..limits import Limits
     from ..scenarios.racetrack.study import (
@@ -62,13 +70,19 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, co
     from ..io import make_output_dir
     from ..scenarios.racetrack.track import load_track
 
+    from ..errors import MintrajError
+    from ..scenarios.racetrack.study import result_problems
+
+    if table and refine:
+        raise MintrajError("--refine applies to a single run, not to --table")
     track = load_track(track_file)
     limits = Limits.from_toml(limits_file) if limits_file else PAPER_LIMITS
     make_output_dir(out_dir)  # before the run: a bad --out must not cost the run
     progress = _Progress(quiet)
     if table:
-        results = run_table(track, limits, margin=margin, progress=progress)
+        results = run_table(track, limits, margin=margin, progress=progress, start=start)
         progress.done()
+        _fail_on_problems([p for r in results for p in result_problems(r)])
         write_table(results, out_dir)
         header, rows = table_rows(results)
         click.echo(" ".join(f"{h:>8}" for h in header))
@@ -78,18 +92,40 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, co
         return
     if continuation:
         res = run_continued(track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
-                            progress=progress)
+                            progress=progress, start=start)
     else:
         res = run_racetrack(
-            track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin,
+            track, limits, n_seg=n_seg, n_free=int(n_free), margin=margin, start=start,
             progress=lambda done, total, best: progress(
                 f"segment {done}/{total}, window time {best:.3f} s"),
         )
+    paper = res
+    if refine:
+        from ..scenarios.racetrack.refined import refine_racetrack
+
+        _fail_on_problems(result_problems(paper))
+        res = refine_racetrack(paper, progress=progress)
     progress.done()
+    _fail_on_problems(result_problems(res))
     write_run(res, out_dir)
     times = ", ".join(f"{t:.2f}" for t in res.segment_times_s)
     click.echo(f"track {track.name}: {len(res.segment_times_s)} segments, N_seg={n_seg}, N_free={n_free}")
     click.echo(f"segment times [s]: {times}")
+    fp = res.extra["final_profile"]
+    line = f", {fp['line_speed_m_s']:.3f} m/s at the line" if fp["start"] == "flying" else ""
+    click.echo(f"{fp['start']} lap{line}")
+    if refine:
+        click.echo(f"paper mode {paper.total_time_s:.3f} s ({paper.runtime_s:.1f} s), refined "
+                   f"{res.total_time_s:.3f} s ({len(res.path.segments)} segments, "
+                   f"{res.extra['refine']['refine_runtime_s']:.1f} s)")
     click.echo(f"total time {res.total_time_s:.3f} s, min clearance {res.min_clearance:.3f} m, "
                f"runtime {res.runtime_s:.1f} s")
     click.echo(f"wrote {out_dir}/")
+
+
+def _fail_on_problems(problems: list[str]) -> None:
+    """A lap that breaks a limit or leaves the corridor is an error (exit status 1)."""
+    if problems:
+        for p in problems:
+            click.echo(f"mintraj: error: {p}", err=True)
+        raise click.exceptions.Exit(1)

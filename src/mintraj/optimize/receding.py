@@ -160,6 +160,7 @@ def optimize_chain(
     verify: Callable[[int, object], float] | None = None,
     lookahead: bool = False,
     search_repairs: int | None = 0,
+    end: Joint | None = None,
 ) -> ChainResult:
     """Optimise a chain of construction Beziers through `gates` in a receding horizon.
 
@@ -216,6 +217,10 @@ def optimize_chain(
     initial : (joints, d1, d5), optional
         Start the search from this chain instead of the heuristic (the joints
         are used when ``n_free == 5``; the first joint must equal `start`).
+    end : Joint, optional
+        Fix the joint on the last gate (e.g. to `start` on a lap that must be
+        C2 across its start line); default free (``n_free == 5``) or the
+        heuristic's (``n_free == 2``).
 
     Returns
     -------
@@ -255,6 +260,8 @@ def optimize_chain(
         j = joints[k]
         for i in idx:
             nxt, g1, g5 = guess(i, j)
+            if end is not None and i == n - 1:
+                nxt = end
             heur.append((nxt, g1, g5))
             j = nxt
         x0, lo, hi = [], [], []
@@ -270,10 +277,15 @@ def optimize_chain(
             else:
                 xi = np.array([g1 / chords[w], g5 / chords[w]] +
                               ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
+            if per == 5 and end is not None and i == n - 1:
+                xi[2:] = [end.p, end.phi, end.kappa / ksc]
             x0.extend(xi)
             lo += [bounds.d_min, bounds.d_min]
             hi += [bounds.d_max, bounds.d_max]
-            if per == 5:
+            if per == 5 and end is not None and i == n - 1:
+                lo += list(xi[2:])
+                hi += list(xi[2:])
+            elif per == 5:
                 pl, ph = bounds.p(gates[i + 1])
                 lo += [pl, -bounds.phi_max, -1.0]
                 hi += [ph, bounds.phi_max, 1.0]

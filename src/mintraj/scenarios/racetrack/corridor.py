@@ -172,9 +172,21 @@ class CorridorSlacks:
         return np.concatenate(out)
 
     def verify(self, i: int, segment, spacing: float = 0.004) -> float:
-        """Smallest clearance minus the margin (without the safety) of one segment,
-        sampled every `spacing` metres or closer against the whole corridor, m."""
-        m = max(50, int(math.ceil(segment.length / spacing)))
+        """Smallest clearance minus the margin (without the safety) of segment i,
+        sampled every `spacing` metres of arc length or closer, m.
+
+        The clearance is taken against the stretch of the corridor around the
+        segment (its gates, padded), closed into a polygon at its ends: a
+        point beyond that stretch counts as outside, so the check is never
+        more lenient than one against the whole corridor (whose parts do not
+        overlap, see :class:`Track`), and its cost does not grow with the
+        track's length."""
+        # |dr/dlam| <= 5 max |P_{k+1} - P_k| (the hodograph's convex hull), so
+        # this many uniform parameters are at most `spacing` apart along the curve.
+        cp = np.asarray(segment.control_points)
+        top = 5.0 * float(np.hypot(*np.diff(cp, axis=0).T).max())
+        m = max(50, int(math.ceil(top / spacing)) + 1)
         lam = np.linspace(0.0, 1.0, m)
-        pts = segment.curve(lam)
-        return float(self.track.clearance(pts).min() - self.user_margin)
+        pts = np.ascontiguousarray(segment.curve(lam))
+        right, left, poly = self._local(i, 1)
+        return float(_clearance(pts, right, left, poly).min() - self.user_margin)

@@ -123,6 +123,21 @@ def smooth_centerline(
     )
 
 
+def _split_s_bends(cut: list[int], cl: SmoothCenterline, min_turn: float,
+                   min_length: float) -> list[int]:
+    out = [cut[0]]
+    for a, b in zip(cut[:-1], cut[1:]):
+        h, k = cl.heading, cl.curvature
+        if (a > 0 and b < len(k) - 1 and k[a] * k[b] < 0.0 and abs(h[b] - h[a]) < min_turn
+                and b - a > 2):
+            mid = a + 1 + int(np.argmax(np.minimum(np.abs(h[a + 1:b] - h[a]),
+                                                   np.abs(h[a + 1:b] - h[b]))))
+            if cl.s[mid] - cl.s[a] >= 0.5 * min_length and cl.s[b] - cl.s[mid] >= 0.5 * min_length:
+                out.append(mid)
+        out.append(b)
+    return out
+
+
 @dataclass(frozen=True)
 class Segmentation:
     """The gates m_1 .. m_{n+1} of a track cut into n segments.
@@ -159,6 +174,7 @@ def segment_track(
     min_length: float | None = None,
     prominence: float | None = None,
     curvature_window: float | None = None,
+    min_turn: float = math.radians(20.0),
 ) -> Segmentation:
     """Cut a track into segments at the local extrema of the centerline curvature.
 
@@ -176,6 +192,13 @@ def segment_track(
     curvature_window : float, optional
         Gaussian filter width applied to the curvature, m.  Default: half
         the mean track width.
+    min_turn : float
+        Smallest heading change between consecutive gates, rad.  Between two
+        extrema of opposite sign whose headings differ by less (an S-bend
+        between two long turns), a gate is added at the inflection, where
+        the heading is furthest from both: the paper's construction locates
+        P3 on two lines at the ends' headings, which run off to infinity when
+        the headings are (nearly) the same.
 
     Raises
     ------
@@ -224,6 +247,7 @@ def segment_track(
         if all(abs(cl.s[i] - cl.s[j]) >= min_length for j in kept):
             kept.append(i)
     cut = [0] + sorted(kept) + [end]
+    cut = _split_s_bends(cut, cl, min_turn, min_length)
     gates = tuple(
         Gate(
             point=cl.points[i],

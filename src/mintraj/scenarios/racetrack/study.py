@@ -82,11 +82,14 @@ from ...optimize.gates import Gate, Joint
 from ...optimize.receding import ChainBounds, ChainResult, optimize_chain
 from .corridor import CorridorSlacks
 from .heuristics import Heuristic
+from .lap import START_MODES, time_lap
+from .sampling import Steps, motion_steps
 from .segmentation import Segmentation, segment_track
 from .track import Track
 
 __all__ = [
     "PAPER_LIMITS",
+    "result_problems",
     "RacetrackResult",
     "run_racetrack",
     "run_table",
@@ -179,7 +182,24 @@ class RacetrackResult:
             "limits_ok": _attr(chk, "ok"),
             "evaluations": int(sum(w.n_eval for w in self.chain.windows)),
             "final_profile": self.extra.get("final_profile"),
+            "start": (self.extra.get("final_profile") or {}).get("start"),
+            "line_speed_m_s": (self.extra.get("final_profile") or {}).get("line_speed_m_s"),
+            "mode": "refined" if "refine" in self.extra else "paper",
+            **({"refine": self.extra["refine"]} if "refine" in self.extra else {}),
         }
+
+
+def result_problems(result: RacetrackResult) -> list[str]:
+    """Why a result is not a valid lap (empty when it is): it breaks a limit
+    (:func:`mintraj.check_trajectory`) or leaves the corridor less the margin
+    (the dense check, every 4 mm or finer)."""
+    out = []
+    if not result.check.ok():
+        out.append(f"the lap on track {result.track.name!r} breaks a limit: {result.check}")
+    if not result.inside:
+        out.append(f"the lap on track {result.track.name!r} comes within "
+                   f"{result.min_clearance:.4g} m of an edge (margin {result.margin:g} m)")
+    return out
 
 
 def _attr(report, key: str):
@@ -224,7 +244,11 @@ def default_bounds(seg: Segmentation, margin: float, safety: float = 0.005) -> C
         return (lo, hi)
 
     kmax = float(np.max(np.abs(seg.centerline.curvature)))
-    return ChainBounds(p=p_range, phi_max=math.radians(60.0), kappa_max=max(2.0 * kmax, 1.0))
+    # twice the centerline's sharpest turn, and at least one over the mean
+    # width (a turn as tight as the corridor is wide), for gentle tracks
+    width = float(np.mean(seg.track.w_right + seg.track.w_left))
+    return ChainBounds(p=p_range, phi_max=math.radians(60.0),
+                       kappa_max=max(2.0 * kmax, 1.0 / width))
 
 
 def run_racetrack(
@@ -235,8 +259,8 @@ def run_racetrack(
     n_free: int = 5,
     margin: float = 0.0,
     segmentation: Segmentation | None = None,
-    ds_opt: float = 0.03,
-    ds_final: float = 0.005,
+    ds_opt: float | None = None,
+    ds_final: float | None = None,
     max_iter: int = 15,
     ftol: float = 1e-4,
     prefix_segments: int = 2,
@@ -245,6 +269,7 @@ def run_racetrack(
     progress: Callable[[int, int, float], None] | None = None,
     search_repairs: int | None = 0,
     initial: "ChainResult | None" = None,
+    start: str | None = None,
 ) -> RacetrackResult:
     """Optimise a minimum-time path through a track (paper section 6.1).
 
@@ -261,8 +286,11 @@ def run_racetrack(
         Clearance kept from both edges, m (e.g. the robot's half-width).
     segmentation : Segmentation, optional
         Use these gates instead of :func:`segment_track` of the track.
-    ds_opt, ds_final : float
-        Arc-length step of the profile during the search and of the final profile, m.
+    ds_opt, ds_final : float, optional
+        Arc-length step of the profile during the search and of the final
+        profile, m.  Default: from the motion's length scales
+        (:func:`mintraj.scenarios.racetrack.sampling.motion_steps`; 3 cm and
+        5 mm at the paper's limits).
     max_iter : int
         SLSQP iterations per window.  15 let the windows of up to 10
         parameters converge; those of (n_seg, n_free) = (3, 5) need 25-30
@@ -277,7 +305,16 @@ def run_racetrack(
         Time each window with the heuristic's next segment appended (fixed;
         see :func:`mintraj.optimize.receding.optimize_chain`).
     v_end : float or None
-        Speed at the end of the final profile, m/s (0: stop; None: free).
+        Speed at the end of a standing start's final profile, m/s (0: stop;
+        None: free).
+    start : {"flying", "standing"}, optional
+        "standing": from rest at the start gate to `v_end`; "flying" (closed
+        tracks only): the path is C2 across the start line (its last joint
+        is the first one, centred and along the centerline, kappa = 0), and
+        the lap is timed with the same free state at both ends
+        (:mod:`mintraj.scenarios.racetrack.lap`).  Default: flying on a
+        closed track, standing on an open one.  The windows' searches time
+        the first segments from rest either way.
     progress : callable, optional
         ``progress(segments_done, n_segments, window_time_s)``.
     search_repairs : int or None
@@ -304,10 +341,10 @@ def run_racetrack(
         If the final path cannot be timed from rest to `v_end` (no fallback:
         the result is always the profile that was asked for).
     """
-    from ...profile import min_time_profile
     from ...geometry import Path
     from ...verify import check_trajectory
 
+    start = _start_mode(track, start)
     if n_free not in (2, 5):
         raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
     if not (isinstance(n_seg, int) and n_seg >= 1):
@@ -317,8 +354,11 @@ def run_racetrack(
     t0 = time.perf_counter()
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
+    steps = motion_steps(limits, bounds.kappa_max)
+    ds_opt = steps.search if ds_opt is None else ds_opt
+    ds_final = steps.final if ds_final is None else ds_final
     heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
-    slacks = CorridorSlacks(seg, margin, kappa_max=2.0 * bounds.kappa_max)
+    slacks = corridor_slacks(seg, margin, bounds, steps)
     chain = optimize_chain(
         seg.gates,
         Joint(0.0, 0.0, 0.0),
@@ -338,13 +378,12 @@ def run_racetrack(
         verify=slacks.verify,
         search_repairs=search_repairs,
         initial=None if initial is None else (initial.joints, initial.d1, initial.d5),
+        end=Joint(0.0, 0.0, 0.0) if start == "flying" else None,
     )
     path = Path(chain.segments, check=True)
-    traj, final_settings = _final_profile(min_time_profile, path, limits, v_end, ds_final)
-    times = np.interp(np.asarray(path.joint_s[1:], dtype=float), np.asarray(traj.s), np.asarray(traj.t))
-    times[-1] = float(traj.duration)
-    dense = path.sample(0.01).points
-    min_clear = float(track.clearance(dense).min())
+    traj, final_settings = _final_profile(path, limits, start, v_end, ds_final, track.closed)
+    times = segment_end_times(path, traj)
+    min_clear = dense_clearance(slacks, path.segments, steps.check)
     report = check_trajectory(traj, limits)
     return RacetrackResult(
         track=track,
@@ -364,13 +403,49 @@ def run_racetrack(
     )
 
 
-def _final_profile(min_time_profile, path, limits, v_end, ds):
-    """One profile over the whole path at step `ds` (m), from rest to `v_end` (m/s)
-    at zero acceleration (a free end when `v_end` is None).  The settings are returned."""
-    a_end = None if v_end is None else 0.0
-    traj = min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=v_end, a_end=a_end,
-                            ds=ds)
-    return traj, {"ds_m": ds, "v_end": v_end, "a_end": a_end}
+def corridor_slacks(seg: Segmentation, margin: float, bounds: ChainBounds,
+                    steps: Steps) -> CorridorSlacks:
+    """The corridor and curvature slacks of a run: points every
+    ``steps.slack_spacing`` along the chords, windows padded by three of the
+    widest half-widths (at least 1.5 m), curvature below twice the joints' bound."""
+    tr = seg.track
+    pad = max(1.5, 3.0 * float(max(tr.w_right.max(), tr.w_left.max())))
+    return CorridorSlacks(seg, margin, spacing=steps.slack_spacing, pad=pad,
+                          kappa_max=2.0 * bounds.kappa_max)
+
+
+def dense_clearance(slacks: CorridorSlacks, segments, spacing: float) -> float:
+    """Smallest clearance of the segments from the resolved edges, m, each
+    sampled every `spacing` metres or closer (segment i against its own
+    stretch of the corridor, see :meth:`CorridorSlacks.verify`)."""
+    return min(slacks.verify(i, sg, spacing=spacing) for i, sg in enumerate(segments)) + \
+        slacks.user_margin
+
+
+def _start_mode(track: Track, start: str | None) -> str:
+    if start is None:
+        return "flying" if track.closed else "standing"
+    if start not in START_MODES:
+        raise MintrajError(f"start must be 'flying' or 'standing', got {start!r}")
+    if start == "flying" and not track.closed:
+        raise MintrajError(f"track {track.name!r} is open: a flying lap needs a closed track")
+    return start
+
+
+def segment_end_times(path, traj) -> np.ndarray:
+    """Time at the end of each segment of `path` along `traj`, s (the last is the duration)."""
+    times = np.interp(np.asarray(path.joint_s[1:], dtype=float), np.asarray(traj.s),
+                      np.asarray(traj.t))
+    times[-1] = float(traj.duration)
+    return times
+
+
+def _final_profile(path, limits, start, v_end, ds, closed):
+    """The verified profile of a result at step `ds` (m), as `start` says
+    (see :func:`mintraj.scenarios.racetrack.lap.time_lap`); its settings are returned."""
+    traj, timing = time_lap(path.segments, limits, start=start, ds=ds, v_end=v_end,
+                            closed=closed)
+    return traj, {"ds_m": ds, "v_end": timing.v_end, "a_end": timing.a_end, **timing.as_dict()}
 
 
 #: SLSQP iterations per window and tolerance (s) in :func:`run_table`: enough

@@ -709,3 +709,81 @@ def winding_track(
     y = np.concatenate([[0.0], np.cumsum(np.sin(mid) * np.diff(s))])
     w = np.full_like(s, half_width)
     return Track(np.column_stack([x, y]), w, w.copy(), closed=False, name="default")
+
+
+def circuit_track(length: float = 5800.0, half_width: float = 6.0, spacing: float = 5.0,
+                  seed: int = 0, n_turns: int = 12, name: str | None = None) -> Track:
+    """A closed circuit of a real track's size (synthetic; for tests and benchmarks).
+
+    Straights of random length joined by `n_turns` turns: each a Gaussian
+    bump of curvature whose peak is a radius of 15-80 m, turning by 40-130
+    degrees (a quarter of them the other way, as in chicanes), the angles
+    scaled to add up to one full turn.  The centerline is integrated from
+    the curvature, and the small gap this leaves at the start is shared out
+    along the lap as a constant shift of the tangent (which keeps the
+    curvature continuous and the lap closed and smooth).  The default is the
+    size of Monza: 5.8 km, 12 m wide, a point every 5 m.
+
+    Parameters
+    ----------
+    length : float
+        Centerline length, m.
+    half_width : float
+        Distance from the centerline to either edge, m.
+    spacing : float
+        Point spacing along the centerline, m (about).
+    seed : int
+        Seed of the random turns and straights.
+    n_turns : int
+        Number of turns.
+    name : str, optional
+        Label; default ``"circuit-<seed>"``.
+
+    Raises
+    ------
+    TrackError
+        If the circuit this seed gives crosses itself (see :class:`Track`).
+    """
+    rng = np.random.default_rng(seed)
+    sign = np.where(rng.uniform(size=n_turns) < 0.25, -1.0, 1.0)
+    angle = np.radians(rng.uniform(40.0, 130.0, n_turns)) * sign
+    angle[sign > 0] *= (2.0 * math.pi - angle[sign < 0].sum()) / angle[sign > 0].sum()
+    radius = rng.uniform(15.0, 80.0, n_turns)
+    sigma = np.abs(angle) * radius / math.sqrt(2.0 * math.pi)
+    straight = rng.uniform(0.3, 1.0, n_turns)
+    turn_len = 6.0 * sigma
+    straight *= (length - turn_len.sum()) / straight.sum()
+    if np.any(straight <= 0.0):
+        raise TrackError(f"circuit of {length!r} m is too short for {n_turns} turns")
+    apex = np.cumsum(straight + turn_len) - 3.0 * sigma
+    n = int(round(length / spacing))
+    s = np.linspace(0.0, length, 8 * n + 1)
+    kappa = np.zeros_like(s)
+    for sk, ang, sig in zip(apex, angle, sigma):
+        for lap in (-length, 0.0, length):
+            kappa += ang / (sig * math.sqrt(2.0 * math.pi)) * np.exp(-0.5 * ((s - sk - lap) / sig) ** 2)
+    kappa *= 2.0 * math.pi / np.trapezoid(kappa, s)
+    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(s))])
+    mid = 0.5 * (heading[1:] + heading[:-1])
+    step = np.diff(s)[:, None] * np.column_stack([np.cos(mid), np.sin(mid)])
+    step -= step.sum(axis=0) * (np.diff(s) / length)[:, None]
+    pts = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)])[:-1:8]
+    w = np.full(len(pts), float(half_width))
+    return Track(pts, w, w.copy(), closed=True, name=name or f"circuit-{seed}")
+
+
+def random_winding_track(seed: int, n_turns: int = 5, half_width: float = 0.45,
+                         ds: float = 0.05) -> Track:
+    """A random open corridor of alternating turns on the paper's scale (see
+    :func:`winding_track`): turns of 50-150 degrees, 2.2-3.2 m apart, bumps of
+    0.4-0.6 m standard deviation."""
+    rng = np.random.default_rng(seed)
+    turns = []
+    s_k = 2.0
+    sign = 1.0 if rng.uniform() < 0.5 else -1.0
+    for _ in range(n_turns):
+        turns.append((s_k, sign * float(rng.uniform(50.0, 150.0)), float(rng.uniform(0.4, 0.6))))
+        s_k += float(rng.uniform(2.2, 3.2))
+        sign = -sign
+    tr = winding_track(tuple(turns), length=s_k - 0.2, half_width=half_width, ds=ds)
+    return Track(tr.centerline, tr.w_right, tr.w_left, closed=False, name=f"winding-{seed}")

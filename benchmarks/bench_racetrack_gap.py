@@ -1,0 +1,124 @@
+"""How close the racetrack study's laps come to a free-form lap (issue 16), run by hand.
+
+    PYTHONPATH=src /work/venvs/bench/bin/python benchmarks/bench_racetrack_gap.py \
+        [--tracks default,aut,gbr,winding-1,winding-2,winding-3] [--limits paper,loaded] \
+        [--no-tph] [--freeform-iter 40]
+
+For each track and each set of limits it prints the lap time of
+
+* mintraj's paper mode (``run_continued``, N_seg 3, N_free 5: the default of
+  ``mintraj racetrack``), and its refined mode (``refine_racetrack``:
+  ``mintraj racetrack --refine``), with their run times;
+* TUM's minimum-curvature line (trajectory-planning-helpers
+  ``opt_min_curv``; needs the bench venv, see README.md), interpolated by a
+  quintic spline and timed with mintraj's profile;
+* a free-form lap (``peers/freeform_lap.py``: a quintic B-spline of lateral
+  offsets, optimised with full finite differences and the same profile),
+  started from the refined lap and from the minimum-curvature line; the
+  faster is the reference;
+
+all with the same start as mintraj (a flying lap on closed tracks, from rest
+at the centre of the start line with kappa = 0 on open ones), the same
+margin (0), each lap checked against the limits (``check_trajectory``) and
+the corridor (every 5 mm).  Gaps are (mintraj - reference) / reference.
+
+Limits: ``paper`` (1.75, 1.6, 0.8, 16, 12) and ``loaded`` (the warehouse's
+loaded AGV: 1.0, 2.0, 1.0, 4, 4).  Generated corridors: ``winding-<seed>``
+(:func:`mintraj.scenarios.racetrack.track.random_winding_track`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from mintraj.limits import Limits  # noqa: E402
+from mintraj.scenarios.racetrack.lap import time_lap  # noqa: E402
+from mintraj.scenarios.racetrack.refined import refine_racetrack  # noqa: E402
+from mintraj.scenarios.racetrack.study import PAPER_LIMITS, run_continued  # noqa: E402
+from mintraj.scenarios.racetrack.track import (  # noqa: E402
+    default_track, packaged_track, random_winding_track)
+from mintraj.verify import check_trajectory  # noqa: E402
+
+LIMITS = {"paper": PAPER_LIMITS,
+          "loaded": Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0)}
+
+
+def _track(name: str):
+    if name == "default":
+        return default_track()
+    if name.startswith("winding-"):
+        return random_winding_track(int(name.split("-", 1)[1]))
+    return packaged_track(name)
+
+
+def _timed(track, path, limits):
+    """Lap time of a path with mintraj's start rules, and whether it is a valid lap."""
+    start = "flying" if track.closed else "standing"
+    traj, _ = time_lap(path.segments, limits, start=start, ds=0.005, closed=track.closed)
+    ok = check_trajectory(traj, limits).ok()
+    clear = float(track.clearance(path.sample(0.005).points).min())
+    return float(traj.duration), ok, clear
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tracks", default="default,aut,gbr,winding-1,winding-2,winding-3")
+    ap.add_argument("--limits", default="paper,loaded")
+    ap.add_argument("--no-tph", action="store_true")
+    ap.add_argument("--freeform-iter", type=int, default=40)
+    ap.add_argument("--spacing", type=float, default=None,
+                    help="free-form control point spacing, m (default: half the mean width)")
+    args = ap.parse_args()
+    from peers.freeform_lap import min_curvature_line, offsets_of, optimise_freeform
+
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print("| track | limits | paper mode | refined | min-curvature (TPH) | free-form | "
+          "refined vs free-form | refined vs min-curv |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    for lim_name in args.limits.split(","):
+        limits = LIMITS[lim_name]
+        for name in args.tracks.split(","):
+            track = _track(name)
+            width = float((track.w_right + track.w_left).mean())
+            spacing = args.spacing or 0.5 * width
+            t0 = time.perf_counter()
+            paper = run_continued(track, limits)
+            t_paper = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            ref = refine_racetrack(paper)
+            t_ref = time.perf_counter() - t0
+            ref_ok = ref.check.ok() and ref.inside
+            mc_txt, t_mc, starts = "n/a", None, []
+            starts.append(("refined", offsets_of(track, 0.0, spacing, ref.path.sample(0.02).points)))
+            if not args.no_tph:
+                try:
+                    mc_path, _ = min_curvature_line(track, 0.0)
+                    t_mc, mc_ok, mc_clear = _timed(track, mc_path, limits)
+                    mc_txt = f"{t_mc:.3f} s" + ("" if mc_ok and mc_clear >= 0 else
+                                                f" (check {mc_ok}, clearance {mc_clear:.3f} m)")
+                    starts.append(("min-curv", offsets_of(track, 0.0, spacing,
+                                                          mc_path.sample(0.02).points)))
+                except Exception as exc:  # a peer's failure is reported, not fatal
+                    mc_txt = f"failed: {type(exc).__name__}: {exc}"
+            best = None
+            for label, w0 in starts:
+                p, info = optimise_freeform(track, limits, margin=0.0, spacing=spacing,
+                                            ds=0.03, w0=w0, max_iter=args.freeform_iter)
+                t_ff, ok, clear = _timed(track, p, limits)
+                if ok and clear >= 0.0 and (best is None or t_ff < best[0]):
+                    best = (t_ff, label, info["runtime_s"])
+            ff_txt = "n/a" if best is None else f"{best[0]:.3f} s (from {best[1]}, {best[2]:.0f} s)"
+            gap_ff = "" if best is None else f"{100 * (ref.total_time_s - best[0]) / best[0]:+.2f} %"
+            gap_mc = "" if t_mc is None else f"{100 * (ref.total_time_s - t_mc) / t_mc:+.2f} %"
+            print(f"| {name} | {lim_name} | {paper.total_time_s:.3f} s ({t_paper:.0f} s) | "
+                  f"{ref.total_time_s:.3f} s ({t_ref:.0f} s){'' if ref_ok else ' INVALID'} | "
+                  f"{mc_txt} | {ff_txt} | {gap_ff} | {gap_mc} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,226 @@
+"""Reference laps for the racetrack study: a free-form lap and TUM's minimum-curvature line.
+
+Free-form lap.  A quintic B-spline whose control points sit on the normals of
+the smoothed centerline, one every `spacing` metres: ``Q_k = c_k + w_k n_k``
+(n_k pointing right).  The offsets w_k are optimised for the lap time with
+SLSQP, forward finite differences over every offset (no grouping, no
+approximation of the gradient), the corridor clearance of the curve (sampled
+every 2 cm against the whole corridor) as constraints.  The objective is
+mintraj's own speed profile under the same limits and the same start as the
+mintraj run it is compared with: a standing start from rest at the centre of
+the start line with kappa = 0 (the first three control points on the
+centerline) and a free point on the end line for open tracks; a flying lap
+for closed ones (periodic spline, the line state as in
+:mod:`mintraj.scenarios.racetrack.lap`: held during a round, recomputed
+between two rounds).  The spline's spans are converted exactly to quintic
+Beziers (C4 joints), so the result is a mintraj Path and is timed and
+checked exactly as mintraj's laps are.
+
+Minimum-curvature line.  ``trajectory_planning_helpers.opt_min_curv`` (TUM
+FTM) on the track's own points and widths (vehicle width twice the margin
+plus 2 cm), the raceline points interpolated by a quintic B-spline through
+them and timed the same way.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.interpolate import BSpline, make_interp_spline
+from scipy.optimize import minimize
+
+from mintraj.errors import MintrajError
+from mintraj.geometry import Path, QuinticBezier
+from mintraj.profile import min_time_profile
+from mintraj.scenarios.racetrack.lap import flying_lap, lead_out
+from mintraj.scenarios.racetrack.segmentation import smooth_centerline
+
+_TO_BERNSTEIN = np.array([[math.comb(j, k) / math.comb(5, k) if k <= j else 0.0
+                           for k in range(6)] for j in range(6)])
+
+
+def spline_to_path(spl: BSpline, u0: float, u1: float) -> Path:
+    """The quintic spline `spl` on [u0, u1] as a Path of quintic Beziers, one per span."""
+    knots = np.unique(spl.t[(spl.t >= u0) & (spl.t <= u1)])
+    segs = []
+    for a, b in zip(knots[:-1], knots[1:]):
+        h = b - a
+        c = np.array([spl(a, nu=k) * h**k / math.factorial(k) for k in range(6)])
+        segs.append(QuinticBezier(_TO_BERNSTEIN @ c))
+    return Path(segs, check=True)
+
+
+class FreeForm:
+    """The free-form lap's parametrisation on a track (see the module notes)."""
+
+    def __init__(self, track, margin: float, spacing: float):
+        cl = smooth_centerline(track)
+        self.track, self.closed, self.margin = track, track.closed, margin
+        length = float(cl.s[-1])
+        m = max(8, int(round(length / spacing)))
+        if self.closed:
+            s = np.linspace(0.0, length, m + 1)[:-1]
+        else:
+            s = np.linspace(0.0, length, m)
+        self.c = np.column_stack([np.interp(s, cl.s, cl.points[:, 0]),
+                                  np.interp(s, cl.s, cl.points[:, 1])])
+        hd = np.interp(s, cl.s, cl.heading)
+        self.n = np.column_stack([np.sin(hd), -np.cos(hd)])
+        if not self.closed:
+            t = track.tangents
+            self.c[0], self.c[-1] = track.centerline[0], track.centerline[-1]
+            self.n[0] = [t[0, 1], -t[0, 0]]
+            self.n[-1] = [t[-1, 1], -t[-1, 0]]
+            self.n[1] = self.n[2] = self.n[0]
+            # the first three on the start's straight line: kappa = 0 at the start
+            self.c[1] = self.c[0] + (spacing / 3.0) * np.array([t[0, 0], t[0, 1]])
+            self.c[2] = self.c[0] + (2.0 * spacing / 3.0) * np.array([t[0, 0], t[0, 1]])
+        wr = np.interp(s, cl.s, cl.w_right) - margin
+        wl = np.interp(s, cl.s, cl.w_left) - margin
+        self.lo, self.hi = -0.98 * wl, 0.98 * wr
+        self.free = np.ones(len(s), dtype=bool)
+        if not self.closed:
+            self.free[:3] = False  # centre of the start line, along it, kappa = 0
+        self.m = len(s)
+
+    def spline(self, w: np.ndarray) -> tuple[BSpline, float, float]:
+        q = self.c + w[:, None] * self.n
+        k = 5
+        if self.closed:
+            qq = np.vstack([q, q[:k]])
+            t = np.arange(-k, len(qq) + 1, dtype=float)
+            return BSpline(t, qq, k), 0.0, float(self.m)
+        n_inner = self.m - k - 1
+        t = np.concatenate([np.zeros(k + 1), np.arange(1, n_inner + 1, dtype=float),
+                            np.full(k + 1, float(n_inner + 1))])
+        return BSpline(t, q, k), 0.0, float(n_inner + 1)
+
+    def path(self, w_free: np.ndarray) -> Path:
+        w = np.zeros(self.m)
+        w[self.free] = w_free
+        spl, u0, u1 = self.spline(w)
+        return spline_to_path(spl, u0, u1)
+
+
+def _clearance_slacks(track, path: Path, margin: float, chunks_per_segment: int = 1) -> np.ndarray:
+    out = []
+    for sg in path.segments:
+        pts = sg.curve(np.linspace(0.0, 1.0, max(8, int(math.ceil(sg.length / 0.02)) + 1)))
+        out.append(track.clearance(pts).min() - margin - 0.002)
+    return np.array(out)
+
+
+def time_lap(path: Path, limits, *, closed: bool, ds: float, line=None) -> float:
+    """Lap time of `path`: a flying lap (closed; from `line` = (v, a) with a
+    lead-out when given, else the full line-state iteration) or from rest to rest."""
+    if not closed:
+        return float(min_time_profile(path, limits, ds=ds, polish=False).duration)
+    if line is None:
+        lap, _, _ = flying_lap(path.segments, limits, ds=ds)
+        return float(lap.duration)
+    segs = list(path.segments)
+    whole = Path(segs + lead_out(segs, limits), check=False)
+    traj = min_time_profile(whole, limits, v_start=line[0], a_start=line[1], v_end=None,
+                            a_end=None, ds=ds, polish=False)
+    return float(np.interp(path.length, np.asarray(traj.s), np.asarray(traj.t)))
+
+
+def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float,
+                      w0: np.ndarray | None = None, max_iter: int = 60, rounds: int = 2,
+                      eps: float = 1e-3) -> tuple[Path, dict]:
+    """Optimise the free-form lap (see the module notes); returns its path and a report."""
+    ff = FreeForm(track, margin, spacing)
+    x = np.zeros(ff.m)[ff.free] if w0 is None else np.clip(w0, ff.lo, ff.hi)[ff.free]
+    lo, hi = ff.lo[ff.free], ff.hi[ff.free]
+    t_begin = time.perf_counter()
+    n_eval = 0
+    info = {}
+    for _ in range(rounds if ff.closed else 1):
+        line = None
+        if ff.closed:
+            lap, _, _ = flying_lap(ff.path(x).segments, limits, ds=ds)
+            line = (float(lap.v[0]), float(lap.a_t[0]))
+        cache = {}
+
+        def ev(xv, line=line):
+            nonlocal n_eval
+            key = xv.tobytes()
+            if key not in cache:
+                n_eval += 1
+                try:
+                    p = ff.path(xv)
+                    cache[key] = (time_lap(p, limits, closed=ff.closed, ds=ds, line=line),
+                                  _clearance_slacks(track, p, margin))
+                except MintrajError:
+                    cache[key] = (1e3, -np.ones(len(cache[next(iter(cache))][1]) if cache else 1))
+            return cache[key]
+
+        t0 = ev(x)[0]
+        res = minimize(lambda xv: ev(xv)[0] / t0, x, method="SLSQP",
+                       bounds=list(zip(lo, hi)),
+                       constraints=[{"type": "ineq", "fun": lambda xv: ev(xv)[1]}],
+                       options={"maxiter": max_iter, "ftol": 1e-6, "eps": eps})
+        feas = [(t, k) for k, (t, sl) in cache.items() if sl.min() >= 0.0]
+        if feas:
+            x = np.frombuffer(min(feas)[1]).copy()
+        info = {"message": str(res.message), "iterations": int(res.nit)}
+    path = ff.path(x)
+    info.update(n_eval=n_eval, runtime_s=time.perf_counter() - t_begin,
+                offsets=np.where(ff.free, 0.0, 0.0))
+    w = np.zeros(ff.m)
+    w[ff.free] = x
+    info["offsets"] = w
+    return path, info
+
+
+def offsets_of(track, margin: float, spacing: float, points: np.ndarray) -> np.ndarray:
+    """Offsets w_k of the free-form parametrisation nearest to a line through `points`."""
+    ff = FreeForm(track, margin, spacing)
+    w = np.empty(ff.m)
+    for k in range(ff.m):
+        d = points - ff.c[k]
+        along = d @ np.array([ff.n[k, 1], -ff.n[k, 0]])
+        j = int(np.argmin(np.abs(along) + 10.0 * (np.abs(d @ ff.n[k]) > 3.0 * spacing + 5.0)))
+        w[k] = float(d[j] @ ff.n[k])
+    w[~ff.free] = 0.0
+    return np.clip(w, ff.lo, ff.hi)
+
+
+def min_curvature_line(track, margin: float) -> tuple[Path, dict]:
+    """TUM's minimum-curvature line (trajectory-planning-helpers), as a Path."""
+    import trajectory_planning_helpers as tph
+
+    ref = np.column_stack([track.centerline, track.w_right, track.w_left])
+    t_begin = time.perf_counter()
+    if track.closed:
+        pts = np.vstack([ref[:, :2], ref[:1, :2]])
+        _, _, A, normvec = tph.calc_splines.calc_splines(path=pts)
+        alpha, _ = tph.opt_min_curv.opt_min_curv(reftrack=ref, normvectors=normvec, A=A,
+                                                 kappa_bound=10.0, w_veh=2.0 * margin + 0.02,
+                                                 print_debug=False, closed=True)
+    else:
+        t = track.tangents
+        psi_s = math.atan2(t[0, 1], t[0, 0]) - math.pi / 2
+        psi_e = math.atan2(t[-1, 1], t[-1, 0]) - math.pi / 2
+        _, _, A, normvec = tph.calc_splines.calc_splines(path=ref[:, :2], psi_s=psi_s,
+                                                         psi_e=psi_e)
+        alpha, _ = tph.opt_min_curv.opt_min_curv(reftrack=ref, normvectors=normvec, A=A,
+                                                 kappa_bound=10.0, w_veh=2.0 * margin + 0.02,
+                                                 print_debug=False, closed=False,
+                                                 psi_s=psi_s, psi_e=psi_e)
+    line = ref[:, :2] + normvec * alpha[:, None]
+    runtime = time.perf_counter() - t_begin
+    return interpolate_line(line, track.closed), {"runtime_s": runtime}
+
+
+def interpolate_line(points: np.ndarray, closed: bool) -> Path:
+    """A quintic spline through `points` (chord-length parameter), as a Path."""
+    if closed:
+        pts = np.vstack([points, points[:1]])
+    else:
+        pts = points
+    u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    spl = make_interp_spline(u, pts, k=5, bc_type="periodic" if closed else None)
+    return spline_to_path(spl, 0.0, float(u[-1]))
