@@ -1,10 +1,15 @@
 """Speed of the racetrack study (issue 4), run by hand, not in CI.
 
-    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--table] [--no-breakdown] [--dump DIR]
+    PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--gbr] [--circuit] [--table]
+        [--refine] [--no-breakdown] [--dump DIR]
 
 Targets on a 2-core machine: the six runs of Table 1 on the default track
-<= 60 s together; a full lap of aut_centerline.csv with N_seg=3, N_free=5
-<= 120 s.  Numba compilation is warmed up first and not counted.
+<= 60 s together; a flying lap of aut with N_seg=3, N_free=5 (one run from
+the heuristic, as before) <= 15 s, of gbr <= 30 s, and of the Monza-sized
+synthetic circuit (``circuit_track(seed=1)``: 5.8 km, 12 m wide, car-like
+limits v 80 m/s, a_r 15, a_t 8 m/s^2, j_r 60, j_t 40 m/s^3, margin 1 m)
+<= 120 s.  ``--refine`` also times ``refine_racetrack`` on each lap.  Numba
+compilation is warmed up first and not counted.
 
 For each run it prints the wall time and where it went: the search
 objective's speed profiles (mintraj.profile.search, calls and total time),
@@ -124,11 +129,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--aut", action="store_true")
+    ap.add_argument("--gbr", action="store_true")
+    ap.add_argument("--circuit", action="store_true")
+    ap.add_argument("--refine", action="store_true")
     ap.add_argument("--no-breakdown", action="store_true")
     ap.add_argument("--dump", metavar="DIR", default=None,
                     help="write path.json of every run whose final profile fails the limit check")
     args = ap.parse_args()
-    if not (args.table or args.aut):
+    if not (args.table or args.aut or args.gbr or args.circuit):
         args.table = args.aut = True
     _warm_up()
     _dump_failed_final_profiles(args.dump)
@@ -152,19 +160,42 @@ def main() -> None:
             _dump(res, args.dump, f"default_nseg{res.n_seg}_nfree{res.n_free}")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
-    if args.aut:
+    from mintraj.limits import Limits
+    from mintraj.scenarios.racetrack.refined import refine_racetrack
+    from mintraj.scenarios.racetrack.track import circuit_track
+
+    car = Limits(v_max=80.0, a_r_max=15.0, a_t_max=8.0, j_r_max=60.0, j_t_max=40.0)
+    laps = [("aut", args.aut, lambda: packaged_track("aut"), {}, 15),
+            ("gbr", args.gbr, lambda: packaged_track("gbr"), {}, 30),
+            ("circuit-1", args.circuit, lambda: circuit_track(seed=1),
+             {"limits": car, "margin": 1.0}, 120)]
+    for name, wanted, make, kw, target in laps:
+        if not wanted:
+            continue
         _reset()
+        track = make()
+        kw = dict(kw)
+        limits = kw.pop("limits", None)
         t0 = time.perf_counter()
-        res = run_racetrack(packaged_track("aut"), n_seg=3, n_free=5)
+        res = run_racetrack(track, *([limits] if limits else []), n_seg=3, n_free=5, **kw)
         wall = time.perf_counter() - t0
         s = res.summary()
-        print(f"aut lap: {len(res.segment_times_s)} segments, total {res.total_time_s:.2f} s, "
-              f"clearance {res.min_clearance:.3f} m, {s['evaluations']} evaluations, "
-              f"limits_ok {s['limits_ok']}, {wall:.1f} s (target <= 120 s); load average "
-              f"{_load()}")
-        _dump(res, args.dump, "aut_nseg3_nfree5")
+        print(f"{name} lap ({s['start']}, {track.length:.0f} m): {len(res.segment_times_s)} "
+              f"segments, total {res.total_time_s:.3f} s, clearance {res.min_clearance:.3f} m, "
+              f"{s['evaluations']} evaluations, limits_ok {s['limits_ok']}, final step "
+              f"{s['final_profile']['ds_m']:.4g} m, {wall:.1f} s (target <= {target} s); load "
+              f"average {_load()}")
+        _dump(res, args.dump, f"{name}_nseg3_nfree5")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
+        if args.refine:
+            t0 = time.perf_counter()
+            ref = refine_racetrack(res)
+            wall = time.perf_counter() - t0
+            print(f"  refined: {len(ref.path.segments)} segments, total {ref.total_time_s:.3f} s "
+                  f"({100 * (ref.total_time_s / res.total_time_s - 1):+.2f} %), clearance "
+                  f"{ref.min_clearance:.3f} m, limits_ok {ref.summary()['limits_ok']}, "
+                  f"{wall:.1f} s; load average {_load()}")
 
 
 if __name__ == "__main__":

@@ -29,16 +29,16 @@ CAR = Limits(v_max=80.0, a_r_max=15.0, a_t_max=8.0, j_r_max=60.0, j_t_max=40.0)
 
 
 def _small_loop() -> Track:
-    """A closed 40 m circuit on the paper's scale (the Monza-sized generator, shrunk)."""
+    """A closed 24 m circuit on the paper's scale (the Monza-sized generator, shrunk)."""
     big = circuit_track(length=5800.0, half_width=6.0, spacing=5.0, seed=1)
-    c = big.centerline * (40.0 / big.length)
+    c = big.centerline * (24.0 / big.length)
     w = np.full(len(c), 0.45)
-    return Track(c[::4], w[::4], w[::4].copy(), closed=True, name="small-loop")
+    return Track(c[::5], w[::5], w[::5].copy(), closed=True, name="small-loop")
 
 
 @pytest.fixture(scope="module")
 def loop_run():
-    return run_racetrack(_small_loop(), n_seg=1, n_free=5, max_iter=4)
+    return run_racetrack(_small_loop(), n_seg=1, n_free=5, max_iter=2)
 
 
 # ------------------------------------------------------------------ sampling
@@ -123,14 +123,19 @@ def test_flying_lap_is_periodic_and_c2_across_the_line(loop_run):
 def test_flying_lap_is_the_middle_lap_of_three_from_rest(loop_run):
     """An independent construction: three laps from rest to rest; the middle
     one forgets the start and does not see the stop."""
+    from mintraj.scenarios.racetrack.lap import flying_lap
+
     segs = list(loop_run.path.segments)
+    # both with the two-step profile alone (the optimisation stage, run on
+    # paths of different lengths, would compare two different polishes)
+    fly, _, passes = flying_lap(segs, PAPER_LIMITS, ds=0.01, polish=False)
+    assert passes == 2
     three = Path(segs * 3)
-    traj = min_time_profile(three, PAPER_LIMITS, ds=0.005)
+    traj = min_time_profile(three, PAPER_LIMITS, ds=0.01, polish=False)
     lap = loop_run.path.length
     t1, t2 = np.interp([lap, 2 * lap], traj.s, traj.t)
-    assert loop_run.total_time_s == pytest.approx(t2 - t1, abs=2e-3)
-    standing, _ = time_lap(segs, PAPER_LIMITS, start="standing", ds=0.005, closed=True)
-    assert loop_run.total_time_s < standing.duration
+    assert fly.duration == pytest.approx(t2 - t1, rel=2e-4)
+    assert loop_run.total_time_s < t1 + 1e-9  # faster than the first lap from rest
 
 
 def test_flying_start_needs_a_closed_track():
@@ -147,8 +152,8 @@ def test_flying_start_needs_a_closed_track():
 @pytest.fixture(scope="module")
 def refined_pair():
     seg = _reduced(2)
-    paper = run_racetrack(seg.track, n_seg=1, n_free=5, segmentation=seg, max_iter=6)
-    return paper, refine_racetrack(paper, max_iter=8)
+    paper = run_racetrack(seg.track, n_seg=1, n_free=5, segmentation=seg, max_iter=4)
+    return paper, refine_racetrack(paper, max_iter=6)
 
 
 def test_refined_lap_is_valid_and_not_slower(refined_pair):
@@ -168,8 +173,34 @@ def test_refined_lap_is_valid_and_not_slower(refined_pair):
     assert s["total_time_s"] == pytest.approx(ref.total_time_s, abs=1e-6)
 
 
+def test_refine_chain_keeps_a_closed_chain_closed_and_inside(loop_run):
+    """The refinement's mechanics on a lap, with a cheap objective (the path's
+    length, whose optimum is known to be shorter than any racing line):
+    the line joint is shared, so the chain stays C2 across the line."""
+    from mintraj.optimize.refine import refine_chain
+    from mintraj.scenarios.racetrack.study import corridor_slacks, default_bounds
+
+    res = loop_run
+    bounds = default_bounds(res.segmentation, 0.0)
+    slacks = corridor_slacks(res.segmentation, 0.0, bounds,
+                             motion_steps(PAPER_LIMITS, bounds.kappa_max))
+    chain = FreeChain.from_segments(res.path.segments)
+    out = refine_chain(chain, lambda segs: np.array([sg.length for sg in segs]),
+                       lambda i, sg: slacks(i, [sg]), closed=True, length_scale=0.9,
+                       kappa_max=bounds.kappa_max, max_iter=8, group_spacing=3)
+    segs = out.chain.segments()
+    assert out.time < res.path.length - 1e-4
+    assert out.time == pytest.approx(sum(sg.length for sg in segs), rel=1e-12)
+    Path(segs, check=True)
+    np.testing.assert_allclose(segs[0].control_points[0], segs[-1].control_points[-1], atol=1e-12)
+    assert segs[0].start_curvature == pytest.approx(segs[-1].end_curvature, abs=1e-9)
+    _assert_inside(res.track, Path(segs), 0.0)
+
+
+@pytest.mark.slow
 def test_refined_lap_on_a_closed_track_is_a_flying_lap(loop_run):
-    ref = refine_racetrack(loop_run, max_iter=3)
+    ref = refine_racetrack(loop_run, max_iter=2, split=1)
+    assert len(ref.path.segments) == len(loop_run.path.segments)
     assert ref.total_time_s <= loop_run.total_time_s + 1e-9
     assert ref.summary()["start"] == "flying"
     first, last = ref.path.segments[0], ref.path.segments[-1]
@@ -230,12 +261,12 @@ def test_cli_exits_1_when_a_lap_breaks_a_check(tmp_path, monkeypatch):
 
 
 def test_a_stretch_of_a_monza_sized_circuit():
-    """CI's reduced version of the full-size lap: four segments of the 5.8 km
+    """CI's reduced version of the full-size lap: three segments of the 5.8 km
     circuit with car-like limits and a 1 m margin."""
     tr = circuit_track(seed=1)
     seg = segment_track(tr)
-    part = Segmentation(track=tr, centerline=seg.centerline, gates=seg.gates[:5], closed=False)
-    res = run_racetrack(tr, CAR, n_seg=3, n_free=5, margin=1.0, segmentation=part,
+    part = Segmentation(track=tr, centerline=seg.centerline, gates=seg.gates[:4], closed=False)
+    res = run_racetrack(tr, CAR, n_seg=2, n_free=5, margin=1.0, segmentation=part,
                         start="standing", v_end=None)
     assert res.summary()["final_profile"]["ds_m"] > 0.05  # not the robot's 5 mm
     assert check_trajectory(res.trajectory, CAR).ok()

@@ -1,15 +1,15 @@
 """Reference laps for the racetrack study: a free-form lap and TUM's minimum-curvature line.
 
-Free-form lap.  A quintic B-spline whose control points sit on the normals of
-the smoothed centerline, one every `spacing` metres: ``Q_k = c_k + w_k n_k``
-(n_k pointing right).  The offsets w_k are optimised for the lap time with
-SLSQP, forward finite differences over every offset (no grouping, no
+Free-form lap.  A quintic spline through points on the normals of the
+smoothed centerline, one every `spacing` metres: ``Q_k = c_k + w_k n_k``
+(n_k pointing right; the lateral offsets w_k).  The offsets are optimised
+for the lap time with SLSQP, forward finite differences over every offset (no grouping, no
 approximation of the gradient), the corridor clearance of the curve (sampled
 every 2 cm against the whole corridor) as constraints.  The objective is
 mintraj's own speed profile under the same limits and the same start as the
 mintraj run it is compared with: a standing start from rest at the centre of
-the start line with kappa = 0 (the first three control points on the
-centerline) and a free point on the end line for open tracks; a flying lap
+the start line, along it with kappa = 0 (the spline's end conditions), and
+a free point on the end line for open tracks; a flying lap
 for closed ones (periodic spline, the line state as in
 :mod:`mintraj.scenarios.racetrack.lap`: held during a round, recomputed
 between two rounds).  The spline's spans are converted exactly to quintic
@@ -73,35 +73,29 @@ class FreeForm:
             self.c[0], self.c[-1] = track.centerline[0], track.centerline[-1]
             self.n[0] = [t[0, 1], -t[0, 0]]
             self.n[-1] = [t[-1, 1], -t[-1, 0]]
-            self.n[1] = self.n[2] = self.n[0]
-            # the first three on the start's straight line: kappa = 0 at the start
-            self.c[1] = self.c[0] + (spacing / 3.0) * np.array([t[0, 0], t[0, 1]])
-            self.c[2] = self.c[0] + (2.0 * spacing / 3.0) * np.array([t[0, 0], t[0, 1]])
+            self.t0 = t[0].copy()
         wr = np.interp(s, cl.s, cl.w_right) - margin
         wl = np.interp(s, cl.s, cl.w_left) - margin
         self.lo, self.hi = -0.98 * wl, 0.98 * wr
         self.free = np.ones(len(s), dtype=bool)
         if not self.closed:
-            self.free[:3] = False  # centre of the start line, along it, kappa = 0
+            self.free[0] = False  # the centre of the start line
         self.m = len(s)
 
-    def spline(self, w: np.ndarray) -> tuple[BSpline, float, float]:
-        q = self.c + w[:, None] * self.n
-        k = 5
-        if self.closed:
-            qq = np.vstack([q, q[:k]])
-            t = np.arange(-k, len(qq) + 1, dtype=float)
-            return BSpline(t, qq, k), 0.0, float(self.m)
-        n_inner = self.m - k - 1
-        t = np.concatenate([np.zeros(k + 1), np.arange(1, n_inner + 1, dtype=float),
-                            np.full(k + 1, float(n_inner + 1))])
-        return BSpline(t, q, k), 0.0, float(n_inner + 1)
-
     def path(self, w_free: np.ndarray) -> Path:
+        """The quintic spline through the points ``c_k + w_k n_k`` (chord-length
+        parameter; periodic on a closed track; on an open one it leaves the
+        start along the track with kappa = 0 and ends with zero second and
+        third derivatives)."""
         w = np.zeros(self.m)
         w[self.free] = w_free
-        spl, u0, u1 = self.spline(w)
-        return spline_to_path(spl, u0, u1)
+        q = self.c + w[:, None] * self.n
+        if self.closed:
+            return interpolate_line(q, True)
+        u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(q, axis=0).T))])
+        bc = ([(1, self.t0), (2, np.zeros(2))], [(2, np.zeros(2)), (3, np.zeros(2))])
+        spl = make_interp_spline(u, q, k=5, bc_type=bc)
+        return spline_to_path(spl, 0.0, float(u[-1]))
 
 
 def _clearance_slacks(track, path: Path, margin: float, chunks_per_segment: int = 1) -> np.ndarray:
@@ -128,7 +122,7 @@ def time_lap(path: Path, limits, *, closed: bool, ds: float, line=None) -> float
 
 
 def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float,
-                      w0: np.ndarray | None = None, max_iter: int = 60, rounds: int = 2,
+                      w0: np.ndarray | None = None, max_iter: int = 25, rounds: int = 2,
                       eps: float = 1e-3) -> tuple[Path, dict]:
     """Optimise the free-form lap (see the module notes); returns its path and a report."""
     ff = FreeForm(track, margin, spacing)
@@ -178,11 +172,13 @@ def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float
 def offsets_of(track, margin: float, spacing: float, points: np.ndarray) -> np.ndarray:
     """Offsets w_k of the free-form parametrisation nearest to a line through `points`."""
     ff = FreeForm(track, margin, spacing)
+    reach = 1.5 * float(np.max(track.w_right + track.w_left))
     w = np.empty(ff.m)
     for k in range(ff.m):
         d = points - ff.c[k]
-        along = d @ np.array([ff.n[k, 1], -ff.n[k, 0]])
-        j = int(np.argmin(np.abs(along) + 10.0 * (np.abs(d @ ff.n[k]) > 3.0 * spacing + 5.0)))
+        along = np.abs(d @ np.array([ff.n[k, 1], -ff.n[k, 0]]))
+        along[np.hypot(*d.T) > reach] = np.inf  # other stretches of the track
+        j = int(np.argmin(along))
         w[k] = float(d[j] @ ff.n[k])
     w[~ff.free] = 0.0
     return np.clip(w, ff.lo, ff.hi)
@@ -192,7 +188,21 @@ def min_curvature_line(track, margin: float) -> tuple[Path, dict]:
     """TUM's minimum-curvature line (trajectory-planning-helpers), as a Path."""
     import trajectory_planning_helpers as tph
 
-    ref = np.column_stack([track.centerline, track.w_right, track.w_left])
+    # the reference line resampled every 0.3 track widths (TUM resample theirs
+    # to a few metres for cars: the QP's linearisation wants steps of the
+    # width's order, not the 5 cm of a robot track's points)
+    c = track.centerline
+    if track.closed:
+        c = np.vstack([c, c[:1]])
+    u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(c, axis=0).T))])
+    step = 0.3 * float(np.mean(track.w_right + track.w_left))
+    n = max(8, int(round(u[-1] / step)))
+    us = np.linspace(0.0, u[-1], n + 1)
+    if track.closed:
+        us = us[:-1]
+    wr = np.interp(us, u, np.append(track.w_right, track.w_right[0]) if track.closed else track.w_right)
+    wl = np.interp(us, u, np.append(track.w_left, track.w_left[0]) if track.closed else track.w_left)
+    ref = np.column_stack([np.interp(us, u, c[:, 0]), np.interp(us, u, c[:, 1]), wr, wl])
     t_begin = time.perf_counter()
     if track.closed:
         pts = np.vstack([ref[:, :2], ref[:1, :2]])
@@ -206,6 +216,10 @@ def min_curvature_line(track, margin: float) -> tuple[Path, dict]:
         psi_e = math.atan2(t[-1, 1], t[-1, 0]) - math.pi / 2
         _, _, A, normvec = tph.calc_splines.calc_splines(path=ref[:, :2], psi_s=psi_s,
                                                          psi_e=psi_e)
+        # one spline (and normal) per interval: the last point gets the track's
+        # own normal there, oriented like the others
+        last = track.right_normals[-1]
+        normvec = np.vstack([normvec, last if last @ normvec[-1] > 0 else -last])
         alpha, _ = tph.opt_min_curv.opt_min_curv(reftrack=ref, normvectors=normvec, A=A,
                                                  kappa_bound=10.0, w_veh=2.0 * margin + 0.02,
                                                  print_debug=False, closed=False,
