@@ -10,9 +10,8 @@ mintraj's own speed profile under the same limits and the same start as the
 mintraj run it is compared with: a standing start from rest at the centre of
 the start line, along it with kappa = 0 (the spline's end conditions), and
 a free point on the end line for open tracks; a flying lap
-for closed ones (periodic spline, the line state as in
-:mod:`mintraj.scenarios.racetrack.lap`: held during a round, recomputed
-between two rounds).  The spline's spans are converted exactly to quintic
+for closed ones (periodic spline, timed as in
+:mod:`mintraj.scenarios.racetrack.lap`).  The spline's spans are converted exactly to quintic
 Beziers (C4 joints), so the result is a mintraj Path and is timed and
 checked exactly as mintraj's laps are.
 
@@ -34,7 +33,7 @@ from scipy.optimize import minimize
 from mintraj.errors import MintrajError
 from mintraj.geometry import Path, QuinticBezier
 from mintraj.profile import min_time_profile
-from mintraj.scenarios.racetrack.lap import flying_lap, lead_out
+from mintraj.scenarios.racetrack.lap import flying_lap
 from mintraj.scenarios.racetrack.segmentation import smooth_centerline
 
 _TO_BERNSTEIN = np.array([[math.comb(j, k) / math.comb(5, k) if k <= j else 0.0
@@ -106,23 +105,16 @@ def _clearance_slacks(track, path: Path, margin: float, chunks_per_segment: int 
     return np.array(out)
 
 
-def time_lap(path: Path, limits, *, closed: bool, ds: float, line=None) -> float:
-    """Lap time of `path`: a flying lap (closed; from `line` = (v, a) with a
-    lead-out when given, else the full line-state iteration) or from rest to rest."""
+def time_lap(path: Path, limits, *, closed: bool, ds: float) -> float:
+    """Lap time of `path`: a flying lap (closed, as mintraj times it) or from rest to rest."""
     if not closed:
         return float(min_time_profile(path, limits, ds=ds, polish=False).duration)
-    if line is None:
-        lap, _, _ = flying_lap(path.segments, limits, ds=ds)
-        return float(lap.duration)
-    segs = list(path.segments)
-    whole = Path(segs + lead_out(segs, limits), check=False)
-    traj = min_time_profile(whole, limits, v_start=line[0], a_start=line[1], v_end=None,
-                            a_end=None, ds=ds, polish=False)
-    return float(np.interp(path.length, np.asarray(traj.s), np.asarray(traj.t)))
+    lap, _, _ = flying_lap(path.segments, limits, ds=ds)
+    return float(lap.duration)
 
 
 def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float,
-                      w0: np.ndarray | None = None, max_iter: int = 25, rounds: int = 2,
+                      w0: np.ndarray | None = None, max_iter: int = 25,
                       eps: float = 1e-3) -> tuple[Path, dict]:
     """Optimise the free-form lap (see the module notes); returns its path and a report."""
     ff = FreeForm(track, margin, spacing)
@@ -131,21 +123,17 @@ def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float
     t_begin = time.perf_counter()
     n_eval = 0
     info = {}
-    for _ in range(rounds if ff.closed else 1):
-        line = None
-        if ff.closed:
-            lap, _, _ = flying_lap(ff.path(x).segments, limits, ds=ds)
-            line = (float(lap.v[0]), float(lap.a_t[0]))
+    for _ in range(1):
         cache = {}
 
-        def ev(xv, line=line):
+        def ev(xv):
             nonlocal n_eval
             key = xv.tobytes()
             if key not in cache:
                 n_eval += 1
                 try:
                     p = ff.path(xv)
-                    cache[key] = (time_lap(p, limits, closed=ff.closed, ds=ds, line=line),
+                    cache[key] = (time_lap(p, limits, closed=ff.closed, ds=ds),
                                   _clearance_slacks(track, p, margin))
                 except MintrajError:
                     cache[key] = (1e3, -np.ones(len(cache[next(iter(cache))][1]) if cache else 1))

@@ -6,27 +6,27 @@ at both ends of the lap, and free.  The path must be curvature-continuous
 across the line (its last joint is its first); the speed profile is built
 with the public profile API as follows.
 
-1. Time the lap followed by a lead-out (the lap's first segments again, at
-   least ``v_max^2 / a_t_max`` long: twice the distance needed to brake from
-   top speed) from a trial line state ``X = (v, a)`` with a free end, and
-   read the state at the end of the lap, ``F(X)``.  The lead-out is there so
-   that the lap's end knows the braking that the turns after the line need.
-2. Repeat with ``X = F(X)``, starting from rest.  Wherever the profile
-   reaches a limit within the lap (a turn where the speed is at the
-   curvature's limit, or the speed limit), everything after that point, and
-   so ``F(X)``, no longer depends on ``X``: the second pass returns the
-   first pass's state and the iteration has converged.  It stops when two
-   successive states agree to 1e-9 m/s and 1e-6 m/s^2; a lap where the
-   profile never reaches a limit (so that no state repeats) is an error
-   after :data:`MAX_PASSES` passes, not a result.
-3. The last pass's profile, cut at the line, is the lap: it starts in ``X``
-   and ends in ``F(X)``, which agree to the tolerances above, and its limits
-   are those of the verified profile it is cut from (and are checked again
-   like every result).
+1. Time a lead-in (the lap's last segments, at least ``v_max^2 / a_t_max``
+   long: twice the distance needed to reach or leave top speed), the lap and
+   a lead-out (its first segments again, as long) as one path, from rest
+   with a free end.
+2. Wherever the profile reaches a limit within the lead-in (a turn where
+   the speed is at the curvature's limit, or the speed limit), everything
+   after that point no longer depends on the rest start; and the lead-out
+   lets the lap's end brake for the turns after the line.  The motion on the
+   lap is then periodic: the states at its two ends agree, and this is
+   checked (to 1e-6 m/s and 1e-3 m/s^2); a lap where they do not (the
+   profile never reached a limit in the lead-in) is an error, not a result.
+3. The profile cut at the two crossings of the line, shifted to start at
+   t = 0, is the lap.  Its pieces are quintics in time fixed by the knots'
+   (s, v, a), so adding knots at the cuts leaves the motion unchanged, and
+   its limits are those of the verified profile it is cut from (checked
+   again like every result).
 
-(Timing the lap alone with the start and end state both fixed to ``X``
-would be simpler, but the profile cannot be asked for that: its backward
-pass from a fixed end state at speed is refused on these laps.)
+Timing the lap alone with its start and end state fixed would need the
+line state first, and the profile refuses fixed end states at speed on these
+laps ("v_end cannot be reached") and some start states at speed (a braking
+start at 52 m/s on a full-size circuit), so the lap is timed from rest.
 
 A standing start (from rest; the end state as given) is one profile.
 """
@@ -40,12 +40,10 @@ import numpy as np
 
 from ...errors import InfeasibleProfileError, MintrajError
 
-__all__ = ["LapTiming", "MAX_PASSES", "flying_lap", "lead_out", "time_lap"]
+__all__ = ["LapTiming", "flying_lap", "lead_in", "lead_out", "time_lap"]
 
-#: Passes of the line-state iteration before a flying lap is given up.
-MAX_PASSES = 4
-_V_TOL = 1e-9
-_A_TOL = 1e-6
+_V_TOL = 1e-6
+_A_TOL = 1e-3
 
 START_MODES = ("flying", "standing")
 
@@ -61,8 +59,6 @@ class LapTiming:
         Speed (m/s) and tangential acceleration (m/s^2) at the start line.
     v_end, a_end : float or None
         State at the end (equal to the start's on a flying lap; None: free).
-    passes : int
-        Profiles of the line-state iteration (0 for a standing start).
     """
 
     start: str
@@ -70,20 +66,12 @@ class LapTiming:
     a_line: float
     v_end: float | None
     a_end: float | None
-    passes: int = 0
 
     def as_dict(self) -> dict:
         return {"start": self.start, "line_speed_m_s": round(self.v_line, 9),
                 "line_accel_m_s2": round(self.a_line, 9),
                 "end_speed_m_s": None if self.v_end is None else round(self.v_end, 9),
-                "end_accel_m_s2": None if self.a_end is None else round(self.a_end, 9),
-                "line_state_passes": self.passes}
-
-
-def _state_at(traj, s: float) -> tuple[float, float]:
-    t = float(np.interp(s, np.asarray(traj.s), np.asarray(traj.t)))
-    st = traj.at_time(t)
-    return float(np.asarray(st.v)), float(np.asarray(st.a_t))
+                "end_accel_m_s2": None if self.a_end is None else round(self.a_end, 9)}
 
 
 def _line_time(traj, length: float) -> float:
@@ -100,37 +88,50 @@ def _line_time(traj, length: float) -> float:
     return hi
 
 
-def _cut(whole, lap_path, length: float, limits):
-    """`whole` up to the line, as a Trajectory on the lap's path.  Its pieces
-    are quintics in time fixed by the knots' (s, v, a), so a knot at the
-    line, with the state there, leaves the motion before it unchanged."""
+def _piece(whole, path, s_a: float, s_b: float, limits):
+    """`whole` between arc lengths `s_a` and `s_b`, shifted to start at t = 0
+    and s = 0, as a Trajectory on `path`."""
     from ...trajectory import Trajectory
 
-    t_line = _line_time(whole, length)
-    st = whole.at_time(t_line)
-    t_k = np.asarray(whole.t)
-    keep = t_k < t_line
-    return Trajectory(lap_path, np.append(t_k[keep], t_line),
-                      np.append(np.asarray(whole.s)[keep], length),
-                      np.append(np.asarray(whole.v)[keep], float(np.asarray(st.v))),
-                      np.append(np.asarray(whole.a_t)[keep], float(np.asarray(st.a_t))), limits)
+    t_a, t_b = _line_time(whole, s_a), _line_time(whole, s_b)
+    st_a, st_b = whole.at_time(t_a), whole.at_time(t_b)
+    t_k, s_k = np.asarray(whole.t), np.asarray(whole.s)
+    keep = (t_k > t_a) & (t_k < t_b)
+
+    def col(arr, a, b):
+        return np.concatenate([[a], np.asarray(arr)[keep], [b]])
+
+    t = col(t_k, t_a, t_b) - t_a
+    s = np.clip(col(s_k, s_a, s_b) - s_a, 0.0, s_b - s_a)
+    v = col(whole.v, float(np.asarray(st_a.v)), float(np.asarray(st_b.v)))
+    a = col(whole.a_t, float(np.asarray(st_a.a_t)), float(np.asarray(st_b.a_t)))
+    return Trajectory(path, t, s, v, a, limits)
 
 
-def lead_out(segments, limits) -> list:
-    """The lap's first segments, at least ``v_max^2 / a_t_max`` long (or the whole lap)."""
+def _reach(segments, limits, reverse: bool) -> list:
     need = limits.v_max ** 2 / limits.a_t_max
+    seq = list(segments)[::-1] if reverse else list(segments)
     out, total = [], 0.0
-    for sg in segments:
+    for sg in seq:
         out.append(sg)
         total += float(sg.length)
         if total >= need:
             break
-    return out
+    return out[::-1] if reverse else out
 
 
-def flying_lap(segments, limits, *, ds: float, v0: float = 0.0, a0: float = 0.0,
-               polish: bool | None = False):
-    """The flying lap of a closed lap (steps 1-3 of the module notes).
+def lead_out(segments, limits) -> list:
+    """The lap's first segments, at least ``v_max^2 / a_t_max`` long (or the whole lap)."""
+    return _reach(segments, limits, reverse=False)
+
+
+def lead_in(segments, limits) -> list:
+    """The lap's last segments, at least ``v_max^2 / a_t_max`` long (or the whole lap)."""
+    return _reach(segments, limits, reverse=True)
+
+
+def flying_lap(segments, limits, *, ds: float, polish: bool | None = False):
+    """The flying lap of a closed lap (see the module notes).
 
     Parameters
     ----------
@@ -139,8 +140,6 @@ def flying_lap(segments, limits, *, ds: float, v0: float = 0.0, a0: float = 0.0,
     limits : Limits
     ds : float
         Profile step, m.
-    v0, a0 : float
-        First trial state, m/s and m/s^2.
     polish : bool or None
         The profile's optimisation stage (see :func:`mintraj.min_time_profile`).
 
@@ -149,32 +148,36 @@ def flying_lap(segments, limits, *, ds: float, v0: float = 0.0, a0: float = 0.0,
     lap : Trajectory
         The lap's motion (on the lap's own path).
     whole : Trajectory
-        The last pass's profile over lap and lead-out.
-    passes : int
+        The profile over lead-in, lap and lead-out.
+    s_line : float
+        Arc length of the first crossing of the line along `whole`, m.
 
     Raises
     ------
     InfeasibleProfileError
-        When the state does not repeat within :data:`MAX_PASSES` passes.
+        When the states at the two crossings of the line do not agree.
     """
     from ...geometry import Path
     from ...profile import min_time_profile
 
     lap = list(segments)
     lap_path = Path(lap, check=False)
-    whole_path = Path(lap + lead_out(lap, limits), check=False)
-    length = float(lap_path.length)
-    v, a = float(v0), float(a0)
-    for k in range(1, MAX_PASSES + 1):
-        whole = min_time_profile(whole_path, limits, v_start=v, a_start=a, v_end=None,
-                                 a_end=None, ds=ds, polish=polish)
-        v1, a1 = _state_at(whole, length)
-        if abs(v1 - v) <= _V_TOL and abs(a1 - a) <= _A_TOL:
-            return _cut(whole, lap_path, length, limits), whole, k
-        v, a = v1, a1
-    raise InfeasibleProfileError(
-        f"the flying lap's line state did not repeat after {MAX_PASSES} passes "
-        f"(last change {abs(v1 - v):.3g} m/s): the profile never reaches a limit on this lap")
+    before = lead_in(lap, limits)
+    whole_path = Path(before + lap + lead_out(lap, limits), check=False)
+    s_a = float(sum(float(sg.length) for sg in before))
+    s_b = s_a + float(lap_path.length)
+    whole = min_time_profile(whole_path, limits, v_start=0.0, a_start=0.0, v_end=None,
+                             a_end=None, ds=ds, polish=polish)
+    traj = _piece(whole, lap_path, s_a, s_b, limits)
+    dv = abs(float(traj.v[-1]) - float(traj.v[0]))
+    da = abs(float(traj.a_t[-1]) - float(traj.a_t[0]))
+    if dv > _V_TOL or da > _A_TOL:
+        raise InfeasibleProfileError(
+            f"the flying lap's line state is not periodic (speed {float(traj.v[0]):.6g} -> "
+            f"{float(traj.v[-1]):.6g} m/s, acceleration {float(traj.a_t[0]):.6g} -> "
+            f"{float(traj.a_t[-1]):.6g} m/s^2): the profile never reaches a limit in the "
+            f"{s_a:.4g} m before the line")
+    return traj, whole, s_a
 
 
 def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0.0,
@@ -223,7 +226,7 @@ def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0
     cross = float(t0[0] * t1[1] - t0[1] * t1[0]) / float(np.hypot(*t0) * np.hypot(*t1))
     if abs(cross) > 1e-9 or float(t0 @ t1) <= 0.0:
         raise MintrajError("a flying lap's path must keep its heading across the line")
-    traj, _, passes = flying_lap(path.segments, limits, ds=ds, polish=polish)
+    traj, _, _ = flying_lap(path.segments, limits, ds=ds, polish=polish)
     v0, a0 = float(traj.v[0]), float(traj.a_t[0])
     v1, a1 = float(traj.v[-1]), float(traj.a_t[-1])
-    return traj, LapTiming("flying", v0, a0, v1, a1, passes)
+    return traj, LapTiming("flying", v0, a0, v1, a1)

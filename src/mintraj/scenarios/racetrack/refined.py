@@ -16,12 +16,11 @@ receding horizon and
 3. times the result like the paper mode (the final step, the optimisation
    stage, the same start) and checks it against the limits and the corridor.
 
-On a flying lap the line state is part of the problem: the objective times
-the lap from and to the line state ``X`` of the start chain (fixed during a
-round), which gives the right gradient of the flying lap time (at the
-periodic state, the lap time is stationary in X: it is the fastest state
-the lap allows); after a round ``X`` is recomputed for the new chain and, if
-it moved, a second round runs from there.  Two rounds at most.
+On a flying lap the objective times the lap as
+:mod:`mintraj.scenarios.racetrack.lap` does (lead-in, lap and lead-out from
+rest, all three built from the candidate lap), so the line state is part of
+the problem, and the line joint is shared by the lap's two ends and
+optimised too.
 """
 
 from __future__ import annotations
@@ -34,14 +33,11 @@ import numpy as np
 
 from ...optimize.gates import Gate
 from ...optimize.refine import FreeChain, refine_chain, split_segments
-from .lap import flying_lap, lead_out, time_lap
+from .lap import lead_in, lead_out, time_lap
 from .sampling import motion_steps
 from .segmentation import Segmentation
 
-__all__ = ["refine_racetrack", "REFINE_ROUNDS"]
-
-#: Rounds of the flying lap's line state (see the module notes).
-REFINE_ROUNDS = 2
+__all__ = ["refine_racetrack"]
 
 
 def _gates_for(seg: Segmentation, joints: np.ndarray, old_index: dict[int, int]) -> tuple:
@@ -116,42 +112,33 @@ def refine_racetrack(result, *, split: int = 2, max_iter: int = 40, ftol: float 
         return slacks(i, [sg])
 
     width = float(np.mean(track.w_right + track.w_left))
-    rounds = []
-    line = None
-    for rnd in range(REFINE_ROUNDS if flying else 1):
-        if flying:
-            lap, _, _ = flying_lap(chain.segments(), limits, ds=steps.search)
-            v, a = float(lap.v[0]), float(lap.a_t[0])
-            if line is not None and abs(v - line[0]) <= 1e-6 and abs(a - line[1]) <= 1e-4:
-                break
-            line = (v, a)
-            kw = dict(v_start=v, a_start=a, v_end=None, a_end=None)
-        else:
-            kw = dict(v_start=0.0, a_start=0.0, v_end=v_end,
-                      a_end=None if v_end is None else 0.0)
+    if flying:
+        kw = dict(v_start=0.0, a_start=0.0, v_end=None, a_end=None)
+    else:
+        kw = dict(v_start=0.0, a_start=0.0, v_end=v_end, a_end=None if v_end is None else 0.0)
 
-        def timer(segs, kw=kw):
-            # a flying lap: from the line state, with the lead-out after the line
-            extra = lead_out(segs, limits) if flying else []
-            path = Path(list(segs) + extra, check=False)
-            traj = min_time_profile(path, limits, ds=steps.search, polish=False, **kw)
-            ends = segment_end_times(path, traj)[:len(segs)]
-            return np.diff(np.concatenate([[0.0], ends]))
+    def timer(segs):
+        # a flying lap: from rest on the lead-in, the lap, the lead-out (see lap.py)
+        before = lead_in(segs, limits) if flying else []
+        after = lead_out(segs, limits) if flying else []
+        path = Path(before + list(segs) + after, check=False)
+        traj = min_time_profile(path, limits, ds=steps.search, polish=False, **kw)
+        ends = segment_end_times(path, traj)
+        ends = np.concatenate([[0.0], ends])[len(before):len(before) + len(segs) + 1]
+        return np.diff(ends)
 
-        def report(k, best, rnd=rnd):
-            if progress is not None:
-                progress(f"refine round {rnd + 1}: iteration {k}, lap {best:.3f} s")
+    def report(k, best):
+        if progress is not None:
+            progress(f"refine: iteration {k}, lap {best:.3f} s")
 
-        res = refine_chain(chain, timer, slack, closed=flying,
-                           end_line=None if flying else gates[-1].right,
-                           length_scale=width, kappa_max=bounds.kappa_max,
-                           max_iter=max_iter, ftol=ftol, group_spacing=group_spacing,
-                           progress=report)
-        rounds.append({"time_start_s": res.time_start, "time_s": res.time,
-                       "evaluations": res.n_eval, "iterations": res.n_iter,
-                       "message": res.message, "failures": res.failures,
-                       "line_state": None if line is None else list(line)})
-        chain = res.chain
+    res = refine_chain(chain, timer, slack, closed=flying,
+                       end_line=None if flying else gates[-1].right,
+                       length_scale=width, kappa_max=bounds.kappa_max,
+                       max_iter=max_iter, ftol=ftol, group_spacing=group_spacing,
+                       progress=report)
+    rounds = [{"time_start_s": res.time_start, "time_s": res.time, "evaluations": res.n_eval,
+               "iterations": res.n_iter, "message": res.message, "failures": res.failures}]
+    chain = res.chain
 
     final_segments = chain.segments()
     path = Path(final_segments, check=True)
