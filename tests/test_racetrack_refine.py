@@ -114,8 +114,8 @@ def test_flying_lap_is_periodic_and_c2_across_the_line(loop_run):
     assert abs(t0[0] * t1[1] - t0[1] * t1[0]) < 1e-9 * np.hypot(*t0) * np.hypot(*t1)
     assert first.start_curvature == pytest.approx(last.end_curvature, abs=1e-9)
     tr = res.trajectory
-    assert tr.v[0] == pytest.approx(tr.v[-1], abs=1e-6)
-    assert tr.a_t[0] == pytest.approx(tr.a_t[-1], abs=1e-3)
+    assert tr.v[0] == pytest.approx(tr.v[-1], abs=1e-6 * PAPER_LIMITS.v_max)
+    assert tr.a_t[0] == pytest.approx(tr.a_t[-1], abs=1e-3 * PAPER_LIMITS.a_t_max)
     assert check_trajectory(tr, PAPER_LIMITS).ok()
     _assert_inside(res.track, res.path, 0.0)
 
@@ -205,7 +205,7 @@ def test_refined_lap_on_a_closed_track_is_a_flying_lap(loop_run):
     first, last = ref.path.segments[0], ref.path.segments[-1]
     np.testing.assert_allclose(first.control_points[0], last.control_points[-1], atol=1e-9)
     assert first.start_curvature == pytest.approx(last.end_curvature, abs=1e-9)
-    assert ref.trajectory.v[0] == pytest.approx(ref.trajectory.v[-1], abs=1e-6)
+    assert ref.trajectory.v[0] == pytest.approx(ref.trajectory.v[-1], abs=1e-6 * PAPER_LIMITS.v_max)
     assert check_trajectory(ref.trajectory, PAPER_LIMITS).ok()
     _assert_inside(ref.track, ref.path, 0.0)
 

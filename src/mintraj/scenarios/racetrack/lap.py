@@ -15,7 +15,7 @@ with the public profile API as follows.
    after that point no longer depends on the rest start; and the lead-out
    lets the lap's end brake for the turns after the line.  The motion on the
    lap is then periodic: the states at its two ends agree, and this is
-   checked (to 1e-6 m/s and 1e-3 m/s^2); a lap where they do not (the
+   checked (to 1e-6 v_max and 1e-3 a_t_max); a lap where they do not (the
    profile never reached a limit in the lead-in) is an error, not a result.
 3. The profile cut at the two crossings of the line, shifted to start at
    t = 0, is the lap.  Its pieces are quintics in time fixed by the knots'
@@ -42,6 +42,7 @@ from ...errors import InfeasibleProfileError, MintrajError
 
 __all__ = ["LapTiming", "flying_lap", "lead_in", "lead_out", "time_lap"]
 
+#: Periodicity tolerances, as fractions of v_max and a_t_max.
 _V_TOL = 1e-6
 _A_TOL = 1e-3
 
@@ -171,7 +172,7 @@ def flying_lap(segments, limits, *, ds: float, polish: bool | None = False):
     traj = _piece(whole, lap_path, s_a, s_b, limits)
     dv = abs(float(traj.v[-1]) - float(traj.v[0]))
     da = abs(float(traj.a_t[-1]) - float(traj.a_t[0]))
-    if dv > _V_TOL or da > _A_TOL:
+    if dv > _V_TOL * limits.v_max or da > _A_TOL * limits.a_t_max:
         raise InfeasibleProfileError(
             f"the flying lap's line state is not periodic (speed {float(traj.v[0]):.6g} -> "
             f"{float(traj.v[-1]):.6g} m/s, acceleration {float(traj.a_t[0]):.6g} -> "
