@@ -407,11 +407,16 @@ def corridor_slacks(seg: Segmentation, margin: float, bounds: ChainBounds,
                     steps: Steps) -> CorridorSlacks:
     """The corridor and curvature slacks of a run: points every
     ``steps.slack_spacing`` along the chords, windows padded by three of the
-    widest half-widths (at least 1.5 m), curvature below twice the joints' bound."""
+    widest half-widths (at least 1.5 m), curvature below twice the joints'
+    bound, and a safety of the sag of such a curve between two points (5 mm
+    at least, as at the paper's scale)."""
     tr = seg.track
     pad = max(1.5, 3.0 * float(max(tr.w_right.max(), tr.w_left.max())))
+    kappa = 2.0 * bounds.kappa_max
+    # the sag of the sharpest allowed curve between two slack points, at least 5 mm
+    safety = max(0.005, kappa * steps.slack_spacing ** 2 / 8.0)
     return CorridorSlacks(seg, margin, spacing=steps.slack_spacing, pad=pad,
-                          kappa_max=2.0 * bounds.kappa_max)
+                          safety=safety, kappa_max=kappa)
 
 
 def dense_clearance(slacks: CorridorSlacks, segments, spacing: float) -> float:
