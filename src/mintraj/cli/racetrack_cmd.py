@@ -28,12 +28,20 @@ from . import main
 @click.option("--continuation/--no-continuation", default=True, show_default=True,
               help="Run N_seg = 1 .. n-seg in turn, each started from the previous result "
                    "(as --table does), instead of one run from the heuristic guess.")
+@click.option("--start", type=click.Choice(["flying", "standing"]), default=None,
+              help="flying: the path is C2 across the start line and the lap is timed with "
+                   "the same free state at both ends (closed tracks; their default); "
+                   "standing: from rest (open tracks' default).")
+@click.option("--refine", is_flag=True,
+              help="After the paper's receding horizon, cut every segment in two and "
+                   "optimise all segments together for the lap time (summary.json's "
+                   "total_time_s is the refined lap; refine.paper_total_time_s the paper's).")
 @click.option("--keep-infeasible", is_flag=True,
               help="Write the outputs even if a run leaves the corridor or breaks a limit "
                    "(marked by INFEASIBLE.txt; exit status 1 all the same).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
-              keep_infeasible, quiet):
+              start, refine, keep_infeasible, quiet):
     """Optimise a minimum-time path through a racetrack corridor (paper section 6.1).
 
     A run whose path leaves the corridor (or comes closer to an edge than
@@ -45,11 +53,11 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, co
 
     with CompileNotice(quiet):
         _racetrack(track_file, n_seg, int(n_free), limits_file, margin, out_dir, table,
-                   continuation, keep_infeasible, quiet)
+                   continuation, start, refine, keep_infeasible, quiet)
 
 
 def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, continuation,
-               keep_infeasible, quiet):
+               start, refine, keep_infeasible, quiet):
     from ..feasibility import racetrack_violation, require, write_infeasible_marker
     from ..io import check_output_dir, make_output_dir
     from ..limits import Limits
@@ -64,6 +72,8 @@ def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, c
     # every input first: a bad value must neither cost the run nor leave a folder
     if not (math.isfinite(margin) and margin >= 0.0):
         raise MintrajError(f"--margin must be finite and >= 0, got {margin!r} m")
+    if table and refine:
+        raise MintrajError("--refine applies to a single run, not to --table")
     check_output_dir(out_dir)
     limits = Limits.from_toml(limits_file) if limits_file else PAPER_LIMITS
     track = load_track(track_file)
@@ -81,17 +91,29 @@ def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, c
                   desc=f"racetrack {track.name}") as bar:
         if table:
             results = run_table(track, limits, margin=margin, segmentation=segmentation,
-                                progress=bar.step)
+                                progress=bar.step, start=start)
         elif continuation:
             results = [run_continued(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                                     segmentation=segmentation, progress=bar.step)]
+                                     segmentation=segmentation, progress=bar.step,
+                                     start=start)]
         else:
             results = [run_racetrack(
                 track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
-                segmentation=segmentation,
+                segmentation=segmentation, start=start,
                 progress=lambda done, total, best: bar.step(
                     f"N_seg={n_seg} N_free={n_free}: segment {done}/{total}"),
             )]
+    paper = results[0]
+    if refine:
+        from ..scenarios.racetrack.refined import refine_racetrack
+
+        # the refinement starts from a valid lap only
+        problem = racetrack_violation(paper)
+        if problem is not None:
+            require(problem + "; the paper-mode lap the refinement would start from is invalid")
+        with Progress(quiet, total=None, unit="iteration",
+                      desc=f"refine {track.name}") as refine_bar:
+            results = [refine_racetrack(paper, progress=refine_bar.step)]
 
     problems = [p for p in map(racetrack_violation, results) if p is not None]
     problem = None
@@ -116,6 +138,13 @@ def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, c
         click.echo(f"track {track.name}: {len(res.segment_times_s)} segments, N_seg={n_seg}, "
                    f"N_free={n_free}")
         click.echo(f"segment times [s]: {times}")
+        fp = res.extra["final_profile"]
+        line = f", {fp['line_speed_m_s']:.3f} m/s at the line" if fp["start"] == "flying" else ""
+        click.echo(f"{fp['start']} lap{line}")
+        if refine:
+            click.echo(f"paper mode {paper.total_time_s:.3f} s ({paper.runtime_s:.1f} s), "
+                       f"refined {res.total_time_s:.3f} s ({len(res.path.segments)} segments, "
+                       f"{res.extra['refine']['refine_runtime_s']:.1f} s)")
         click.echo(f"total time {res.total_time_s:.3f} s, min clearance "
                    f"{res.min_clearance:.3f} m, runtime {res.runtime_s:.1f} s")
         click.echo(f"wrote {out_dir}/")
