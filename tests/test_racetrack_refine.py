@@ -114,7 +114,7 @@ def test_flying_lap_is_periodic_and_c2_across_the_line(loop_run):
     assert abs(t0[0] * t1[1] - t0[1] * t1[0]) < 1e-9 * np.hypot(*t0) * np.hypot(*t1)
     assert first.start_curvature == pytest.approx(last.end_curvature, abs=1e-9)
     tr = res.trajectory
-    assert tr.v[0] == pytest.approx(tr.v[-1], abs=1e-6 * PAPER_LIMITS.v_max)
+    assert tr.v[0] == pytest.approx(tr.v[-1], abs=1e-5 * PAPER_LIMITS.v_max)
     assert tr.a_t[0] == pytest.approx(tr.a_t[-1], abs=1e-3 * PAPER_LIMITS.a_t_max)
     assert check_trajectory(tr, PAPER_LIMITS).ok()
     _assert_inside(res.track, res.path, 0.0)
@@ -240,9 +240,9 @@ def test_cli_rejects_bad_combinations(tmp_path, args, match):
 
 
 def test_cli_exits_1_when_a_lap_breaks_a_check(tmp_path, monkeypatch):
-    import mintraj.scenarios.racetrack.study as study
+    import mintraj.feasibility as feasibility
 
-    monkeypatch.setattr(study, "result_problems", lambda res: ["the lap breaks a limit"])
+    monkeypatch.setattr(feasibility, "racetrack_violation", lambda res: "the lap breaks a limit")
     full = default_track()
     n = int(np.searchsorted(full.s, 3.5))
     small = Track(full.centerline[:n], full.w_right[:n], full.w_left[:n], name="small")

@@ -87,20 +87,22 @@ def limit_violation(check, what: str = "the trajectory", traj=None) -> str | Non
 def racetrack_violation(result) -> str | None:
     """What is wrong with a racetrack run (a RacetrackResult), or None.
 
-    The final path must keep `result.margin` from both edges (checked every
-    1 cm along it, as the study's ``min_clearance``) and its trajectory must
-    pass the limit check.
+    The final path must keep `result.margin` from both edges (the study's
+    dense check, ``min_clearance``) and its trajectory must pass the limit
+    check.
     """
     what = f"the N_seg={result.n_seg}, N_free={result.n_free} run on track {result.track.name!r}"
     if not result.min_clearance >= result.margin - 1e-9:
-        sp = result.path.sample(0.01)
-        clearance = result.track.clearance(sp.points)
-        k = int(np.argmin(clearance))
+        # the study's dense check gives the clearance; the place is where the
+        # path, sampled as densely, is closest to an edge
+        sp = result.path.sample(0.004)
+        k = int(np.argmin(result.track.clearance(sp.points)))
         segment = int(np.searchsorted(np.asarray(result.path.joint_s), sp.s[k], side="right"))
         segment = min(max(segment, 1), len(result.path.segments))
-        gap = result.margin - float(clearance[k])
-        side = "leaves the corridor" if clearance[k] < 0 else "comes too close to the edge"
-        return (f"{what} {side}: clearance {clearance[k]:.4f} m against the margin "
+        clearance = float(result.min_clearance)
+        gap = result.margin - clearance
+        side = "leaves the corridor" if clearance < 0 else "comes too close to the edge"
+        return (f"{what} {side}: clearance {clearance:.4f} m against the margin "
                 f"{result.margin:g} m ({gap * 1e3:.2f} mm short) at x = {sp.x[k]:.3f} m, "
                 f"y = {sp.y[k]:.3f} m (s = {sp.s[k]:.3f} m, segment {segment})")
     return limit_violation(result.check, what, result.trajectory)

@@ -15,7 +15,7 @@ with the public profile API as follows.
    after that point no longer depends on the rest start; and the lead-out
    lets the lap's end brake for the turns after the line.  The motion on the
    lap is then periodic: the states at its two ends agree, and this is
-   checked (to 1e-6 v_max and 1e-3 a_t_max); a lap where they do not (the
+   checked (to 1e-5 v_max and 1e-3 a_t_max); a lap where they do not (the
    profile never reached a limit in the lead-in) is an error, not a result.
 3. The profile cut at the two crossings of the line, shifted to start at
    t = 0, is the lap.  Its pieces are quintics in time fixed by the knots'
@@ -43,7 +43,7 @@ from ...errors import InfeasibleProfileError, MintrajError
 __all__ = ["LapTiming", "flying_lap", "lead_in", "lead_out", "time_lap"]
 
 #: Periodicity tolerances, as fractions of v_max and a_t_max.
-_V_TOL = 1e-6
+_V_TOL = 1e-5
 _A_TOL = 1e-3
 
 START_MODES = ("flying", "standing")

@@ -89,7 +89,6 @@ from .track import Track
 
 __all__ = [
     "PAPER_LIMITS",
-    "result_problems",
     "RacetrackResult",
     "run_racetrack",
     "run_table",
@@ -187,19 +186,6 @@ class RacetrackResult:
             "mode": "refined" if "refine" in self.extra else "paper",
             **({"refine": self.extra["refine"]} if "refine" in self.extra else {}),
         }
-
-
-def result_problems(result: RacetrackResult) -> list[str]:
-    """Why a result is not a valid lap (empty when it is): it breaks a limit
-    (:func:`mintraj.check_trajectory`) or leaves the corridor less the margin
-    (the dense check, every 4 mm or finer)."""
-    out = []
-    if not result.check.ok():
-        out.append(f"the lap on track {result.track.name!r} breaks a limit: {result.check}")
-    if not result.inside:
-        out.append(f"the lap on track {result.track.name!r} comes within "
-                   f"{result.min_clearance:.4g} m of an edge (margin {result.margin:g} m)")
-    return out
 
 
 def _attr(report, key: str):
