@@ -2,4 +2,6 @@
 
 from .cli import main
 
-main()
+# Guarded: Dask's worker processes start by importing the parent's main module.
+if __name__ == "__main__":
+    main()

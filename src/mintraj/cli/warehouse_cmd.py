@@ -7,7 +7,7 @@ import click
 from . import main
 
 
-@main.command("warehouse")
+@main.group("warehouse", invoke_without_command=True)
 @click.option("--layout", "layout_file", type=click.Path(dir_okay=False), default=None,
               help="Layout TOML file (default: the embedded figure-12-like layout).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="warehouse-out",
@@ -19,9 +19,15 @@ from . import main
 @click.option("--free-joint-curvature", is_flag=True,
               help="Optimise the joint curvature as a fourth parameter (default: arc rule).")
 @click.option("--quiet", is_flag=True, help="No progress messages on stderr.")
-def warehouse(layout_file: str | None, out_dir: str, max_evaluations: int, grid: int,
+@click.pass_context
+def warehouse(ctx: click.Context, layout_file: str | None, out_dir: str, max_evaluations: int, grid: int,
               free_joint_curvature: bool, quiet: bool) -> None:
-    """Optimise the turns F and N and write Table 3 with its trajectories and figures."""
+    """Optimise the turns F and N and write Table 3 with its trajectories and figures.
+
+    With a subcommand (`mintraj warehouse matrix ...`) only that runs.
+    """
+    if ctx.invoked_subcommand is not None:
+        return
     from ..io import make_output_dir
     from ..scenarios.warehouse import (
         default_layout, load_layout, run_study, table3_markdown, write_study_outputs,
