@@ -314,8 +314,10 @@ def _room(graph: LaneGraph, node: int, h: int) -> float:
 
 
 def _add_turns(graph: LaneGraph) -> None:
+    import networkx as nx
+
     plan = graph.plan
-    geo_index: dict[tuple, int] = {}
+    rooms: dict[tuple[int, int, int], float] = {}
     for j in graph.junctions:
         for h_in in range(4):
             back = graph.arms.get((j.index, (h_in + 2) % 4))
@@ -323,22 +325,36 @@ def _add_turns(graph: LaneGraph) -> None:
                 continue
             for h_out in ((h_in + 1) % 4, (h_in + 3) % 4):
                 arm = graph.arms.get((j.index, h_out))
-                if arm is None or not arm.drivable:
-                    continue
-                room = min(_room(graph, j.index, (h_in + 2) % 4), _room(graph, j.index, h_out))
-                if room < MIN_TURN_ROOM:
-                    near = graph.nodes[back.to] if back.length <= arm.length else graph.nodes[arm.to]
-                    raise LayoutError(
-                        f"no turn fits at junction {j.name} ({j.x}, {j.y}): {near.kind} {near.name!r} "
-                        f"at ({near.x}, {near.y}) leaves only {room:.3f} m of straight lane before it"
-                    )
-                site = TurnSite(j.index, h_in, h_out, -1)
-                geo = _geometry(plan, np.array([j.x, j.y]), site.frame(), room)
-                key = (geo.room, geo.margin, geo.obstacles)
-                gi = geo_index.setdefault(key, len(graph.geometries))
-                if gi == len(graph.geometries):
-                    graph.geometries.append(geo)
-                graph.turns[(j.index, h_in, h_out)] = TurnSite(j.index, h_in, h_out, gi)
+                if arm is not None and arm.drivable:
+                    rooms[(j.index, h_in, h_out)] = min(_room(graph, j.index, (h_in + 2) % 4),
+                                                        _room(graph, j.index, h_out))
+    # Only turns on some station-to-station route matter: a turn into a dead
+    # end without a station (the AGV never turns round) or out of one is dropped.
+    g = graph.routing_graph({k: (1.0, 0.0) for k in rooms})
+    names = list(graph.station_node)
+    ahead = set().union(*(nx.descendants(g, ("src", n)) for n in names))
+    behind = set().union(*(nx.ancestors(g, ("dst", n)) for n in names))
+    useful = ahead & behind
+    geo_index: dict[tuple, int] = {}
+    for (j, h_in, h_out), room in sorted(rooms.items()):
+        arm = graph.arms[(j, h_out)]
+        if ("n", j, h_in) not in useful or ("n", arm.to, h_out) not in useful:
+            continue
+        node = graph.nodes[j]
+        if room < MIN_TURN_ROOM:
+            back = graph.arms[(j, (h_in + 2) % 4)]
+            near = graph.nodes[back.to] if back.length <= arm.length else graph.nodes[arm.to]
+            raise LayoutError(
+                f"no turn fits at junction {node.name} ({node.x}, {node.y}): {near.kind} {near.name!r} "
+                f"at ({near.x}, {near.y}) leaves only {room:.3f} m of straight lane before it"
+            )
+        frame = TurnSite(j, h_in, h_out, -1).frame()
+        geo = _geometry(plan, np.array([node.x, node.y]), frame, room)
+        key = (geo.room, geo.margin, geo.obstacles)
+        gi = geo_index.setdefault(key, len(graph.geometries))
+        if gi == len(graph.geometries):
+            graph.geometries.append(geo)
+        graph.turns[(j, h_in, h_out)] = TurnSite(j, h_in, h_out, gi)
 
 
 def _geometry(plan: FloorPlan, junction: np.ndarray, frame: np.ndarray, room: float) -> TurnGeometry:
