@@ -222,3 +222,16 @@ def test_default_floor_full_matrix(tmp_path):
     t = {(r.origin, r.destination, r.load): r.time_s for r in res.legs}
     assert all(t[(a, b, "loaded")] > t[(a, b, "unloaded")] for (a, b, ld) in t if ld == "loaded")
     assert np.isfinite([r.time_s for r in res.legs]).all()
+
+
+def test_exact_line_to_rack_distance_against_dense_sampling():
+    rng = np.random.default_rng(15)
+    for _ in range(400):
+        r = np.sort(rng.uniform(-2, 2, (2, 2)), axis=0).T.ravel()[[0, 2, 1, 3]]  # x0 y0 x1 y1
+        ends = rng.uniform(-4, 4, (2, 2))
+        t = np.linspace(0.0, 1.0, 20001)[:, None]
+        pts = ends[0] + t * (ends[1] - ends[0])
+        dense = M.obstacle_clearance(r[None, :], pts).min()
+        exact = M._segment_rect_distance(ends, r)
+        assert exact <= dense + 1e-12
+        assert exact == pytest.approx(dense, abs=1e-3)

@@ -1,5 +1,7 @@
 """The warehouse scenario of the paper's section 6.2: an AGV between storage
-racks with load-dependent limits (Table 2), optimal turns F and N, Table 3."""
+racks with load-dependent limits (Table 2), optimal turns F and N, Table 3;
+and, at fleet scale, the travel-time matrix of a whole floor
+(:mod:`.floor`, :mod:`.lanegraph`, :mod:`.corner`, :mod:`.matrix`)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,9 @@ from .layout import (
     layout_from_mapping,
     load_layout,
 )
+from .floor import FloorPlan, default_floor, floor_from_mapping, floor_from_movingai, load_floor
+from .matrix import LegResult, LegVerificationError, MatrixOptions, MatrixResult, compute_matrix
+from .matrix_report import write_matrix_outputs
 from .report import layout_json, write_study_outputs
 from .study import (
     CASES,
@@ -27,6 +32,17 @@ from .turns import TurnShape, leg_clearance, leg_path, turn_curves
 
 __all__ = [
     "CASES",
+    "FloorPlan",
+    "LegResult",
+    "LegVerificationError",
+    "MatrixOptions",
+    "MatrixResult",
+    "compute_matrix",
+    "default_floor",
+    "floor_from_mapping",
+    "floor_from_movingai",
+    "load_floor",
+    "write_matrix_outputs",
     "LOADED_LIMITS",
     "UNLOADED_LIMITS",
     "Layout",

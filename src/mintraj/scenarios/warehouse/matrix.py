@@ -97,7 +97,8 @@ class MatrixOptions:
     check_dt : float
         Time step of the finite-difference check, s.
     clearance_ds : float
-        Arc-length step of the clearance check, m.
+        Arc-length step of the clearance check on curves, m (the distance
+        of a straight line to a rack is exact).
     grid, max_evaluations, turn_ds
         The turn optimisation (:func:`~.corner.optimise_corner`).
     chunk : int or None
@@ -357,27 +358,76 @@ def _piece_values(traj, path, lim: Limits) -> tuple[float, float, float]:
 
 
 def _clearance(floor: FloorPlan, path, ds: float) -> tuple[float, np.ndarray]:
-    """Least distance of the path, sampled every `ds` m, to a rack or wall, m, and where.
+    """Least distance of the path to a rack or wall, m, and where.
 
-    Each segment is measured against the obstacles near its own samples
-    (within CLEARANCE_WINDOW of their bounding box); the value is therefore
-    capped at CLEARANCE_WINDOW, which is well above any margin.
+    Curves are sampled every `ds` m of arc length; a straight line's
+    distance to a rectangle is computed exactly (it is that of its nearest
+    point).  Each segment is measured against the obstacles within
+    CLEARANCE_WINDOW of its bounding box, so the value is capped there.
     """
-    sp = path.sample(ds)
-    pts = sp.points
+    from ...geometry import Line
+
     obs = floor.obstacles
-    joints = list(sp.joint_indices)
-    best, where = CLEARANCE_WINDOW, pts[0]
-    for j0, j1 in zip(joints, joints[1:]):
-        seg = pts[j0 : j1 + 1]
-        lo, hi = seg.min(axis=0) - CLEARANCE_WINDOW, seg.max(axis=0) + CLEARANCE_WINDOW
+    best, where = CLEARANCE_WINDOW, np.asarray(path.evaluate(np.array([0.0]))[:2]).ravel()
+    for seg in path.segments:
+        if isinstance(seg, Line):
+            pts = np.array([seg.start_point, seg.end_point], dtype=float)
+        else:
+            n = max(2, int(math.ceil(seg.length / ds)) + 1)
+            pts = np.column_stack(seg.evaluate(np.linspace(0.0, seg.length, n))[:2])
+        lo, hi = pts.min(axis=0) - CLEARANCE_WINDOW, pts.max(axis=0) + CLEARANCE_WINDOW
         near = obs[(obs[:, 2] >= lo[0]) & (obs[:, 0] <= hi[0]) & (obs[:, 3] >= lo[1]) & (obs[:, 1] <= hi[1])]
-        if len(near):
-            d = obstacle_clearance(near, seg)
+        if not len(near):
+            continue
+        if isinstance(seg, Line):
+            d = np.array([_segment_rect_distance(pts, r) for r in near])
             k = int(np.argmin(d))
             if d[k] < best:
-                best, where = float(d[k]), seg[k]
+                best, where = float(d[k]), _nearest_on_segment(pts, near[k])
+        else:
+            d = obstacle_clearance(near, pts)
+            k = int(np.argmin(d))
+            if d[k] < best:
+                best, where = float(d[k]), pts[k]
     return best, where
+
+
+def _segment_rect_distance(ends: np.ndarray, r: np.ndarray) -> float:
+    """Exact distance between a straight segment and an axis-aligned rectangle, m."""
+    p, q = ends
+    if _segment_hits_rect(p, q, r):
+        return 0.0
+    # otherwise the nearest pair has an end of the segment or a rectangle corner in it
+    d = float(obstacle_clearance(r[None, :], ends).min())
+    corners = np.array([[r[0], r[1]], [r[2], r[1]], [r[0], r[3]], [r[2], r[3]]])
+    u = q - p
+    L2 = float(u @ u)
+    t = np.clip(((corners - p) @ u) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(4)
+    foot = p + t[:, None] * u
+    return min(d, float(np.min(np.hypot(*(corners - foot).T))))
+
+
+def _segment_hits_rect(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> bool:
+    # Liang-Barsky clipping of the segment against the rectangle
+    t0, t1 = 0.0, 1.0
+    d = q - p
+    for dp, lo, hi, p0 in ((d[0], r[0], r[2], p[0]), (d[1], r[1], r[3], p[1])):
+        if dp == 0.0:
+            if p0 < lo or p0 > hi:
+                return False
+            continue
+        a, b = (lo - p0) / dp, (hi - p0) / dp
+        a, b = min(a, b), max(a, b)
+        t0, t1 = max(t0, a), min(t1, b)
+        if t0 > t1:
+            return False
+    return True
+
+
+def _nearest_on_segment(ends: np.ndarray, r: np.ndarray) -> np.ndarray:
+    n = 2001
+    pts = ends[0] + np.linspace(0.0, 1.0, n)[:, None] * (ends[1] - ends[0])
+    return pts[int(np.argmin(obstacle_clearance(r[None, :], pts)))]
 
 
 def _verify(plan: _Plan, origin: str, dest: str, load: str, path, traj) -> tuple[float, ...]:
