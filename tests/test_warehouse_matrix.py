@@ -18,6 +18,7 @@ import pyarrow.parquet as pq
 import pytest
 import ruckig
 from click.testing import CliRunner
+from dask.distributed import LocalCluster
 
 from mintraj import Line, Path as MPath, min_time_profile
 from mintraj.cli import main
@@ -41,7 +42,10 @@ def runs(tiny):
     one = M.compute_matrix(tiny, options=OPTS, scheduler="distributed", workers=1)
     two = M.compute_matrix(tiny, options=dataclasses.replace(OPTS, chunk=1), scheduler="distributed",
                            workers=2)
-    return threads, one, two
+    # a cluster the user already runs (--scheduler ADDRESS)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        external = M.compute_matrix(tiny, options=OPTS, address=cluster.scheduler_address)
+    return threads, one, two, external
 
 
 def _turn_values(result):
@@ -49,11 +53,12 @@ def _turn_values(result):
 
 
 def test_matrix_is_the_same_to_the_bit_on_1_and_2_workers_and_both_schedulers(runs):
-    threads, one, two = runs
+    threads, one, two, external = runs
     assert len(threads.legs) == 2 * 4 * 3
-    assert threads.legs == one.legs == two.legs          # dataclass equality: floats compared exactly
-    assert _turn_values(threads) == _turn_values(one) == _turn_values(two)
-    assert (one.workers, two.workers) == (1, 2)
+    assert threads.legs == one.legs == two.legs == external.legs   # floats compared exactly
+    assert _turn_values(threads) == _turn_values(one) == _turn_values(two) == _turn_values(external)
+    assert (one.workers, two.workers, external.workers) == (1, 2, 1)
+    assert "scheduler tcp://" in external.scheduler
 
 
 def test_every_leg_is_verified_within_the_limits(runs, tiny):
@@ -152,8 +157,10 @@ def test_bad_arguments():
 def test_cli_writes_the_matrix(tmp_path):
     out = tmp_path / "m"
     res = CliRunner().invoke(main, ["warehouse", "matrix", "--layout", str(DATA / "tiny.toml"),
-                                    "--loads", "loaded", "--workers", "1", "--out", str(out), "--quiet"])
+                                    "--loads", "loaded", "--workers", "1", "--out", str(out)])
     assert res.exit_code == 0, res.output
+    assert "% Completed" in res.stderr                    # Dask's progress bar, on stderr
+    assert "% Completed" not in res.stdout
     for name in ("matrix.parquet", "matrix.csv", "turns.json", "summary.json", "heatmap.png", "floorplan.png"):
         assert (out / name).stat().st_size > 0, name
     table = pq.read_table(out / "matrix.parquet").to_pylist()
@@ -170,7 +177,7 @@ def test_cli_writes_the_matrix(tmp_path):
     turns = json.loads((out / "turns.json").read_text())
     assert turns["distinct_geometries"] == summary["distinct_turn_geometries"]
     assert sum(len(g["sites"]) for g in turns["geometries"]) == turns["turn_sites"]
-    assert "checked 12 legs" in res.output
+    assert "checked 12 legs" in res.stdout
 
 
 def test_cli_without_dask_says_how_to_install_it(tmp_path, monkeypatch):

@@ -217,7 +217,7 @@ class MatrixResult:
                 "min_time_s": min(r.time_s for r in ls),
             }
         won = [r for r in legs if r.route_rank > 1]
-        best_gain = max(legs, key=lambda r: (r.gain_s, -legs.index(r)))
+        best_gain = legs[max(range(len(legs)), key=lambda i: (legs[i].gain_s, -i))]
         n_workers = max(self.workers, 1)
         matrix_s = self.seconds.get("matrix", float("nan"))
         return {
