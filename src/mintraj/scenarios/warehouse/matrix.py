@@ -569,6 +569,27 @@ class _Runner:
             self.cluster.close()
 
 
+def _warm_up(floor: FloorPlan, graph: LaneGraph, options: MatrixOptions) -> None:
+    """Compile (or load from numba's cache) every kernel a leg uses, once, here.
+
+    Worker processes that start together on a cold cache would each compile
+    the same kernels side by side; compiled here first, they load them from
+    the cache beside the package instead.
+    """
+    from ...geometry import Line, Path
+    from ...profile import min_time_profile
+    from ...verify import check_trajectory
+    from .corner import corner_curves
+
+    c1, c2, _ = corner_curves(1.0, 0.4, 0.2, 0.2)
+    path = Path([Line((-2.0, 0.0), (-1.0, 0.0)), c1, c2, Line((0.0, 1.0), (0.0, 2.0))])
+    lim = floor.loaded
+    traj = min_time_profile(path, lim, polish=options.polish)
+    min_time_profile(path, lim, ds=options.turn_ds, polish=False)
+    check_trajectory(traj, lim, dt=options.check_dt)
+    _piece_values(traj, path, lim)
+
+
 def _chunks(items: list, size: int) -> list[list]:
     return [items[i : i + size] for i in range(0, len(items), size)]
 
@@ -630,6 +651,8 @@ def compute_matrix(
     say(f"{floor.name}: {len(floor.stations)} stations, {len(graph.junctions)} junctions, "
         f"{len(graph.turns)} turn sites of {len(graph.geometries)} distinct geometries, "
         f"{len(legs)} legs")
+    if address is None and scheduler == "distributed":
+        _warm_up(floor, graph, options)
     runner = _Runner(scheduler, workers, address, progress)
     try:
         seconds = {"setup": time.perf_counter() - t_start}
