@@ -56,6 +56,7 @@ def test_rack_block_expands_to_a_grid():
         (lambda d: d["station"][0].update({"kind": "depot"}), "kind must be one of"),
         (lambda d: d["lane"].append({"name": "dup", "from": [0.0, 6.75], "to": [5.0, 6.75]}), "overlap on the same line"),
         (lambda d: d["rack"].append({"name": "out", "rect": [12.0, 8.0, 14.0, 9.5]}), "outside the floor"),
+        (lambda d: d["station"].append({"name": "close", "at": [-1.5, 2.28]}), "no turn fits at junction J1"),
     ],
 )
 def test_bad_layouts_get_one_clear_sentence(change, message):
