@@ -90,7 +90,8 @@ def main() -> None:
               f"{s['routes']['legs_won_by_a_longer_route']} legs (at most {s['routes']['largest_gain_s']:.3f} s)")
         work = s["work_s"]
         print(f"  per route: profile {1e3 * work['profile'] / work['routes']:.1f} ms; per leg: routing "
-              f"{1e3 * work['routing'] / n:.1f} ms, checks {1e3 * work['check'] / n:.1f} ms")
+              f"{1e3 * work['routing'] / n:.1f} ms, checks {1e3 * work['check'] / n:.1f} ms; scheduling "
+              f"and idle {100 * s['overhead_share']:.1f} % of the workers' time")
         print("  " + res.check_line())
     ws = sorted(runs)
     ref = runs[ws[0]][0].legs

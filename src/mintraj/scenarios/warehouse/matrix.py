@@ -256,6 +256,10 @@ class MatrixResult:
             "workers": self.workers,
             "scheduler": self.scheduler,
             "legs_per_second_per_worker": len(legs) / (matrix_s * n_workers) if matrix_s > 0 else None,
+            # the share of the workers' time of the matrix stage spent outside the legs' own
+            # work: scheduling, transfers, idle workers at the end
+            "overhead_share": (1.0 - sum(self.work.get(k, 0.0) for k in ("routing", "profile", "check"))
+                               / (matrix_s * n_workers)) if matrix_s > 0 else None,
             "profile_ms_per_route": 1e3 * self.work.get("profile", 0.0) / max(1, self.work.get("routes", 0)),
             "options": asdict(self.options),
         }
