@@ -573,7 +573,7 @@ class _Runner:
             self.cluster.close()
 
 
-def _warm_up(floor: FloorPlan, graph: LaneGraph, options: MatrixOptions) -> None:
+def _warm_up(floor: FloorPlan, options: MatrixOptions) -> None:
     """Compile (or load from numba's cache) every kernel a leg uses, once, here.
 
     Worker processes that start together on a cold cache would each compile
@@ -656,7 +656,7 @@ def compute_matrix(
         f"{len(graph.turns)} turn sites of {len(graph.geometries)} distinct geometries, "
         f"{len(legs)} legs")
     if address is None and scheduler == "distributed":
-        _warm_up(floor, graph, options)
+        _warm_up(floor, options)
     runner = _Runner(scheduler, workers, address, progress)
     try:
         seconds = {"setup": time.perf_counter() - t_start}

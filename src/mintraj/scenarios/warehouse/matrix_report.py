@@ -21,7 +21,6 @@ import os
 from os import PathLike
 
 from ...io import atomic_write, make_output_dir
-from .lanegraph import HEADINGS
 from .matrix import MatrixResult
 
 __all__ = ["MATRIX_COLUMNS", "matrix_rows", "turns_json", "write_matrix_outputs"]
