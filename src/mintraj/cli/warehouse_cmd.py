@@ -7,7 +7,7 @@ import click
 from . import main
 
 
-@main.command("warehouse")
+@main.group("warehouse", invoke_without_command=True)
 @click.option("--layout", "layout_file", type=click.Path(dir_okay=False), default=None,
               help="Layout TOML file (default: the embedded figure-12-like layout).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="warehouse-out",
@@ -23,16 +23,21 @@ from . import main
               help="Write the outputs even if a leg breaks its limits (marked by INFEASIBLE.txt; "
                    "exit status 1 all the same).")
 @click.option("--quiet", is_flag=True, help="No progress display on stderr.")
-def warehouse(layout_file: str | None, out_dir: str, max_evaluations: int, grid: int,
-              free_joint_curvature: bool, keep_infeasible: bool, quiet: bool) -> None:
+@click.pass_context
+def warehouse(ctx: click.Context, layout_file: str | None, out_dir: str, max_evaluations: int,
+              grid: int, free_joint_curvature: bool, keep_infeasible: bool,
+              quiet: bool) -> None:
     """Optimise the turns F and N and write Table 3 with its trajectories and figures.
 
     Path F is the turn optimised for the loaded AGV (F: full), path N the one
     for the unloaded AGV (N: none); in Table 3, N_F reads "path N driven
     loaded".  Every leg is checked against its load's limits at 1 ms; a leg
     that breaks them is an error (exit status 1, nothing written unless
-    --keep-infeasible).
+    --keep-infeasible).  With a subcommand (`mintraj warehouse matrix ...`)
+    only that runs.
     """
+    if ctx.invoked_subcommand is not None:
+        return
     from ._progress import CompileNotice
 
     with CompileNotice(quiet):
