@@ -80,6 +80,21 @@ class SampledPath:
     added_samples: int = 0
     sampling: dict | None = None
 
+    def follows_curve(self, kappa_tol: float, dkappa_tol: float) -> bool:
+        """Whether the Hermite curvature of these samples meets the curve's
+        at every curve interval's midpoint within `kappa_tol` (1/m) and
+        `dkappa_tol` (1/m^2), as :meth:`Path.sample` refines to."""
+        for q, seg in enumerate(self.path.segments):
+            if isinstance(seg, Line):
+                continue
+            a, b = int(self.joint_indices[q]), int(self.joint_indices[q + 1])
+            local = self.s[a:b + 1] - self.path.joint_s[q]
+            k, dk = seg.evaluate(local)[3:5]
+            bad, _ = _hermite_misses(seg, local, k, dk, kappa_tol, dkappa_tol)
+            if bad.any():
+                return False
+        return True
+
     @property
     def points(self) -> np.ndarray:
         """Positions as an (N, 2) array, m."""

@@ -17,10 +17,10 @@ steps:
   integrated exactly, so continuity is three polynomial equations per piece;
 * the speed, acceleration-ellipse and jerk-ellipse limits imposed at nine
   points of every piece (every eighth of it), with the same Hermite
-  curvature between samples as the exact verification of
-  :mod:`mintraj.profile._check`; the output splits every piece in two, so
-  that the verification's five points per half are these nine and a
-  feasible result passes it.  Each piece covers a bounded arc length, and at
+  curvature between samples as the proof of :mod:`mintraj.profile._bound`,
+  which then bounds the result over every piece (the output splits every
+  piece in two; a result the proof rejects is not kept).  Each piece covers
+  a bounded arc length, and at
   a joint where dkappa/ds jumps a knot is pinned and the jerk is imposed
   with the curvature on both sides;
 * a primal-dual interior-point method in the manner of IPOPT: slacks with a

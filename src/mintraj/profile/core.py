@@ -33,6 +33,7 @@ same exact verification and is faster.
 from __future__ import annotations
 
 import math
+import weakref
 from typing import Any
 
 import numpy as np
@@ -101,15 +102,29 @@ def curvature_tolerance(lim: Limits) -> tuple[float, float]:
     return k_tol, e * lim.j_r_max / lim.v_max ** 3
 
 
+# SampledPaths checked to follow their curve, with the tolerance they were
+# checked to: the same samples timed again (a benchmark, an optimiser that
+# keeps its samples) are not checked again.
+_FOLLOWING: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 def _close_enough(sampled, refine: bool, curvature_tol: tuple[float, float]):
-    """A SampledPath of mintraj's, resampled (same steps) with the refinement
-    the limits need if it was made without it; samples from elsewhere (no
-    record of their sampling) are taken as they are."""
+    """A SampledPath of mintraj's whose Hermite curvature follows the curve
+    within `curvature_tol` (as recorded by its sampling, or checked at the
+    interval midpoints), else resampled at the same steps with that
+    refinement; samples from elsewhere (no record of their sampling) are
+    taken as they are."""
     how = getattr(sampled, "sampling", None)
     if not refine or how is None:
         return sampled
     if (how["refine"] and how["kappa_tol"] <= curvature_tol[0]
             and how["dkappa_tol"] <= curvature_tol[1]):
+        return sampled
+    known = _FOLLOWING.get(sampled)
+    if known is not None and known[0] <= curvature_tol[0] and known[1] <= curvature_tol[1]:
+        return sampled
+    if sampled.follows_curve(*curvature_tol):
+        _FOLLOWING[sampled] = curvature_tol
         return sampled
     return sampled.path.sample(how["ds"], line_ds=how["line_ds"], refine=True,
                                kappa_tol=min(how["kappa_tol"], curvature_tol[0]),
