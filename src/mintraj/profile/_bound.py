@@ -125,7 +125,7 @@ def _state(s0, v0, a0, u, tau):
 @njit(cache=True, error_model="numpy")
 def _values(x, c0, c1, c2, c3, hs, v, a, u, lim):
     """Acceleration- and jerk-ellipse values at one instant."""
-    v_max, a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3], lim[4]
+    a_t, a_r, j_r, j_t = lim[1], lim[2], lim[3], lim[4]
     if x < 0.0:
         x = 0.0
     elif x > 1.0:
@@ -145,7 +145,7 @@ def _values(x, c0, c1, c2, c3, hs, v, a, u, lim):
 def _part_bound(S0, hs, c0, c1, c2, c3, s0, v0, a0, u, ta, tb, lim):
     """Upper bounds of (accel ellipse, jerk ellipse) over [ta, tb] of a piece
     inside one sample interval (origin S0, length hs)."""
-    v_max, a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3], lim[4]
+    a_t, a_r, j_r, j_t = lim[1], lim[2], lim[3], lim[4]
     sa, va, aa = _state(s0, v0, a0, u, ta)
     sb, vb, ab = _state(s0, v0, a0, u, tb)
     xa = min(max((sa - S0) / hs, 0.0), 1.0)

@@ -65,6 +65,7 @@ from ...errors import LayoutError, LimitsError
 from ...io import read_toml
 from ...limits import Limits
 from .layout import LOADED_LIMITS, UNLOADED_LIMITS, Rack, Rect
+from .tomlfields import check_keys as _keys, number as _num, table_list as _tables
 
 __all__ = [
     "STATION_KINDS",
@@ -350,15 +351,6 @@ def _validate(plan: FloorPlan) -> None:
 _TOP_KEYS = {"name", "floor", "agv", "rack", "rack_block", "lane", "station", "limits"}
 
 
-def _num(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise LayoutError(f"{what} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise LayoutError(f"{what} must be finite, got {value!r}")
-    return v
-
-
 def _pair(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise LayoutError(f"{what} must be a pair [x, y], got {value!r}")
@@ -372,22 +364,6 @@ def _rect(value: Any, what: str) -> Rect:
     if not (x1 > x0 and y1 > y0):
         raise LayoutError(f"{what} = {value!r} is empty: need x_min < x_max and y_min < y_max")
     return Rect(x0, y0, x1, y1)
-
-
-def _tables(doc: Mapping[str, Any], key: str) -> list[Mapping[str, Any]]:
-    items = doc.get(key, [])
-    if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
-        raise LayoutError(f"[[{key}]] must be an array of tables")
-    return items
-
-
-def _keys(table: Mapping[str, Any], allowed: set[str], required: set[str], what: str) -> None:
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise LayoutError(f"{what}: unknown key(s) {', '.join(unknown)}")
-    missing = sorted(required - set(table))
-    if missing:
-        raise LayoutError(f"{what}: missing key(s) {', '.join(missing)}")
 
 
 def _limits(doc: Mapping[str, Any]) -> tuple[Limits, Limits]:

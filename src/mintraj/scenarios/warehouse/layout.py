@@ -59,6 +59,7 @@ import numpy as np
 from ...errors import LayoutError, LimitsError
 from ...io import read_toml
 from ...limits import Limits
+from .tomlfields import check_keys as _keys, number as _num, table_list as _table_list
 
 __all__ = [
     "LOADED_LIMITS",
@@ -354,15 +355,6 @@ class Layout:
 # --------------------------------------------------------------------------
 
 
-def _num(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise LayoutError(f"{what} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise LayoutError(f"{what} must be finite, got {value!r}")
-    return v
-
-
 def _rect(value: Any, what: str) -> Rect:
     if not isinstance(value, (list, tuple)) or len(value) != 4:
         raise LayoutError(f"{what} must be [x_min, y_min, x_max, y_max], got {value!r}")
@@ -476,22 +468,6 @@ def _validate(lay: Layout) -> None:
 # --------------------------------------------------------------------------
 
 _TOP_KEYS = {"name", "margin", "line_extension", "floor", "rack", "aisle", "station", "study", "limits"}
-
-
-def _table_list(doc: Mapping[str, Any], key: str) -> list[Mapping[str, Any]]:
-    items = doc.get(key, [])
-    if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
-        raise LayoutError(f"[[{key}]] must be an array of tables")
-    return items
-
-
-def _keys(table: Mapping[str, Any], allowed: set[str], required: set[str], what: str) -> None:
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise LayoutError(f"{what}: unknown key(s) {', '.join(unknown)}")
-    missing = sorted(required - set(table))
-    if missing:
-        raise LayoutError(f"{what}: missing key(s) {', '.join(missing)}")
 
 
 def _limits(doc: Mapping[str, Any], which: str, default: Limits) -> Limits:

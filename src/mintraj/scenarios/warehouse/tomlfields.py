@@ -1,0 +1,40 @@
+"""Reading the fields of a warehouse TOML document (the paper's layout and a
+fleet floor alike): one clear LayoutError per bad value."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from ...errors import LayoutError
+
+__all__ = ["check_keys", "number", "table_list"]
+
+
+def number(value: Any, what: str) -> float:
+    """`value` as a finite float; `what` names it in the error."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise LayoutError(f"{what} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise LayoutError(f"{what} must be finite, got {value!r}")
+    return v
+
+
+def table_list(doc: Mapping[str, Any], key: str) -> list[Mapping[str, Any]]:
+    """The array of tables ``[[key]]`` of `doc` (empty if absent)."""
+    items = doc.get(key, [])
+    if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
+        raise LayoutError(f"[[{key}]] must be an array of tables")
+    return items
+
+
+def check_keys(table: Mapping[str, Any], allowed: set[str], required: set[str],
+               what: str) -> None:
+    """No key outside `allowed`, every key of `required`."""
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise LayoutError(f"{what}: unknown key(s) {', '.join(unknown)}")
+    missing = sorted(required - set(table))
+    if missing:
+        raise LayoutError(f"{what}: missing key(s) {', '.join(missing)}")
