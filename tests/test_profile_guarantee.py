@@ -76,15 +76,34 @@ def test_limits_hold_between_knots_with_a_huge_tangential_jerk_limit():
     _assert_proven_and_checked(traj, lim, dt=2e-4)
 
 
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="known false refusal (small j_r_max, large j_t_max): the greedy "
-                          "pass stalls where the radial jerk forces acceleration; the NLP "
-                          "finds about 14.1 s")
-def test_feasible_rest_to_rest_problem_is_solved():
+# method="nlp" on false-refusal.json (IPOPT, default settings; about 30 s):
+# the live solve is the slow test below.
+FALSE_REFUSAL_NLP_S = 14.0952
+
+
+def _false_refusal_problem():
     case = _case("false-refusal.json")
-    lim = Limits(**case["limits"])
-    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    return Path.from_dict(case["path"]), Limits(**case["limits"])
+
+
+def test_feasible_rest_to_rest_problem_is_solved():
+    """Small j_r_max, huge j_t_max: the pass once braked to a stall where a
+    piece's end state lay beyond the radial-jerk band (there the ellipse
+    leaves no tangential jerk, and the input was pinned to v^3 kappa^2)."""
+    path, lim = _false_refusal_problem()
+    traj = min_time_profile(path, lim)
     _assert_proven_and_checked(traj, lim)
+    assert FALSE_REFUSAL_NLP_S * (1 - 5e-3) <= traj.duration <= FALSE_REFUSAL_NLP_S * 1.01
+
+
+@pytest.mark.slow
+def test_false_refusal_case_against_a_live_nlp_solve():
+    pytest.importorskip("casadi")
+    path, lim = _false_refusal_problem()
+    nlp = min_time_profile(path, lim, method="nlp")
+    assert nlp.duration == pytest.approx(FALSE_REFUSAL_NLP_S, rel=1e-3)
+    fast = min_time_profile(path, lim)
+    assert nlp.duration * (1 - 5e-3) <= fast.duration <= nlp.duration * 1.01
 
 
 # ------------------------------------------------ coarse sampling, end states

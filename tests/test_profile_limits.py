@@ -167,20 +167,20 @@ def test_no_zeno_switching_at_v_max(name, v_start, v_end):
 
 def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch):
     """Once a repaired pass is clean, the dents are made shallower where the
-    pass stays clean: on a 90 degree turn in one short Bézier (loaded AGV),
-    whose first pass breaks a limit, faster than the fully dented profile
-    (by 0.68 % when measured, with both stages), and within the limits by
-    the finite-difference check."""
-    from _profile_paths import sharp_path
+    pass stays clean: on a warehouse leg (loaded AGV, 5 mm samples) whose
+    first pass breaks a limit, faster than the fully dented profile (by
+    0.35 % when measured), and within the limits by the finite-difference
+    check."""
     from mintraj.profile import core
 
     lim = WH_LOADED
-    path = sharp_path()
+    path = Path.from_json(DATA / "repro_wh_F.json")
     # the two-step profile alone (the optimisation stage would hide the dents)
-    relaxed = min_time_profile(path, lim, ds=0.01, polish=False)
+    relaxed = min_time_profile(path, lim, ds=0.005, polish=False)
+    assert relaxed.info.repairs > 0 and relaxed.info.relax_passes > 0
     monkeypatch.setattr(core, "_RELAX_PASSES", 0)
     monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    dented = min_time_profile(path, lim, ds=0.01, polish=False)
+    dented = min_time_profile(path, lim, ds=0.005, polish=False)
     assert relaxed.duration < dented.duration * (1.0 - 1e-3), (relaxed.duration, dented.duration)
     _assert_within(relaxed, lim)
 

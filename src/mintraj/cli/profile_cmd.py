@@ -43,7 +43,8 @@ def _end_speed(value: str):
 @click.option("--polish", type=click.Choice(["auto", "on", "off"]), default="auto",
               show_default=True,
               help="The optimisation stage after the paper's two-step algorithm: where "
-                   "the radial jerk reaches 80 % of its limit (auto), always, or never.")
+                   "the radial-jerk limit costs the two-step profile more than 0.2 % of "
+                   "its time (auto), always, or never.")
 @click.option("--joint-tolerance", type=float, default=None,
               help="Accept joints of the path file that mismatch by up to this much in "
                    "position (m), heading (rad) and curvature (1/m, relative to max(1, |kappa|)); "

@@ -63,6 +63,12 @@ _LAZY_SHARE = 4
 _ZENO = 8
 _CHATTER = 8
 _ZENO_GIVE_UP = 64
+# Rounds of fitting a piece's input to the jerk ellipse at its end.
+_END_FIT = 3
+# Bisection steps for where a piece's input leaves the jerk ellipse, and the
+# least share of the piece kept at full input before it is cut there.
+_EVENT_BISECT = 30
+_EVENT_MIN_SHARE = 0.05
 # Tolerance of the ceiling checks in the braking test, relative to a_t,max.
 _CEIL_TOL = 1e-6
 # A minimum of U below the limit curve gets a cone when d(a_env)/dt across
@@ -70,6 +76,9 @@ _CEIL_TOL = 1e-6
 # greedy follows by itself are left alone: each cone costs two short passes).
 _CONE_REACH = 3
 _CONE_SHARP = 0.25
+# Floor threshold above the follow threshold by more than this share of
+# a_t,max: a kink of U that gets a cone.
+_KINK_TOL = 1e-6
 
 
 @njit(cache=True, error_model="numpy")
@@ -432,6 +441,38 @@ def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
 
 
 @njit(cache=True, error_model="numpy")
+def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
+    """At every sample: the least acceleration from which a state on the
+    envelope can still rise above the deceleration floor ahead in time
+    (linear between samples).
+
+    The floor (the lower edge of accel_bounds) rises where the radial
+    jerk's window closes from below, and jumps where dkappa/ds jumps (a
+    joint of a C2 path: j_R = 3 v a kappa + v^3 dkappa/ds jumps with it).
+    A state that reaches such a place below the floor breaks the radial
+    jerk there whatever it does next; the backward recursion with the
+    largest upward input moves each rise back by the time the jerk needs.
+    Taken at the envelope speed, like follow_threshold; where it lies above
+    follow_threshold no continuous acceleration follows the envelope, and
+    profile_knots puts a cone there."""
+    n = S.shape[0]
+    aL = np.empty(n)
+    lo, _ = accel_bounds(math.sqrt(wE[n - 1]), kappa[n - 1], dkappa[n - 1], a_t, a_r, j_r)
+    aL[n - 1] = lo
+    for i in range(n - 2, -1, -1):
+        ds = S[i + 1] - S[i]
+        vm = 0.5 * (math.sqrt(wE[i]) + math.sqrt(wE[i + 1]))
+        _, up = input_bounds(vm, aL[i + 1], kappa[i], dkappa[i], j_r, j_t)
+        if up < 0.0:
+            up = 0.0
+        tau = ds / vm if vm > 1e-9 else 1e9
+        lo, _ = accel_bounds(math.sqrt(wE[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        prev = aL[i + 1] - up * tau
+        aL[i] = lo if lo > prev else prev
+    return aL
+
+
+@njit(cache=True, error_model="numpy")
 def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
     if nc > 0 and s >= cone_s0:
         _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
@@ -476,7 +517,6 @@ def _env_v(S, wE, i, s):
 def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
     (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
-    n = S.shape[0]
     dd, v1, a1 = _advance(v, a, u, tau)
     s1 = min(s + dd, S[i + 1])
     k1, d1 = _curvature_at(S, kappa, dkappa, i, s1)
@@ -503,6 +543,87 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         if th - tl <= 1e-14 * th:
             break
     return th
+
+
+@njit(cache=True, error_model="numpy")
+def _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t):
+    """Input bounds of the jerk ellipse where the piece (u for tau from
+    (s, v, a) in interval i) ends: at its end, or where it first meets an
+    acceleration ceiling if it would cross one.
+
+    A piece that crosses a ceiling is cut there by the pass, so its end
+    state beyond the ceiling is never reached; there the radial jerk
+    exceeds its limit and the ellipse leaves no tangential jerk (the bounds
+    collapse to u = v^3 kappa^2), which would pin the input for no reason.
+    """
+    dd, v1, a1 = _advance(v, a, u, tau)
+    k1 = kappa[i + 1]
+    dk1 = dkappa[i + 1]
+    lo1, hi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
+    if a1 > hi1 or a1 < lo1:
+        te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, a1 > hi1)
+        if te > 0.0 and te < tau:
+            dd, v1, a1 = _advance(v, a, u, te)
+            k1, dk1 = _curvature_at(S, kappa, dkappa, i, min(s + dd, S[i + 1]))
+    return input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
+
+
+@njit(cache=True, error_model="numpy")
+def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d, lim):
+    """Bring a piece's input within the jerk ellipse at the piece's end.
+
+    The piece runs from (s, v, a) with input u for tau (to the next sample
+    when `reached`, else to an acceleration ceiling).  Where u lies outside
+    the ellipse's input interval at the end, the piece is cut where u
+    leaves the interval (if that keeps a useful share of it), else u moves
+    to the interval's edge at the end (within [ulo, uhi], the interval at
+    the start) and the piece is cut again at the first ceiling it meets.
+    _END_FIT rounds: the interval moves only with the end state, and little
+    once u is near its edge.  Returns (u, tau, reached).
+    """
+    a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3]
+    for _it in range(_END_FIT):
+        dd, v1, a1 = _advance(v, a, u, tau)
+        s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
+        k1, dk1 = _curvature_at(S, kappa, dkappa, i, s1)
+        jlo1, jhi1 = input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
+        if u <= jhi1 and u >= jlo1:
+            break
+        above = u > jhi1
+        if _it == 0:
+            # keep u while the ellipse allows it: cut the piece where its
+            # input interval, shrinking along the piece, meets u (the next
+            # piece starts there with the interval's new edge)
+            tl = 0.0
+            th = tau
+            for _b in range(_EVENT_BISECT):
+                tm = 0.5 * (tl + th)
+                dd, vm, am = _advance(v, a, u, tm)
+                km, dkm = _curvature_at(S, kappa, dkappa, i, min(s + dd, S[i + 1]))
+                jlo, jhi = input_bounds(max(vm, 0.0), am, km, dkm, j_r, j_t)
+                if (u > jhi) if above else (u < jlo):
+                    th = tm
+                else:
+                    tl = tm
+            if tl >= _EVENT_MIN_SHARE * tau:
+                return u, tl, False
+        u2 = jhi1 if above else jlo1
+        if u2 < ulo:
+            u2 = ulo
+        if u2 > uhi:
+            u2 = uhi
+        tau2 = time_for_distance(v, a, u2, d)
+        if tau2 <= 0.0 or u2 == u:
+            break
+        u = u2
+        tau = tau2
+        reached = True
+        if u != 0.0:
+            te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, u > 0.0)
+            if te > 0.0 and te < tau:
+                tau = te
+                reached = False
+    return u, tau, reached
 
 
 @njit(cache=True, error_model="numpy")
@@ -607,16 +728,15 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             # tighten the input with the bound at the end of the piece
             tau = time_for_distance(v, a, u, d)
             if tau >= 0.0:
-                _, v1, a1 = _advance(v, a, u, tau)
-                lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+                lo1, _ = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r,
+                                           j_r, j_t)
                 if lo1 > u:
                     # the jerk ellipse must hold at the end of the piece too
                     u = lo1 if lo1 < uhi else uhi
                     tau = time_for_distance(v, a, u, d)
                     if tau >= 0.0:
-                        _, v1, a1 = _advance(v, a, u, tau)
-                        lo1, _ = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1],
-                                              j_r, j_t)
+                        lo1, _ = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t,
+                                                   a_r, j_r, j_t)
                         if lo1 > u:
                             u = lo1 if lo1 < uhi else uhi
                             tau = time_for_distance(v, a, u, d)
@@ -674,6 +794,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     tau = te2
                     reached = False
                     stall = False
+                    u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau,
+                                                        False, ulo, uhi, d, lim)
         if stall:
             return 4, s, v, a, t, i, m, -1e3
         dd, v1, a1 = _advance(v, a, u, tau)
@@ -855,8 +977,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             if tau < 0.0:
                 return ERR_STALL, m, i
         # tighten with the input bound at the end of the piece
-        _, v1, a1 = _advance(v, a, u, tau)
-        lo1, hi1 = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
+        lo1, hi1 = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t)
         if hi1 < u:
             u = hi1 if hi1 > ulo else ulo
             tau = time_for_distance(v, a, u, d)
@@ -915,21 +1036,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     _, v1, _ = _advance(v, a, u, tau)
                     alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                            a_t, a_r, j_r)
+        # the ceilings moved u or cut the piece: the jerk ellipse must still
+        # hold where the piece ends (on a ceiling the radial jerk is at its
+        # reserved share and leaves the least tangential jerk)
+        u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached,
+                                            ulo, uhi, d, lim)
         dd, v1, a1 = _advance(v, a, u, tau)
-        if reached:
-            # the ceilings moved u: the jerk ellipse must still hold at the end
-            jlo1, jhi1 = input_bounds(max(v1, 0.0), a1, kappa[i + 1], dkappa[i + 1], j_r, j_t)
-            if u > jhi1 or u < jlo1:
-                u2 = jhi1 if u > jhi1 else jlo1
-                if u2 < ulo:
-                    u2 = ulo
-                if u2 > uhi:
-                    u2 = uhi
-                tau2 = time_for_distance(v, a, u2, d)
-                if tau2 > 0.0:
-                    u = u2
-                    tau = tau2
-                    dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
         if i1 < n - 1:
@@ -1136,8 +1248,10 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                                      False)
                 if te2 > 0.0 and te2 < te:
                     te = te2
-                dd, v1, a1 = _advance(v, a, ulo, te)
-                if s + dd < S[i + 1] and v1 > 0.0:
+                ub, te, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ulo, te, False,
+                                                ulo, uhi, d, lim)
+                dd, v1, a1 = _advance(v, a, ub, te)
+                if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
                     s += dd
                     v = v1
                     a = a1
@@ -1299,7 +1413,28 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     # curve, and where its slope turns from falling to rising faster than
     # the jerk can turn the acceleration (e.g. after a curvature peak whose
     # radial jerk forces a > 0, a minimum step 1 makes below the curve).
+    # Kinks of U where the floor threshold lies above the follow threshold
+    # (typically a joint where dkappa/ds jumps: U decelerates into it at the
+    # floor of one side and the floor of the other side is higher, so no
+    # continuous acceleration follows U there) get a backward cone from
+    # the floor threshold's acceleration too.
+    follow0 = follow_threshold(S, kappa, dkappa, U, a_t, a_r, j_r, j_t)
+    floor0 = floor_threshold(S, kappa, dkappa, U, a_t, a_r, j_r, j_t)
     for c in range(n - 2, 0, -1):
+        kink = (floor0[c] > follow0[c] + _KINK_TOL * a_t
+                and not floor0[c + 1] > follow0[c + 1] + _KINK_TOL * a_t)
+        if kink and not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
+            for q in range(n):
+                wr[q] = wE[n - 1 - q]
+            st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
+                                                lim_env, n - 1 - c, math.sqrt(U[c]),
+                                                -floor0[c], True)
+            if st == OK or st == ERR_STALL:
+                for q in range(n):
+                    x = vs[n - 1 - q]
+                    if x < math.inf and x * x < wE[q]:
+                        wE[q] = x * x
+            continue
         if not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
             continue
         vc = math.sqrt(U[c])

@@ -1021,26 +1021,6 @@ def _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
 
 
 @njit(cache=True, error_model="numpy")
-def radial_jerk_peak(S_, kappa, dkappa, ot, os_, ov, oa):
-    """Largest |j_R| (m/s^3) at the knots of a profile, with the Hermite
-    curvature (what decides whether the optimisation stage is worth it).
-    One pass: the knots' arc lengths do not decrease."""
-    n = S_.shape[0]
-    peak = 0.0
-    i = 0
-    for p in range(ot.shape[0]):
-        s = os_[p]
-        while i < n - 2 and s >= S_[i + 1]:
-            i += 1
-        k, dk = _curvature_at(S_, kappa, dkappa, i, s)
-        v = ov[p]
-        jr = abs(3.0 * v * oa[p] * k + v * v * v * dk)
-        if jr > peak:
-            peak = jr
-    return peak
-
-
-@njit(cache=True, error_model="numpy")
 def split_at(ot, os_, ov, oa, s_at):
     """Knots with one more at arc length s_at (m), inside the piece that
     crosses it (exact: the piece's cubic is evaluated where it reaches

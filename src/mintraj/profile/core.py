@@ -440,8 +440,12 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
                     v_end, a_end, lim_true, (ot, os_, ov, oa), counts)
             knots = (ot, os_, ov, oa)
             if full and polish is not False:
-                knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
-                                  always=polish is True, counts=counts)
+                worth = polish is True or _radial_jerk_costs_time(
+                    s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start, v_end, a_end,
+                    float(ot[-1]))
+                if worth:
+                    knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
+                                      counts=counts)
             return knots
         counts.repairs += 1
         over = np.maximum(e_a, e_j) - 1.0
@@ -457,12 +461,35 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     )
 
 
-def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool,
-              counts: Counts):
+# The optimisation stage runs by default where the greedy profile is slower
+# than the same pass with the radial-jerk limit lifted by more than this
+# share: that pass bounds the optimum from below (up to the greedy's own
+# gap where the radial jerk does not bind, a few hundredths of a per cent:
+# Ruckig on lines, the NLP cases), so below it the stage cannot gain more.
+_RADIAL_JERK_COST = 2e-3
+# "Lifted": j_r,max times this (the radial jerk of any motion of the
+# sampled path stays far below it).
+_LIFT = 1e9
+
+
+def _radial_jerk_costs_time(s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
+                            v_end, a_end, duration: float) -> bool:
+    """Whether the radial-jerk limit costs the greedy profile (of `duration`,
+    s) more than _RADIAL_JERK_COST of its time."""
+    fwd = lim_fwd.copy()
+    env = lim_env.copy()
+    fwd[2] *= _LIFT
+    env[2] *= _LIFT
+    st, _, ot, _, _, _ = _one_pass(s, kappa, dkappa, fwd, env, v_max, np.ones(s.shape[0]),
+                                   v_start, a_start, v_end, a_end)
+    if st != K.OK:
+        return True
+    return duration > float(ot[-1]) * (1.0 + _RADIAL_JERK_COST)
+
+
+def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, counts: Counts):
     """The verified profile, or the optimisation stage's if that is clean
     under the same exact check and faster."""
-    if not (always or KPol.worth_polishing(s, kappa, dkappa, knots, lim)):
-        return knots
     counts.polish_ran = True
     better, counts.polish_iterations = KPol.polish_knots(s, kappa, dkappa, knots, lim,
                                                          v_end, a_end)
@@ -781,9 +808,11 @@ def min_time_profile(
         The fast method's optimisation stage (:mod:`mintraj.profile.polish`):
         an interior-point solve started from the two-step profile, kept only
         if it is verified like it and faster.  None (default): where the
-        radial jerk of the two-step profile reaches 80 % of j_r_max (there
-        the two-step algorithm can be several per cent slower than the
-        optimum; elsewhere it is within a few hundredths of a per cent).
+        radial-jerk limit costs the two-step profile more than 0.2 % of its
+        time, measured by one more two-step pass with that limit lifted (a
+        lower bound of the optimum up to a few hundredths of a per cent;
+        where the radial jerk binds the two-step algorithm can be several per
+        cent slower than the optimum).
         True: always; False: never (the paper's algorithm alone).  It costs
         tens to hundreds of milliseconds per thousand samples.
 

@@ -8,12 +8,12 @@ method on the greedy's pieces, is described in
 and turns its solution back into knots.
 
 When it runs (``polish=None``, the default of
-:func:`mintraj.min_time_profile`): where the greedy profile's radial jerk
-reaches _TRIGGER of j_r_max.  Where the radial-jerk limit never binds, the
-jerk ellipse acts as a bound on the tangential jerk, for which the greedy is
-within a few hundredths of a per cent of the optimum (Ruckig's on lines, the
-NLP's on the demo path); where it binds, the greedy can be several per cent
-slower (benchmarks/RESULTS_nlp_gap.md).
+:func:`mintraj.min_time_profile`) is decided in :mod:`mintraj.profile.core`:
+where the radial-jerk limit costs the greedy profile time.  Where that limit
+never binds, the jerk ellipse acts as a bound on the tangential jerk, for
+which the greedy is within a few hundredths of a per cent of the optimum
+(Ruckig's on lines, the NLP's on the demo path); where it binds, the greedy
+can be several per cent slower (benchmarks/RESULTS_nlp_gap.md).
 """
 
 from __future__ import annotations
@@ -23,10 +23,8 @@ import numpy as np
 from ..limits import Limits
 from . import _polish as KP
 
-__all__ = ["polish_knots", "worth_polishing"]
+__all__ = ["polish_knots"]
 
-# Share of j_r_max the greedy's radial jerk must reach for the stage to run.
-_TRIGGER = 0.8
 # Pieces of the optimisation: the greedy's knots, merged so that a piece
 # lasts at least _MERGE times their median duration (this drops the greedy's
 # very short pieces; the interior-point method does not need a feasible
@@ -52,12 +50,6 @@ _MU0 = 1e-6
 _MAX_CORRECTION = 1e-3
 _MAX_ITER = 100
 _TOL = 1e-9
-
-
-def worth_polishing(s, kappa, dkappa, knots, lim: Limits) -> bool:
-    """Whether the greedy profile's radial jerk reaches _TRIGGER j_r_max."""
-    ot, os_, ov, oa = knots
-    return KP.radial_jerk_peak(s, kappa, dkappa, ot, os_, ov, oa) >= _TRIGGER * lim.j_r_max
 
 
 def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
