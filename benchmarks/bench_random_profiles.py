@@ -163,7 +163,7 @@ def population(name: str, make_limits, lo: float, hi: float, n: int, rng, with_p
             info = tr.info
             proof_worst = max(proof_worst, info.bound_accel, info.bound_jerk)
             chk = check_trajectory(tr, lim, dt=min(1e-3, tr.duration / 2000))
-            fd_worst = max(fd_worst, math.sqrt(chk.accel), math.sqrt(chk.jerk))
+            fd_worst = max(fd_worst, chk.accel, chk.jerk)
         if with_peers:
             for peer, ms in peers(sp, lim).items():
                 if ms is not None:

@@ -31,7 +31,7 @@ def test_json_output_with_paper_defaults(demo_file):
     assert doc["limits"] == {"v_max": 1.75, "a_r_max": 1.6, "a_t_max": 0.8,
                              "j_r_max": 16.0, "j_t_max": 12.0}
     assert doc["max_speed_ratio"] <= 1.0 + 1e-6
-    assert doc["max_accel_ellipse"] <= 1.005 and doc["max_jerk_ellipse"] <= 1.005
+    assert doc["max_accel_ellipse"] <= 1.0025 and doc["max_jerk_ellipse"] <= 1.0025
 
 
 def test_limits_file_and_flag_override(demo_file, tmp_path):
@@ -77,7 +77,7 @@ def test_polish_choice(tmp_path):
         res = run("profile", f, *lim, "--polish", mode, "--json")
         assert res.exit_code == 0, res.output
         doc = json.loads(res.output)
-        assert doc["max_jerk_ellipse"] <= 1.005 and doc["max_accel_ellipse"] <= 1.005
+        assert doc["max_jerk_ellipse"] <= 1.0025 and doc["max_accel_ellipse"] <= 1.0025
         times[mode] = doc["duration_s"]
     assert times["on"] < times["off"] and times["auto"] == times["on"]
 

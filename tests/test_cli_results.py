@@ -60,7 +60,7 @@ def test_keep_infeasible_writes_the_outputs_marked_and_still_exits_1(kinked_file
     assert res.exit_code == 1
     doc = json.loads(res.stdout)
     assert doc["feasible"] is False and "acceleration limit" in doc["violation"]
-    assert doc["max_accel_ellipse"] > 1.005
+    assert doc["max_accel_ellipse"] > 1.0025
     assert out.read_text().startswith("t,s,x,y") and fig.read_bytes()[:4] == b"\x89PNG"
 
 

@@ -2,7 +2,7 @@
 
 Tolerances (from issue 3):
 - finite-difference check of the output motion at a fixed dt: speed
-  <= v_max (1 + 1e-6), acceleration and jerk ellipses <= 1.005;
+  <= v_max (1 + 1e-6), acceleration and jerk ellipse values <= 1.0025;
 - straight lines: duration within +0.5 % of Ruckig's time-optimal duration and
   never shorter by more than 0.05 %;
 - very large jerk limits: within 0.3 % of toppra (acceleration ellipse as a
@@ -62,8 +62,8 @@ def ruckig_duration(length, v_max, a_max, j_max, v0=0.0):
 def assert_within_limits(traj, limits, dt=1e-3):
     rep = check_trajectory(traj, limits, dt=dt)
     assert rep.speed <= 1.0 + 1e-6, rep
-    assert rep.accel <= 1.005, rep
-    assert rep.jerk <= 1.005, rep
+    assert rep.accel <= 1.0025, rep
+    assert rep.jerk <= 1.0025, rep
     return rep
 
 

@@ -5,7 +5,7 @@ Every returned trajectory keeps the limits over the exact continuous motion:
 the profile proves it (``Trajectory.info``'s bounds, 1 = at the limit, within
 1 + 5e-4 on the ellipse values and 1 + 1e-6 on the speed), and an
 independent check by finite differences of the output positions
-(:func:`mintraj.check_trajectory`, squared ellipse values) agrees.
+(:func:`mintraj.check_trajectory`) agrees.
 """
 
 from __future__ import annotations
@@ -26,12 +26,12 @@ from mintraj import (
 
 CASES = FsPath(__file__).resolve().parents[2] / "shared" / "cases"
 
-# The proof's bounds (ellipse values, not squared) and the finite-difference
-# check's allowance on the squared values (its own truncation error at 1 ms
-# steps is of the order of 1e-4 on these paths).
+# The proof's bounds and the finite-difference check's allowance (its own
+# truncation error at 1 ms steps is of the order of 1e-4 on these paths),
+# both on the ellipse values (1 = at the limit).
 PROOF_ELLIPSE = 1.0 + 5e-4
 PROOF_SPEED = 1.0 + 1e-6
-FD_ELLIPSE_SQ = 1.0 + 2e-3
+FD_ELLIPSE = 1.0 + 1e-3
 
 
 def _case(name: str) -> dict:
@@ -48,8 +48,8 @@ def _assert_proven_and_checked(traj, lim: Limits, dt: float = 1e-3) -> None:
     assert info.bound_jerk <= PROOF_ELLIPSE, info
     check = check_trajectory(traj, lim, dt=dt)
     assert check.speed <= 1.0 + 1e-6, check
-    assert check.accel <= FD_ELLIPSE_SQ, check
-    assert check.jerk <= FD_ELLIPSE_SQ, check
+    assert check.accel <= FD_ELLIPSE, check
+    assert check.jerk <= FD_ELLIPSE, check
 
 
 # ------------------------------------------------------------ shared cases

@@ -3,7 +3,7 @@
 Oracle: mintraj.verify.check_trajectory, which differentiates the positions
 x(t), y(t) by finite differences (independent of the profile's own arrays).
 Required (issue 3): speed <= v_max (1 + 1e-6), acceleration and jerk
-ellipses <= 1.005, at every sampling step the optimisers use.
+ellipse values <= 1.0025, at every sampling step the optimisers use.
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ REPRO = [
 def _assert_within(traj, lim):
     c = check_trajectory(traj, lim)
     assert c.speed <= 1.0 + 1e-6, c
-    assert c.accel <= 1.005, c
-    assert c.jerk <= 1.005, c
+    assert c.accel <= 1.0025, c
+    assert c.jerk <= 1.0025, c
 
 
 @pytest.mark.parametrize("ds", [0.005, 0.01, 0.02])

@@ -115,12 +115,13 @@ def test_outputs_are_complete_and_consistent(reduced_runs, tmp_path):
     files = write_run(res, tmp_path / "run")
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     for key in ("segment_times_s", "total_time_s", "n_seg", "n_free", "runtime_s",
-                "max_accel_ratio", "max_jerk_ratio"):
+                "max_speed_ratio", "max_accel_ellipse", "max_jerk_ellipse", "limits_ok"):
         assert key in summary
     assert summary["total_time_s"] == pytest.approx(res.total_time_s, abs=1e-6)
     chk = check_trajectory(res.trajectory, PAPER_LIMITS)
-    assert summary["max_accel_ratio"] == pytest.approx(chk.accel, abs=1e-5)
-    assert summary["max_jerk_ratio"] == pytest.approx(chk.jerk, abs=1e-5)
+    assert summary["max_accel_ellipse"] == pytest.approx(chk.accel, abs=1e-5)
+    assert summary["max_jerk_ellipse"] == pytest.approx(chk.jerk, abs=1e-5)
+    assert summary["limits_ok"] is chk.ok() is True
     back = Path.from_json(files["path.json"])
     assert back.length == pytest.approx(res.path.length, rel=1e-12)
     tr = Track.from_csv(files["track.csv"], closed=False)

@@ -20,7 +20,7 @@ def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
     exec(compile(blocks[0], str(README), "exec"), namespace)
     assert (tmp_path / "traj.csv").read_text().startswith("t,s,x,y,heading,curvature,v,a_t,a_r,j_t,j_r\n")
     report = namespace["report"]
-    assert report.speed <= 1 + 1e-6 and report.accel <= 1.005 and report.jerk <= 1.005
+    assert report.speed <= 1 + 1e-6 and report.accel <= 1.0025 and report.jerk <= 1.0025
     assert namespace["traj"].duration > 0
 
 

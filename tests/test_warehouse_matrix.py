@@ -64,8 +64,8 @@ def test_matrix_is_the_same_to_the_bit_on_1_and_2_workers_and_both_schedulers(ru
 def test_every_leg_is_verified_within_the_limits(runs, tiny):
     res = runs[0]
     for r in res.legs:
-        assert r.fd_speed <= 1 + 1e-6 and r.fd_accel <= 1.005 and r.fd_jerk <= 1.005, r
-        assert r.own_speed <= 1 + 1e-6 and r.own_accel <= 1.005 and r.own_jerk <= 1.005, r
+        assert r.fd_speed <= 1 + 1e-6 and r.fd_accel <= 1.0025 and r.fd_jerk <= 1.0025, r
+        assert r.own_speed <= 1 + 1e-6 and r.own_accel <= 1.0025 and r.own_jerk <= 1.0025, r
         assert r.clearance_m >= tiny.margin, r
     s = res.summary()
     assert s["check"]["legs_checked"] == len(res.legs)
@@ -224,7 +224,7 @@ def test_default_floor_full_matrix(tmp_path):
     assert len(res.legs) == 2 * 24 * 23
     s = res.summary()
     assert s["check"]["least_clearance_m"] >= floor.margin
-    assert s["check"]["worst_fd_jerk_ellipse"] <= 1.005
+    assert s["check"]["worst_fd_jerk_ellipse"] <= 1.0025
     # the loaded AGV is slower on every leg
     t = {(r.origin, r.destination, r.load): r.time_s for r in res.legs}
     assert all(t[(a, b, "loaded")] > t[(a, b, "unloaded")] for (a, b, ld) in t if ld == "loaded")

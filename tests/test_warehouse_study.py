@@ -35,13 +35,13 @@ def test_legs_satisfy_their_load_limits(study):
     for (a, b, turn, load), traj in study.legs.items():
         limits = lay.loaded if load == "loaded" else lay.unloaded
         rep = check_trajectory(traj, limits, dt=1e-3)
-        # The profile's promise: speed within 1e-6, both ellipses within 0.5 %.
+        # The profile's promise: speed within 1e-6, both ellipse values within 0.25 %.
         assert rep.ok(), (a, b, turn, load, rep)
         # The loaded legs would break the loaded limits if driven at empty speed:
         # make sure the study really drove them with their own limits.
         if load == "unloaded":
             rep_loaded = check_trajectory(traj, lay.loaded, dt=1e-3)
-            assert max(_report_values(rep_loaded)) > 1.05
+            assert max(_report_values(rep_loaded)) > 1.025
 
 
 def test_loaded_legs_go_from_pup_to_dop(study):

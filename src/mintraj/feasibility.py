@@ -38,12 +38,6 @@ CHECK_DT = 1e-3
 #: File written into an output folder whose result is infeasible (kept on request).
 INFEASIBLE_MARKER = "INFEASIBLE.txt"
 
-# The check's tolerances (TrajectoryCheck.ok's): the speed is exact, the
-# ellipses are finite differences of positions.
-_SPEED_TOL = 1e-6
-_ELLIPSE_TOL = 0.005
-
-
 def check_step(duration: float) -> float:
     """The check's time step for a trajectory of `duration` s: `CHECK_DT`, or
     finer on a trajectory so short that 1 ms would give fewer than 16 samples."""
@@ -70,13 +64,15 @@ def limit_violation(check, what: str = "the trajectory", traj=None) -> str | Non
         st = traj.at_time(t, extrapolate="clamp")
         return f"t = {t:.3f} s, s = {st.s:.3f} m, (x, y) = ({st.x:.3f}, {st.y:.3f}) m"
 
+    from .verify import ELLIPSE_TOL, SPEED_TOL
+
     broken = []
-    if not check.speed <= 1.0 + _SPEED_TOL:
+    if not check.speed <= 1.0 + SPEED_TOL:
         broken.append(f"the speed limit (v/v_max = {check.speed:.4f} at {where(check.t_speed)})")
-    if not check.accel <= 1.0 + _ELLIPSE_TOL:
+    if not check.accel <= 1.0 + ELLIPSE_TOL:
         broken.append(f"the acceleration limit (ellipse value {check.accel:.4f} "
                       f"at {where(check.t_accel)})")
-    if not check.jerk <= 1.0 + _ELLIPSE_TOL:
+    if not check.jerk <= 1.0 + ELLIPSE_TOL:
         broken.append(f"the jerk limit (ellipse value {check.jerk:.4f} at {where(check.t_jerk)})")
     if not broken:
         return None

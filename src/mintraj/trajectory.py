@@ -23,14 +23,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import MintrajError
+from .errors import ArgumentError, MintrajError
+from .geometry.path import Path, SampledPath
 from .io import atomic_write
 
 __all__ = ["Trajectory", "TrajectoryState"]
 
 CSV_HEADER = "t,s,x,y,heading,curvature,v,a_t,a_r,j_t,j_r"
 
-# A knot interval is "active" when the ellipse value is at least this.
+# A limit is "active" at a knot where its ellipse value is at least this.
 ACTIVE_LEVEL = 0.99
 
 
@@ -55,16 +56,22 @@ class TrajectoryState:
     j_r: Any
 
 
-def _geometry_of(path):
-    """An object with ``evaluate(s) -> (x, y, heading, curvature, dcurvature)``."""
-    if hasattr(path, "evaluate"):
-        return path
-    inner = getattr(path, "path", None)
-    if inner is not None and hasattr(inner, "evaluate"):
-        return inner
-    raise MintrajError(
-        f"path must be a Path or SampledPath (with .evaluate), got {type(path).__name__}"
-    )
+def _split_path(path) -> tuple[Path, SampledPath | None]:
+    """The geometry a trajectory evaluates, and the samples it was timed on."""
+    sampled = None
+    if isinstance(path, SampledPath):
+        sampled, path = path, path.path
+        if path is None:
+            raise ArgumentError(
+                "a SampledPath without its Path (path=None) has no geometry to build a "
+                "Trajectory on; time such samples with mintraj.travel_time"
+            )
+    if not (isinstance(path, Path) or (hasattr(path, "evaluate") and hasattr(path, "length"))):
+        raise ArgumentError(
+            f"path must be a mintraj Path or SampledPath (or a geometry with length and "
+            f"evaluate(s)), got {type(path).__name__}"
+        )
+    return path, sampled
 
 
 class Trajectory:
@@ -73,7 +80,8 @@ class Trajectory:
     Parameters
     ----------
     path : Path or SampledPath
-        The geometry (a SampledPath is evaluated through its ``.path``).
+        The geometry.  A SampledPath stands for the Path it was sampled from
+        (``.path``, then :attr:`path`) and is kept as :attr:`sampled_path`.
     t : array_like, shape (N,)
         Knot times, s; ``t[0] == 0``, strictly increasing, N >= 2.
     s : array_like, shape (N,)
@@ -94,6 +102,12 @@ class Trajectory:
 
     Attributes
     ----------
+    path : Path
+        The path the motion follows (for a profile: the one given to
+        :func:`mintraj.min_time_profile`, or the Path of a SampledPath given).
+    sampled_path : SampledPath or None
+        The samples the speed profile was computed on (None for a Trajectory
+        built on a Path from knots directly).
     t, s, v, a_t : numpy.ndarray
         The knots.
     x, y, heading, curvature : numpy.ndarray
@@ -149,8 +163,7 @@ class Trajectory:
         if np.any(v_ < 0.0):
             k = int(np.argmax(v_ < 0.0))
             raise MintrajError(f"speed must be >= 0; v[{k}] = {v_[k]!r} m/s")
-        self._path = path
-        self._geom = _geometry_of(path)
+        self._path, self._sampled = _split_path(path)
         self._t, self._s, self._v, self._a = t_, s_, v_, a_
         self.limits = limits
         self._source = _source
@@ -159,7 +172,8 @@ class Trajectory:
         self._cache: dict[str, np.ndarray] = {}
 
     @classmethod
-    def _from_kernel(cls, path, t, s, v, a_t, limits, info=None) -> "Trajectory":
+    def _from_kernel(cls, sampled: SampledPath, t, s, v, a_t, limits,
+                     info=None) -> "Trajectory":
         """A Trajectory from the profile kernels' knots (float64 arrays that
         the kernels and the verification already hold to every invariant the
         constructor checks): skips the checks, which cost as much as a
@@ -167,8 +181,7 @@ class Trajectory:
         self = cls.__new__(cls)
         for a in (t, s, v, a_t):
             a.setflags(write=False)
-        self._path = path
-        self._geom = _geometry_of(path)
+        self._path, self._sampled = _split_path(sampled)
         self._t, self._s, self._v, self._a = t, s, v, a_t
         self.limits = limits
         self._source = None
@@ -179,9 +192,14 @@ class Trajectory:
 
     # ----------------------------------------------------------- basics
     @property
-    def path(self):
-        """The path the motion follows."""
+    def path(self) -> Path:
+        """The path the motion follows (a Path, however the profile was given it)."""
         return self._path
+
+    @property
+    def sampled_path(self) -> SampledPath | None:
+        """The samples the speed profile was computed on, or None."""
+        return self._sampled
 
     @property
     def duration(self) -> float:
@@ -287,7 +305,7 @@ class Trajectory:
         if self._source is not None:
             return self._source.at_time(t, extrapolate="clamp")
         sq, vq, aq, uq = self._kinematics(tq1)
-        x, y, hd, k, dk = self._geom.evaluate(np.clip(sq, 0.0, None))
+        x, y, hd, k, dk = self._path.evaluate(np.clip(sq, 0.0, None))
         st = _state(np.clip(tq1, 0.0, self.duration), sq, x, y, hd, k, dk, vq, aq, uq)
         if scalar:
             return TrajectoryState(*(float(getattr(st, f)[0]) for f in st.__dataclass_fields__))
@@ -326,6 +344,7 @@ class Trajectory:
         sq, vq, aq, _ = src._kinematics(tg)
         sq = np.maximum.accumulate(sq)
         out = Trajectory(self._path, tg, sq, vq, aq, self.limits, _source=src)
+        out._sampled = self._sampled
         out.info = self.info
         return out
 
@@ -343,7 +362,7 @@ class Trajectory:
                     u[-1] = ul[0]
             else:
                 _, _, _, u = src._kinematics(t, right=True)
-            x, y, hd, k, dk = self._geom.evaluate(np.clip(self._s, 0.0, None))
+            x, y, hd, k, dk = self._path.evaluate(np.clip(self._s, 0.0, None))
             st = _state(t, self._s, x, y, hd, k, dk, self._v, self._a, u)
             self._cache["state"] = st
         return st
@@ -363,23 +382,23 @@ class Trajectory:
         return lim
 
     def accel_ellipse(self, limits=None) -> np.ndarray:
-        """(a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 at the knots."""
+        """sqrt((a_R/a_Rmax)^2 + (a_T/a_Tmax)^2) at the knots (1 = at the limit)."""
         lim = self._require_limits(limits)
-        return (self.a_r / lim.a_r_max) ** 2 + (self._a / lim.a_t_max) ** 2
+        return np.hypot(self.a_r / lim.a_r_max, self._a / lim.a_t_max)
 
     def jerk_ellipse(self, limits=None) -> np.ndarray:
-        """(j_R/j_Rmax)^2 + (j_T/j_Tmax)^2 at the knots."""
+        """sqrt((j_R/j_Rmax)^2 + (j_T/j_Tmax)^2) at the knots (1 = at the limit)."""
         lim = self._require_limits(limits)
-        return (self.j_r / lim.j_r_max) ** 2 + (self.j_t / lim.j_t_max) ** 2
+        return np.hypot(self.j_r / lim.j_r_max, self.j_t / lim.j_t_max)
 
     @property
     def accel_active(self) -> np.ndarray:
-        """True at knots where the acceleration ellipse is within 1 % of its limit."""
+        """True at knots where the acceleration ellipse value is within 1 % of 1."""
         return self.accel_ellipse() >= ACTIVE_LEVEL
 
     @property
     def jerk_active(self) -> np.ndarray:
-        """True at knots where the jerk ellipse is within 1 % of its limit."""
+        """True at knots where the jerk ellipse value is within 1 % of 1."""
         return self.jerk_ellipse() >= ACTIVE_LEVEL
 
     # ------------------------------------------------------------ export

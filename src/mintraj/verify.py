@@ -10,28 +10,41 @@ profile's own v, a or jerk arrays, so it catches limits broken between knots.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MintrajError
+from .errors import ArgumentError
 from .limits import Limits
+from .trajectory import Trajectory
 
-__all__ = ["TrajectoryCheck", "check_trajectory"]
+__all__ = ["ELLIPSE_TOL", "SPEED_TOL", "TrajectoryCheck", "check_trajectory"]
+
+#: How far above 1 the check may find v/v_max (the speed is differentiated
+#: once, so it is nearly exact) ...
+SPEED_TOL = 1e-6
+#: ... and the ellipse values (second and third differences of positions:
+#: their truncation error at 1 ms steps reaches a few 1e-4 on tight curves).
+ELLIPSE_TOL = 0.0025
 
 
 @dataclass(frozen=True)
 class TrajectoryCheck:
     """Largest normalised values along a trajectory (1.0 = at the limit).
 
+    The ellipse values are those of the limits themselves (paper eq. 2), not
+    their squares: ``sqrt((a_R/a_r_max)^2 + (a_T/a_t_max)^2)``, so that 1.01
+    means 1 % over the limit, as for the speed.
+
     Attributes
     ----------
     speed : float
         max v / v_max.
     accel : float
-        max of (a_R/a_r_max)^2 + (a_T/a_t_max)^2.
+        max of sqrt((a_R/a_r_max)^2 + (a_T/a_t_max)^2).
     jerk : float
-        max of (j_R/j_r_max)^2 + (j_T/j_t_max)^2.
+        max of sqrt((j_R/j_r_max)^2 + (j_T/j_t_max)^2).
     t_speed, t_accel, t_jerk : float
         Times (s) where these maxima occur.
     dt : float
@@ -49,8 +62,9 @@ class TrajectoryCheck:
     dt: float
     samples: int
 
-    def ok(self, speed_tol: float = 1e-6, ellipse_tol: float = 0.005) -> bool:
-        """True if all three are within the limits up to the tolerances."""
+    def ok(self, speed_tol: float = SPEED_TOL, ellipse_tol: float = ELLIPSE_TOL) -> bool:
+        """True if all three are within the limits up to the tolerances
+        (``speed <= 1 + speed_tol``, each ellipse value ``<= 1 + ellipse_tol``)."""
         return (
             self.speed <= 1.0 + speed_tol
             and self.accel <= 1.0 + ellipse_tol
@@ -70,7 +84,8 @@ class TrajectoryCheck:
         }
 
 
-def check_trajectory(traj, limits: Limits | None = None, dt: float = 1e-3) -> TrajectoryCheck:
+def check_trajectory(traj: Trajectory, limits: Limits | None = None,
+                     dt: float = 1e-3) -> TrajectoryCheck:
     """Check speed, acceleration and jerk limits by finite differences.
 
     Parameters
@@ -86,6 +101,13 @@ def check_trajectory(traj, limits: Limits | None = None, dt: float = 1e-3) -> Tr
     -------
     TrajectoryCheck
 
+    Raises
+    ------
+    ArgumentError
+        If `traj` is not a Trajectory, no Limits are given or known, or
+        `dt` is not a finite number > 0 (or gives more than 20 million
+        samples).
+
     Notes
     -----
     Positions are sampled at t_k = k dt on [0, duration] and, to give the
@@ -96,21 +118,27 @@ def check_trajectory(traj, limits: Limits | None = None, dt: float = 1e-3) -> Tr
     difference averages its derivative over the stencil (at most 4 dt), which
     is why a limit that holds everywhere also holds for the differences.
     """
-    lim = limits if limits is not None else getattr(traj, "limits", None)
+    if not isinstance(traj, Trajectory):
+        raise ArgumentError(f"check_trajectory checks a mintraj.Trajectory, got "
+                            f"{type(traj).__name__}")
+    lim = limits if limits is not None else traj.limits
     if not isinstance(lim, Limits):
-        raise MintrajError("check_trajectory needs limits (a mintraj.Limits)")
+        raise ArgumentError(f"check_trajectory needs limits (a mintraj.Limits), got "
+                            f"{type(lim).__name__}")
+    if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
+        raise ArgumentError(f"check time step dt must be a number, got {dt!r}")
     dt = float(dt)
     if not math.isfinite(dt) or dt <= 0.0:
-        raise MintrajError(f"check time step dt must be finite and > 0, got {dt!r} s")
+        raise ArgumentError(f"check time step dt must be finite and > 0, got {dt!r} s")
     T = traj.duration
     n = int(math.floor(T / dt)) + 1
     if n > 20_000_000:
-        raise MintrajError(f"check time step dt = {dt!r} s gives too many samples")
+        raise ArgumentError(f"check time step dt = {dt!r} s gives too many samples")
     tg = np.arange(n) * dt
     st = traj.at_time(tg)
-    geom = traj._geom
+    path = traj.path
     s = np.asarray(st.s)
-    x, y, hd, _, _ = geom.evaluate(np.clip(s, 0.0, float(geom.length)))
+    x, y, hd, _, _ = path.evaluate(np.clip(s, 0.0, float(path.length)))
     # Continue beyond both ends with the end states, so that stencils exist.
     pad = 2
     end0 = traj.at_time(0.0)
@@ -142,8 +170,8 @@ def check_trajectory(traj, limits: Limits | None = None, dt: float = 1e-3) -> Tr
     j_t = jx * c + jy * sn
     j_r = -jx * sn + jy * c
     sp = speed / lim.v_max
-    ae = (a_t / lim.a_t_max) ** 2 + (a_r / lim.a_r_max) ** 2
-    je = (j_t / lim.j_t_max) ** 2 + (j_r / lim.j_r_max) ** 2
+    ae = np.hypot(a_t / lim.a_t_max, a_r / lim.a_r_max)
+    je = np.hypot(j_t / lim.j_t_max, j_r / lim.j_r_max)
     # The stencils reaching past the ends use the continuation; judge the
     # jerk only where its stencil lies inside [0, T].
     jin = slice(2, n - 2) if n > 4 else slice(0, 0)

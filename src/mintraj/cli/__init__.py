@@ -9,6 +9,7 @@ breaks a limit or leaves its corridor
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 import click
@@ -35,7 +36,8 @@ def main() -> None:
 
 
 def _register() -> None:
-    from . import commands  # noqa: F401  (each module adds its command to `main`)
+    # each module of .commands adds its command to `main` when imported
+    importlib.import_module(".commands", __name__)
 
 
 _register()

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import profile_cmd  # noqa: E402,F401
-from . import racetrack_cmd  # noqa: F401,E402
-from . import warehouse_cmd  # noqa: F401
-from . import warehouse_matrix_cmd  # noqa: F401,E402  (after warehouse_cmd: a subcommand of its group)
+from . import profile_cmd, racetrack_cmd, warehouse_cmd
+from . import warehouse_matrix_cmd  # after warehouse_cmd: a subcommand of its group
+
+__all__ = ["profile_cmd", "racetrack_cmd", "warehouse_cmd", "warehouse_matrix_cmd"]

@@ -77,8 +77,8 @@ def plot_limit_usage(traj, ax=None, against: str = "time", limits=None, dt: floa
 
     Each curve is its quantity divided by its limit, so all three share one
     axis and 1 means "at the limit": the speed ratio v / v_max, the
-    acceleration ellipse (a_R/a_Rmax)^2 + (a_T/a_Tmax)^2 and the jerk
-    ellipse (j_R/j_Rmax)^2 + (j_T/j_Tmax)^2.  Above the curves, one lane
+    acceleration ellipse value sqrt((a_R/a_Rmax)^2 + (a_T/a_Tmax)^2) and the
+    jerk ellipse value sqrt((j_R/j_Rmax)^2 + (j_T/j_Tmax)^2).  Above the curves, one lane
     per limit marks in the curve's colour where that limit is within 1 % of
     active (value >= 0.99).
 
@@ -128,9 +128,9 @@ def plot_limit_usage(traj, ax=None, against: str = "time", limits=None, dt: floa
     ax.plot(x, speed, color=_COLOURS["speed"], lw=1.6,
             label=f"speed v / v_max (v_max = {lim.v_max:g} m/s)")
     ax.plot(x, accel, color=_COLOURS["accel"], lw=1.2,
-            label=f"acceleration ellipse (a_R/{lim.a_r_max:g})² + (a_T/{lim.a_t_max:g})²")
+            label=f"acceleration ellipse √((a_R/{lim.a_r_max:g})² + (a_T/{lim.a_t_max:g})²)")
     ax.plot(x, jerk, color=_COLOURS["jerk"], lw=0.9,
-            label=f"jerk ellipse (j_R/{lim.j_r_max:g})² + (j_T/{lim.j_t_max:g})²")
+            label=f"jerk ellipse √((j_R/{lim.j_r_max:g})² + (j_T/{lim.j_t_max:g})²)")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("fraction of the limit [-]")
     ax.set_xlim(float(x[0]), float(x[-1]))

@@ -71,7 +71,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from os import PathLike
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -86,6 +86,9 @@ from .lap import START_MODES, time_lap
 from .sampling import Steps, motion_steps
 from .segmentation import Segmentation, segment_track
 from .track import Track
+
+if TYPE_CHECKING:
+    from ...verify import TrajectoryCheck
 
 __all__ = [
     "PAPER_LIMITS",
@@ -126,7 +129,7 @@ class RacetrackResult:
         Required clearance from the edges, m.
     min_clearance : float
         Smallest clearance of the final path from the edges (dense check), m.
-    check : object
+    check : TrajectoryCheck
         The report of :func:`mintraj.verify.check_trajectory`.
     runtime_s : float
         Wall time of the optimisation and final profile, s.
@@ -142,7 +145,7 @@ class RacetrackResult:
     n_free: int
     margin: float
     min_clearance: float
-    check: object
+    check: TrajectoryCheck
     runtime_s: float
     limits: Limits = PAPER_LIMITS
     extra: dict = field(default_factory=dict)
@@ -175,10 +178,10 @@ class RacetrackResult:
             "min_clearance_m": round(self.min_clearance, 6),
             "inside_corridor": self.inside,
             "all_windows_feasible": bool(self.chain.feasible),
-            "max_speed_ratio": _attr(chk, "max_speed"),
-            "max_accel_ratio": _attr(chk, "max_accel"),
-            "max_jerk_ratio": _attr(chk, "max_jerk"),
-            "limits_ok": _attr(chk, "ok"),
+            "max_speed_ratio": round(chk.speed, 6),
+            "max_accel_ellipse": round(chk.accel, 6),
+            "max_jerk_ellipse": round(chk.jerk, 6),
+            "limits_ok": chk.ok(),
             "evaluations": int(sum(w.n_eval for w in self.chain.windows)),
             "final_profile": self.extra.get("final_profile"),
             "start": (self.extra.get("final_profile") or {}).get("start"),
@@ -186,32 +189,6 @@ class RacetrackResult:
             "mode": "refined" if "refine" in self.extra else "paper",
             **({"refine": self.extra["refine"]} if "refine" in self.extra else {}),
         }
-
-
-def _attr(report, key: str):
-    """Pick a value of the verification report (tolerant of its exact field names)."""
-    names = {
-        "max_speed": ("max_speed_ratio", "speed_ratio", "max_speed", "speed"),
-        "max_accel": ("max_accel_ratio", "accel_ratio", "max_accel", "max_acceleration", "accel"),
-        "max_jerk": ("max_jerk_ratio", "jerk_ratio", "max_jerk", "jerk"),
-        "ok": ("ok", "passed", "valid"),
-    }[key]
-    for n in names:
-        if isinstance(report, dict) and n in report:
-            v = report[n]
-        elif hasattr(report, n):
-            v = getattr(report, n)
-        else:
-            continue
-        if callable(v):
-            v = v()
-        if isinstance(v, (bool, np.bool_)):
-            return bool(v)
-        try:
-            return round(float(v), 6)
-        except (TypeError, ValueError):
-            return v
-    return None
 
 
 def default_bounds(seg: Segmentation, margin: float, safety: float = 0.005) -> ChainBounds:
@@ -600,12 +577,12 @@ def write_table(results: list[RacetrackResult], out_dir: str | PathLike[str], *,
         fh.write("|" + "|".join([":---:"] * len(md_head)) + "|\n")
         for r in rows:
             fh.write("| " + " | ".join(r) + " |\n")
-        fh.write("\n| N_seg | N_free | runtime [s] | min clearance [m] | max accel ratio | max jerk ratio |\n")
+        fh.write("\n| N_seg | N_free | runtime [s] | min clearance [m] | max accel ellipse | max jerk ellipse |\n")
         fh.write("|:---:|:---:|:---:|:---:|:---:|:---:|\n")
         for res in results:
             s = res.summary()
             fh.write(f"| {res.n_seg} | {res.n_free} | {res.runtime_s:.1f} | {res.min_clearance:.3f} | "
-                     f"{s['max_accel_ratio']} | {s['max_jerk_ratio']} |\n")
+                     f"{s['max_accel_ellipse']} | {s['max_jerk_ellipse']} |\n")
     files = {"table1.csv": csv_path, "table1.md": md_path}
     for res in results:
         sub = os.path.join(os.fspath(out_dir), f"nseg{res.n_seg}_nfree{res.n_free}")

@@ -356,8 +356,8 @@ def _piece_values(traj, path, lim: Limits) -> tuple[float, float, float]:
     jt = u - v**3 * k * k
     jr = 3.0 * v * a * k + v**3 * dk
     speed = max(float(np.max(v)), float(np.max(v0))) / lim.v_max
-    acc = float(np.max((v * v * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2))
-    jerk = float(np.max((jt / lim.j_t_max) ** 2 + (jr / lim.j_r_max) ** 2))
+    acc = float(np.max(np.hypot(v * v * k / lim.a_r_max, a / lim.a_t_max)))
+    jerk = float(np.max(np.hypot(jt / lim.j_t_max, jr / lim.j_r_max)))
     return speed, acc, jerk
 
 
@@ -435,7 +435,7 @@ def _nearest_on_segment(ends: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 
 def _verify(plan: _Plan, origin: str, dest: str, load: str, path, traj) -> tuple[float, ...]:
-    from ...verify import check_trajectory
+    from ...verify import ELLIPSE_TOL, SPEED_TOL, check_trajectory
 
     lim = plan.limits[load]
     opt = plan.options
@@ -444,7 +444,7 @@ def _verify(plan: _Plan, origin: str, dest: str, load: str, path, traj) -> tuple
     clearance, where = _clearance(plan.graph.plan, path, opt.clearance_ds)
     floor = plan.graph.plan
     problems = []
-    if own[0] > 1.0 + 1e-6 or own[1] > 1.005 or own[2] > 1.005:
+    if own[0] > 1.0 + SPEED_TOL or own[1] > 1.0 + ELLIPSE_TOL or own[2] > 1.0 + ELLIPSE_TOL:
         problems.append(f"its profile reaches speed {own[0]:.4f}, acceleration ellipse {own[1]:.4f}, "
                         f"jerk ellipse {own[2]:.4f} of the limits")
     if not rep.ok():
