@@ -134,7 +134,7 @@ def test_racetrack_run_closer_to_the_edge_than_the_margin_exits_1(tmp_path):
 def test_warehouse_violation_checks_every_leg_against_its_load():
     from mintraj.feasibility import warehouse_violation
 
-    fast = Limits(2.0, 2.0, 1.0, 8.0, 8.0)
+    fast = Limits(v_max=2.0, a_r_max=2.0, a_t_max=1.0, j_r_max=8.0, j_t_max=8.0)
     traj = min_time_profile(Path([Line((0, 0), (5, 0))]), fast)
     legs = {("A", "B", "F", "loaded"): traj, ("B", "A", "N", "unloaded"): traj}
     ok = SimpleNamespace(layout=SimpleNamespace(loaded=fast, unloaded=fast), legs=legs)

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from mintraj import Limits, min_time_profile  # noqa: E402
 from mintraj.geometry import demo_path  # noqa: E402
 
-PAPER = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
 
 
 def _texts(fig):

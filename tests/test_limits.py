@@ -64,3 +64,12 @@ def test_replace_validates():
         lim.replace(v_max=0)
     with pytest.raises(LimitsError, match="unknown limit 'speed'"):
         lim.replace(speed=1)
+
+
+def test_limits_are_keyword_only():
+    """Five numbers in a row are easy to swap (a_r_max and a_t_max, say)."""
+    with pytest.raises(TypeError):
+        Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+    with pytest.raises(TypeError):
+        Limits(1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+    assert Limits(**PAPER).as_dict() == {k: float(v) for k, v in PAPER.items()}

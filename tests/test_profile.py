@@ -36,9 +36,9 @@ ruckig = pytest.importorskip("ruckig")
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
 LIMIT_SETS = [
     PAPER,
-    Limits(3.0, 2.0, 1.5, 4.0, 3.0),
-    Limits(1.0, 0.5, 0.5, 40.0, 30.0),
-    Limits(2.0, 1.0, 1.0, 2.0, 2.0),
+    Limits(v_max=3.0, a_r_max=2.0, a_t_max=1.5, j_r_max=4.0, j_t_max=3.0),
+    Limits(v_max=1.0, a_r_max=0.5, a_t_max=0.5, j_r_max=40.0, j_t_max=30.0),
+    Limits(v_max=2.0, a_r_max=1.0, a_t_max=1.0, j_r_max=2.0, j_t_max=2.0),
 ]
 
 
@@ -79,7 +79,7 @@ def _random_line_cases(n, seed):
 @pytest.mark.parametrize("case", list(_random_line_cases(60, seed=20261213)))
 def test_line_duration_matches_ruckig(case):
     length, v_max, a_max, j_max = case
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     ref = ruckig_duration(length, v_max, a_max, j_max)
     rel = traj.duration / ref - 1.0
@@ -91,14 +91,14 @@ def test_line_duration_matches_ruckig(case):
 @pytest.mark.parametrize("case", list(_random_line_cases(8, seed=7)))
 def test_line_output_within_limits_between_knots(case):
     length, v_max, a_max, j_max = case
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     # a step that is not a multiple of anything the profile used
     assert_within_limits(traj, lim, dt=min(1e-3, traj.duration / 1500) * 0.937)
 
 
 def test_line_from_moving_start_matches_ruckig():
-    lim = Limits(1.5, 1.0, 0.7, 1.0, 5.0)
+    lim = Limits(v_max=1.5, a_r_max=1.0, a_t_max=0.7, j_r_max=1.0, j_t_max=5.0)
     traj = min_time_profile(Path([Line((0.0, 0.0), (4.0, 0.0))]), lim, v_start=1.0)
     ref = ruckig_duration(4.0, 1.5, 0.7, 5.0, v0=1.0)
     assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3
@@ -254,7 +254,7 @@ def test_limits_must_be_limits():
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), 0.0, -1.0])
 def test_bad_limit_values(bad):
     with pytest.raises(LimitsError, match="v_max"):
-        Limits(bad, 1.0, 1.0, 1.0, 1.0)
+        Limits(v_max=bad, a_r_max=1.0, a_t_max=1.0, j_r_max=1.0, j_t_max=1.0)
 
 
 def test_start_speed_above_v_max():
@@ -387,7 +387,7 @@ def test_a_end_needs_v_end():
 
 
 def test_tight_curve_is_slow_but_feasible():
-    lim = Limits(3.0, 2.0, 1.5, 4.0, 3.0)
+    lim = Limits(v_max=3.0, a_r_max=2.0, a_t_max=1.5, j_r_max=4.0, j_t_max=3.0)
     traj = min_time_profile(tight_s_curve(), lim)
     rep = assert_within_limits(traj, lim)
     assert rep.speed < 0.6  # the tight bend keeps it well under v_max
@@ -404,7 +404,7 @@ from hypothesis import given, strategies as st  # noqa: E402
     j_max=st.floats(0.2, 200.0),
 )
 def test_line_property_ruckig(length, v_max, a_max, j_max):
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     ref = ruckig_duration(length, v_max, a_max, j_max)
     assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3

@@ -21,9 +21,9 @@ from _profile_paths import random_chain
 
 DATA = FsPath(__file__).parent / "data"
 
-PAPER = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
-WH_UNLOADED = Limits(2.25, 4.0, 2.0, 16.0, 16.0)
-WH_LOADED = Limits(1.0, 2.0, 1.0, 4.0, 4.0)
+PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+WH_UNLOADED = Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0)
+WH_LOADED = Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0)
 
 # Paths on which the profile used to overshoot its limits at its own knots
 # (accel ellipse up to 1.058, jerk ellipse up to 1.22).  repro_wh_*.json are
@@ -81,8 +81,8 @@ def chains(draw):
 def limit_sets(draw):
     a_t = draw(st.floats(0.5, 2.0))
     ratio = draw(st.sampled_from([2.0, 2.0, 1.0, 1.5]))
-    return Limits(draw(st.floats(1.0, 2.25)), ratio * a_t, a_t,
-                  draw(st.floats(4.0, 16.0)), draw(st.floats(4.0, 16.0)))
+    return Limits(v_max=draw(st.floats(1.0, 2.25)), a_r_max=ratio * a_t, a_t_max=a_t,
+                  j_r_max=draw(st.floats(4.0, 16.0)), j_t_max=draw(st.floats(4.0, 16.0)))
 
 
 @seed(20261213)

@@ -116,12 +116,12 @@ def dense_limit_values(sol, path, lim, per_interval=16):
 
 _rng = np.random.default_rng(20261213)
 LINE_CASES = [
-    (5.0, Limits(1.0, 1.0, 1.0, 1.0, 4.0)),  # reaches v_max
-    (0.3, Limits(1.0, 1.0, 1.0, 1.0, 4.0)),  # too short to reach a_max
+    (5.0, Limits(v_max=1.0, a_r_max=1.0, a_t_max=1.0, j_r_max=1.0, j_t_max=4.0)),  # reaches v_max
+    (0.3, Limits(v_max=1.0, a_r_max=1.0, a_t_max=1.0, j_r_max=1.0, j_t_max=4.0)),  # too short to reach a_max
     (2.0, PAPER),
-    (20.0, Limits(2.25, 4.0, 2.0, 16.0, 16.0)),
+    (20.0, Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0)),
 ] + [
-    (float(L), Limits(float(v), 1.0, float(a), 1.0, float(j)))
+    (float(L), Limits(v_max=float(v), a_r_max=1.0, a_t_max=float(a), j_r_max=1.0, j_t_max=float(j)))
     for L, v, a, j in _rng.uniform([0.1, 0.5, 0.3, 1.0], [30.0, 3.0, 3.0, 20.0], (3, 4))
 ]
 

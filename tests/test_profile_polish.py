@@ -99,7 +99,7 @@ def test_coarse_samples_through_a_curvature_peak():
     """The regression case of tests/data/polish_coarse_peak.json (see
     SOURCE.md): 2.3 cm samples through a curvature peak."""
     path = Path.from_json(DATA / "polish_coarse_peak.json")
-    lim = Limits(1.0, 1.0, 0.5, 4.0, 4.0)
+    lim = Limits(v_max=1.0, a_r_max=1.0, a_t_max=0.5, j_r_max=4.0, j_t_max=4.0)
     two_step, polished = _faster_and_within(path, lim, ds=0.0234375)
     assert polished.duration < two_step.duration
 
@@ -108,7 +108,7 @@ def test_not_run_where_the_radial_jerk_stays_low():
     """The demo path with the paper's limits (the speed benchmark's path):
     radial jerk at most ~25 % of its limit, so the default runs the paper's
     algorithm alone (the same profile as polish=False)."""
-    lim = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+    lim = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
     auto = min_time_profile(demo_path(), lim)
     two_step = min_time_profile(demo_path(), lim, polish=False)
     assert auto.duration == two_step.duration
@@ -119,7 +119,7 @@ def test_not_below_ruckig_on_a_line():
     """On a straight line the two-step profile is Ruckig's optimum to 0.5 %;
     the stage (forced) may close that gap but must not go below the optimum."""
     ruckig = pytest.importorskip("ruckig")
-    lim = Limits(1.0, 1.0, 0.8, 4.0, 2.5)
+    lim = Limits(v_max=1.0, a_r_max=1.0, a_t_max=0.8, j_r_max=4.0, j_t_max=2.5)
     path = Path([Line((0.0, 0.0), (3.0, 0.0))])
     polished = min_time_profile(path, lim, polish=True)
     inp = ruckig.InputParameter(1)

@@ -48,7 +48,8 @@ def test_readme_input_file_examples_are_valid(tmp_path):
     assert len(path.segments) == 3 and path.length > 4.0
     limits_doc, layout_doc = _code_blocks("toml")
     (tmp_path / "limits.toml").write_text(limits_doc)
-    assert Limits.from_toml(tmp_path / "limits.toml") == Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+    assert Limits.from_toml(tmp_path / "limits.toml") == Limits(
+        v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
     (track_doc,) = _code_blocks("text")
     (tmp_path / "track.csv").write_text(track_doc)
     track = Track.from_csv(tmp_path / "track.csv")

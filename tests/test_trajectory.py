@@ -12,7 +12,7 @@ from mintraj.geometry import Line, Path, demo_path
 from mintraj.trajectory import CSV_HEADER
 
 LINE = Path([Line((0.0, 0.0), (10.0, 0.0))])
-LIM = Limits(2.0, 1.0, 1.0, 5.0, 5.0)
+LIM = Limits(v_max=2.0, a_r_max=1.0, a_t_max=1.0, j_r_max=5.0, j_t_max=5.0)
 
 
 def _cubic_knots():

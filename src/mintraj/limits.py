@@ -14,9 +14,12 @@ from .io import read_toml
 __all__ = ["Limits", "PAPER_RACETRACK_LIMITS"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Limits:
     """Limits on speed, acceleration and jerk (paper eq. 2).
+
+    Keyword arguments only (``Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8,
+    j_r_max=16, j_t_max=12)``): five numbers in a row are too easy to swap.
 
     Parameters
     ----------
