@@ -35,9 +35,8 @@ from _profile_paths import NLP_GAP_SAMPLE_DS, nlp_gap_cases  # noqa: E402
 
 from mintraj.errors import InfeasibleProfileError  # noqa: E402
 from mintraj.limits import PAPER_RACETRACK_LIMITS  # noqa: E402
-from mintraj.profile import min_time_profile  # noqa: E402
+from mintraj.profile import min_time_profile, travel_time  # noqa: E402
 from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
-from mintraj.profile import core as _core  # noqa: E402
 from mintraj.profile.search import search_travel_time  # noqa: E402
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS  # noqa: E402
 
@@ -51,11 +50,10 @@ TARGET = 1.0  # per cent, issue 3
 
 def _fast(sampled, lim):
     """The verified fast profile's duration.  The analytic curves have no
-    Path for a Trajectory: their samples go through the same verified
-    kernels (the verification-repair loop's full budget)."""
-    if getattr(sampled, "path", None) is not None:
+    Path for a Trajectory: the same profile's duration by travel_time."""
+    if sampled.path is not None:
         return min_time_profile(sampled, lim).duration
-    return search_travel_time(sampled, lim, repairs=_core._REPAIR_MAX)
+    return travel_time(sampled, lim, polish=None)
 
 
 def _nlp(sampled, lim):
@@ -74,7 +72,7 @@ def measure():
             t_nlp = _nlp(sampled, lim)
             _fast(sampled, lim)  # warm (numba, caches)
             t0 = time.perf_counter()
-            if getattr(sampled, "path", None) is not None:
+            if sampled.path is not None:
                 traj = min_time_profile(sampled, lim)
                 fast = traj.duration
                 passes = traj.info.passes + traj.info.relax_passes

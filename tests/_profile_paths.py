@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 
-from mintraj.geometry import Line, Path, QuinticBezier, demo_path
+from mintraj.geometry import Line, Path, QuinticBezier, SampledPath, demo_path
 
 
 def quarter_turn(d: float = 0.8, radius: float = 2.0) -> Path:
@@ -143,7 +142,8 @@ def random_chain(src) -> Path:
 
 
 # Analytic paths given by kappa(s) and dkappa/ds in closed form (no Path
-# behind them: one dkappa/ds per sample, as a user's own sampler gives it).
+# behind them: one dkappa/ds per sample, as a user's own sampler gives it,
+# in a SampledPath with path=None).
 # Shared by tests/test_profile_nlp.py and benchmarks/bench_nlp_gap.py.
 
 class AnalyticPath:
@@ -155,10 +155,19 @@ class AnalyticPath:
         self.dkappa = dkappa
         self.ds = ds
 
-    def sample(self):
+    def sample(self) -> SampledPath:
         n = int(np.ceil(self.length / self.ds))
         s = np.linspace(0.0, self.length, n + 1)
-        return SimpleNamespace(s=s, curvature=self.kappa(s), dcurvature=self.dkappa(s), path=None)
+        kappa = self.kappa(s)
+        heading = _cumulative_trapezoid(kappa, s)
+        x = _cumulative_trapezoid(np.cos(heading), s)
+        y = _cumulative_trapezoid(np.sin(heading), s)
+        return SampledPath(s=s, x=x, y=y, heading=heading, curvature=kappa,
+                           dcurvature=self.dkappa(s), joint_indices=np.array([0, n]), path=None)
+
+
+def _cumulative_trapezoid(f, s):
+    return np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(s))])
 
 
 def line(length):

@@ -27,7 +27,7 @@ from mintraj import (
     min_time_profile,
     travel_time,
 )
-from mintraj.geometry import Line, Path, QuinticBezier
+from mintraj.geometry import Line, Path, QuinticBezier, SampledPath
 
 from _profile_paths import CURVED, clothoid_arc, starts_in_curve, tight_s_curve
 
@@ -189,8 +189,7 @@ def test_rest_to_rest_boundaries():
     assert traj.t[0] == 0.0 and traj.s[0] == 0.0
     assert traj.v[0] == 0.0 and traj.a_t[0] == 0.0
     assert traj.v[-1] == 0.0 and traj.a_t[-1] == 0.0
-    assert traj.s[-1] == pytest.approx(traj.path.path.length if hasattr(traj.path, "path")
-                                       else traj.path.length, abs=1e-9)
+    assert traj.s[-1] == pytest.approx(traj.path.length, abs=1e-9)
     end = traj.at_time(traj.duration)
     assert end.v == pytest.approx(0.0, abs=1e-9)
 
@@ -240,14 +239,24 @@ def test_speed_and_acceleration_continuous_at_joints():
         assert 0 < k < len(traj)
 
 
-def test_travel_time_is_the_duration():
-    path = CURVED["quarter_turn"]()
-    assert travel_time(path, PAPER) == min_time_profile(path, PAPER).duration
+def test_travel_time_is_the_two_step_profiles_duration():
+    """travel_time, the optimisers' call, skips the optimisation stage unless
+    asked for; with polish=None it is the default profile's duration."""
+    path = CURVED["tight_s"]()
+    default = min_time_profile(path, PAPER)
+    assert default.info.polish_kept  # the stage pays on this path: the two calls differ
+    assert travel_time(path, PAPER) == min_time_profile(path, PAPER, polish=False).duration
+    assert travel_time(path, PAPER, polish=None) == default.duration
+    assert travel_time(path, PAPER) > default.duration
+    with pytest.raises(ArgumentError, match="polish"):
+        travel_time(path, PAPER, polish="auto")
+    with pytest.raises(TypeError):
+        travel_time(path, PAPER, method="nlp")
 
 
 # ---------------------------------------------------------------- bad input
 def test_limits_must_be_limits():
-    with pytest.raises(LimitsError, match="Limits"):
+    with pytest.raises(ArgumentError, match="limits must be a mintraj.Limits, got dict"):
         min_time_profile(CURVED["demo"](), {"v_max": 1.0})
 
 
@@ -346,34 +355,29 @@ def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
 
 
 def test_smooth_samples_without_joints_are_left_alone():
-    from types import SimpleNamespace
-
     from mintraj.profile.core import sampled_arrays
 
     seg = QuinticBezier.from_construction(p0=(0.0, 0.0), phi1=0.0, d1=0.4, kappa0=0.0,
                                           p5=(1.0, 1.0), phi5=math.pi / 2, d5=0.4, kappa5=0.0)
     own = Path([seg]).sample(0.005)
-    bare = SimpleNamespace(s=own.s, curvature=own.curvature, dcurvature=own.dcurvature)
+    bare = SampledPath(s=own.s, x=own.x, y=own.y, heading=own.heading, curvature=own.curvature,
+                       dcurvature=own.dcurvature, joint_indices=own.joint_indices, path=None)
     _, s, _, dkappa = sampled_arrays(bare)
     np.testing.assert_array_equal(s, own.s)
     np.testing.assert_array_equal(dkappa, own.dcurvature)
 
 
+def _samples(s):
+    z = np.zeros_like(s)
+    return SampledPath(s=s, x=s, y=z, heading=z, curvature=z, dcurvature=z,
+                       joint_indices=np.array([0, max(len(s) - 1, 0)]), path=None)
+
+
 def test_zero_length_and_empty_paths():
-    class Empty:
-        s = np.zeros(0)
-        curvature = np.zeros(0)
-        dcurvature = np.zeros(0)
-
-    class Point:
-        s = np.zeros(2)
-        curvature = np.zeros(2)
-        dcurvature = np.zeros(2)
-
     with pytest.raises(GeometryError, match="at least 2 samples"):
-        min_time_profile(Empty(), PAPER)
+        min_time_profile(_samples(np.zeros(0)), PAPER)
     with pytest.raises(GeometryError, match="increase"):
-        min_time_profile(Point(), PAPER)
+        min_time_profile(_samples(np.zeros(2)), PAPER)
 
 
 def test_unknown_method():
@@ -382,7 +386,7 @@ def test_unknown_method():
 
 
 def test_a_end_needs_v_end():
-    with pytest.raises(InfeasibleProfileError, match="a_end"):
+    with pytest.raises(ArgumentError, match="a_end = 0.0 m/s.2 needs a v_end"):
         min_time_profile(CURVED["demo"](), PAPER, v_end=None, a_end=0.0)
 
 

@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mintraj import (
-    GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
+    ArgumentError, GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
     min_time_profile,
 )
 
@@ -136,7 +136,7 @@ def test_a_free_end_frees_speed_and_acceleration():
     line = Path([Line((0, 0), (10, 0))])
     traj = min_time_profile(line, TOUR_LIMITS, v_end=None)
     assert traj.v[-1] == pytest.approx(1.75, rel=1e-5)
-    with pytest.raises(InfeasibleProfileError, match="a_end = 0.0"):
+    with pytest.raises(ArgumentError, match="a_end = 0.0"):
         min_time_profile(line, TOUR_LIMITS, v_end=None, a_end=0.0)
 
 

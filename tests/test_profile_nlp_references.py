@@ -18,10 +18,8 @@ from pathlib import Path as FsPath
 import pytest
 
 from _profile_paths import nlp_gap_cases
-from mintraj import min_time_profile
+from mintraj import min_time_profile, travel_time
 from mintraj.limits import PAPER_RACETRACK_LIMITS
-from mintraj.profile import core
-from mintraj.profile.search import search_travel_time
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS
 
 REFERENCES = json.loads((FsPath(__file__).parent / "data" / "nlp_references.json").read_text())
@@ -34,12 +32,12 @@ CASES = dict(nlp_gap_cases())
 def test_within_one_percent_of_the_nlp(ref):
     sampled = CASES[ref["path"]]
     lim = LIMITS[ref["limits"]]
-    if getattr(sampled, "path", None) is not None:
+    if sampled.path is not None:
         fast = min_time_profile(sampled, lim).duration
     else:
-        # analytic curves: samples without a Path (no Trajectory), through
-        # the same proven kernels
-        fast = search_travel_time(sampled, lim, repairs=core._REPAIR_MAX)
+        # analytic curves: samples without a Path (no Trajectory); the same
+        # profile's duration
+        fast = travel_time(sampled, lim, polish=None)
     gap = fast / ref["nlp_s"] - 1.0
     assert -5e-3 <= gap <= 1e-2, (fast, ref["nlp_s"])
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from mintraj.errors import InfeasibleProfileError, LimitsError, MintrajError
+from mintraj.errors import ArgumentError, InfeasibleProfileError, MintrajError
 from mintraj.geometry import Path, QuinticBezier
 from mintraj.optimize.gates import Joint
 from mintraj.optimize.receding import build_chain
@@ -106,16 +106,19 @@ def test_same_input_checks_as_the_verified_profile():
     path = CURVED["quarter_turn"]()
     for kw, exc in ((dict(v_start=10.0), InfeasibleProfileError),
                     (dict(v_start=-0.1), InfeasibleProfileError),
-                    (dict(v_end=None, a_end=0.0), InfeasibleProfileError),
+                    (dict(v_end=None, a_end=0.0), ArgumentError),
+                    (dict(v_start="1"), ArgumentError),
                     (dict(v_start=math.nan), MintrajError)):
         with pytest.raises(exc):
             min_time_profile(path, LIM, **kw)
         with pytest.raises(exc):
             search_travel_time(path, LIM, **kw)
-    with pytest.raises(LimitsError):
+    with pytest.raises(ArgumentError, match="limits"):
         search_travel_time(path, {"v_max": 1.0})
-    with pytest.raises(MintrajError, match="repairs must be an integer >= 0, got -1"):
+    with pytest.raises(ArgumentError, match="repairs must be an integer >= 0, got -1"):
         search_travel_time(path, LIM, repairs=-1)
+    with pytest.raises(ArgumentError, match="repairs must be an integer >= 0, got 2.0"):
+        search_travel_time(path, LIM, repairs=2.0)
 
 
 def _one_curve(x):

@@ -68,7 +68,7 @@ def test_no_leg_enters_a_rack_or_the_wall(study):
     for key, traj in study.legs.items():
         xy = np.column_stack([traj.x, traj.y])
         # Dense points along the driven path itself (every 5 mm of arc length).
-        geom = getattr(traj.path, "path", traj.path)  # a SampledPath knows its Path
+        geom = traj.path
         x, y, *_ = geom.evaluate(np.linspace(0.0, geom.length, int(geom.length / 0.005) + 2))
         xy = np.vstack([xy, np.column_stack([x, y])])
         d, _ = tree.query(xy)

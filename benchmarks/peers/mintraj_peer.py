@@ -145,13 +145,9 @@ def prepare_step1(case: Case, lim: BenchLimits) -> Prepared:
     path = case.sampled
 
     def run() -> Outcome:
-        res = fn(path, mlim)
-        if hasattr(res, "duration"):  # a Trajectory
-            v = np.interp(case.s, np.asarray(res.s), np.asarray(res.v))
-            return Outcome(float(res.duration), v, jerk_limited=False)
-        s_out, v_out, duration = res  # (s, v, duration) at the samples
-        v = np.interp(case.s, np.asarray(s_out), np.asarray(v_out))
-        return Outcome(float(duration), v, jerk_limited=False)
+        res = fn(path, mlim)  # an AccelLimitedSpeed: s, v at the samples, duration
+        v = np.interp(case.s, np.asarray(res.s), np.asarray(res.v))
+        return Outcome(float(res.duration), v, jerk_limited=False)
 
     return Prepared(run, f"mintraj {version()} {fn.__name__} (step 1)",
                     f"exact limits: v_max, acceleration ellipse; jerk limits set to "

@@ -32,8 +32,6 @@ from ..limits import Limits
 
 __all__ = ["TravelTimeProblem", "TravelTimeResult", "minimize_travel_time"]
 
-DEBUG_DUMP = None
-
 
 @dataclass
 class TravelTimeProblem:
@@ -87,6 +85,15 @@ class TravelTimeProblem:
     time_of: Callable[[Any, Any], float] | None = None
     search_repairs: int | None = 0
     polish: bool | None = None
+
+    def __post_init__(self) -> None:
+        # Bad boundary values would otherwise fail every evaluation, each
+        # counted as an infeasible candidate: refuse them here, once.
+        from ..profile.boundary import BoundaryConditions
+
+        ends = BoundaryConditions(v_start=self.v_start, a_start=self.a_start,
+                                  v_end=self.v_end, a_end=self.a_end)
+        self.v_start, self.a_start, self.v_end, self.a_end = ends.as_tuple()
 
 
 @dataclass
@@ -170,8 +177,6 @@ class _Evaluator:
         except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
                 ZeroDivisionError, np.linalg.LinAlgError) as exc:
             self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
-            if DEBUG_DUMP is not None and "internal" in str(exc):
-                DEBUG_DUMP.append((path, p.v_start, p.a_start))
             t = self.penalty_time
             sl = np.full(m, -1.0)
         worst = float(sl.min()) if sl.size else 0.0
@@ -189,20 +194,25 @@ class _Evaluator:
 
     def time(self, path, search: bool, final: bool = False) -> float:
         """Travel time of `path`, s: the search objective or the verified
-        profile's (the two-step profile as an objective; with `final`, the
-        profile as :func:`mintraj.min_time_profile` returns it)."""
+        profile's (the two-step profile of :func:`mintraj.travel_time` as an
+        objective; with `final`, the profile as :func:`mintraj.min_time_profile`
+        returns it)."""
         p = self.p
         kw = dict(v_start=p.v_start, a_start=p.a_start, v_end=p.v_end, a_end=p.a_end, ds=p.ds)
         if search:
             from ..profile.search import search_travel_time
 
             return float(search_travel_time(path, p.limits, repairs=p.search_repairs, **kw))
-        from ..profile import min_time_profile
-
         # as an objective (evaluated hundreds of times), the two-step profile:
         # the optimisation stage of the fast profile is for final profiles
-        traj = min_time_profile(path, p.limits, polish=p.polish if final else False, **kw)
-        return float(p.time_of(traj, path)) if p.time_of else float(traj.duration)
+        polish = p.polish if final else False
+        if p.time_of is None:
+            from ..profile import travel_time
+
+            return travel_time(path, p.limits, polish=polish, **kw)
+        from ..profile import min_time_profile
+
+        return float(p.time_of(min_time_profile(path, p.limits, polish=polish, **kw), path))
 
     def verified_best(self, first: int, n_try: int) -> tuple[np.ndarray, float, float] | None:
         """Of the feasible points ranked `first` .. `first + n_try - 1` by search

@@ -4,8 +4,11 @@ stage after it where it pays (``polish``), and a reference NLP (``nlp``)."""
 
 from __future__ import annotations
 
-from .core import accel_limited_speed, curvature_tolerance, min_time_profile, travel_time
+from .boundary import BoundaryConditions
+from .core import (
+    AccelLimitedSpeed, accel_limited_speed, curvature_tolerance, min_time_profile, travel_time,
+)
 from .diagnostics import ProfileInfo
 
-__all__ = ["ProfileInfo", "accel_limited_speed", "curvature_tolerance", "min_time_profile",
-           "travel_time"]
+__all__ = ["AccelLimitedSpeed", "BoundaryConditions", "ProfileInfo", "accel_limited_speed",
+           "curvature_tolerance", "min_time_profile", "travel_time"]

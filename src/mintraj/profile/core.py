@@ -1,9 +1,11 @@
 """Minimum-time speed profile along a fixed path (the paper's section 6, Ref. [5]).
 
 Public entry points: :func:`min_time_profile` (the jerk-limited profile as a
-:class:`~mintraj.trajectory.Trajectory`), :func:`travel_time` (only its
-duration) and :func:`accel_limited_speed` (step 1 alone: speed and
-acceleration limits, no jerk).  The algorithm is described in
+:class:`~mintraj.trajectory.Trajectory`), :func:`travel_time` (the duration
+of its two-step profile: what optimisers call) and
+:func:`accel_limited_speed` (step 1 alone: speed and acceleration limits, no
+jerk).  Their boundary conditions are checked by
+:class:`~mintraj.profile.boundary.BoundaryConditions`.  The algorithm is described in
 :mod:`mintraj.profile._kernels`.
 
 Guarantee: every pass of the kernels is proven or rejected
@@ -34,14 +36,15 @@ from __future__ import annotations
 
 import math
 import weakref
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..errors import (
-    ArgumentError, GeometryError, InfeasibleProfileError, LimitsError, MintrajError,
+    ArgumentError, GeometryError, InfeasibleProfileError, MintrajError,
 )
-from ..geometry import Line
+from ..geometry import Line, Path, SampledPath
 from ..limits import Limits
 from ..trajectory import Trajectory
 from . import _bound
@@ -49,9 +52,11 @@ from . import tolerances as T
 from . import _kernels as K
 from . import _samples as KS
 from . import polish as KPol
+from .boundary import END_DEFAULT, BoundaryConditions
 from .diagnostics import Counts, ProfileInfo
 
-__all__ = ["min_time_profile", "travel_time", "accel_limited_speed", "sampled_arrays"]
+__all__ = ["AccelLimitedSpeed", "END_DEFAULT", "accel_limited_speed", "min_time_profile",
+           "sampled_arrays", "travel_time"]
 
 # Planning margins and the proof's acceptance levels: see tolerances.
 _ACC_MARGIN = T.PLAN_ACCEL
@@ -74,15 +79,6 @@ _DEFAULT_LINE_DS = 0.02
 def _default_line_ds(lim: Limits) -> float:
     return min(_DEFAULT_LINE_DS, 0.1 * lim.v_max * lim.a_t_max / lim.j_t_max)
 
-
-class _EndDefault:
-    """The default of `a_end`: 0 with a given end speed, free with a free end."""
-
-    def __repr__(self) -> str:
-        return "0.0 (free with v_end=None)"
-
-
-END_DEFAULT: Any = _EndDefault()
 
 _GEOMETRY_SHARE = T.GEOMETRY_SHARE
 
@@ -138,7 +134,7 @@ def _default_ds(length: float) -> float:
 def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True,
                    line_ds: float | None = None, refine: bool = True,
                    curvature_tol: tuple[float, float] = (math.inf, math.inf)):
-    """Sample a path (or accept a SampledPath) and validate its arrays.
+    """Sample a Path (or accept a SampledPath) and validate its arrays.
 
     With the default `ds`, straight lines are sampled with steps of up to
     `line_ds` (m; default: like the curves).
@@ -158,11 +154,13 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
 
     Raises
     ------
+    ArgumentError
+        `path` is neither a Path nor a SampledPath.
     GeometryError
         Empty or zero-length path, non-finite samples, or a curvature jump
         (the message names the arc length).
     """
-    if hasattr(path, "sample") and not hasattr(path, "curvature"):
+    if isinstance(path, Path):
         length = float(path.length)
         if not math.isfinite(length) or length <= 0.0:
             raise GeometryError(f"the path has zero length ({length!r} m)")
@@ -174,21 +172,25 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
         else:
             sampled = path.sample(ds, refine=refine, kappa_tol=curvature_tol[0],
                                   dkappa_tol=curvature_tol[1])
-    else:
-        sampled = path
+    elif isinstance(path, SampledPath):
         if ds is not None:
-            raise GeometryError("ds cannot be given with an already sampled path")
-        sampled = _close_enough(sampled, refine, curvature_tol)
+            raise ArgumentError("ds cannot be given with an already sampled path")
+        sampled = _close_enough(path, refine, curvature_tol)
+    else:
+        raise ArgumentError(
+            f"path must be a mintraj Path (sampled here, at steps ds) or a SampledPath "
+            f"(from Path.sample, or built from your own arc length, curvature and "
+            f"dkappa/ds arrays), got {type(path).__name__}"
+        )
     try:
         # Writable float64 copies: read-only arrays (a frozen SampledPath's)
         # would make numba compile every kernel a second time.
         s = np.array(sampled.s, dtype=np.float64, order="C")
         kappa = np.array(sampled.curvature, dtype=np.float64, order="C")
         dkappa = np.array(sampled.dcurvature, dtype=np.float64, order="C")
-    except AttributeError:
-        raise GeometryError(
-            f"path must be a Path or a SampledPath, got {type(path).__name__}"
-        ) from None
+    except (TypeError, ValueError):
+        raise GeometryError("the SampledPath's s, curvature and dcurvature must be arrays "
+                            "of numbers") from None
     n = s.shape[0]
     if n < 2 or kappa.shape != (n,) or dkappa.shape != (n,):
         raise GeometryError(f"a sampled path needs at least 2 samples, got {n}")
@@ -326,43 +328,8 @@ def _joint_dcurvature(segs):
 
 def _check_limits(limits) -> Limits:
     if not isinstance(limits, Limits):
-        raise LimitsError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
+        raise ArgumentError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
     return limits
-
-
-def _finite(name: str, value, allow_none: bool = False) -> float | None:
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ArgumentError(f"{name} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ArgumentError(f"{name} must be finite, got {value!r}")
-    return value
-
-
-def _check_speed(name: str, v: float, kappa0: float, lim: Limits) -> None:
-    if v < 0.0:
-        raise InfeasibleProfileError(f"{name} = {v!r} m/s is negative (no reversing)")
-    if v > lim.v_max:
-        raise InfeasibleProfileError(f"{name} = {v!r} m/s is above v_max = {lim.v_max!r} m/s")
-    if kappa0 != 0.0:
-        vk = math.sqrt(lim.a_r_max / abs(kappa0))
-        if v > vk * (1.0 + 1e-12):
-            raise InfeasibleProfileError(
-                f"{name} = {v!r} m/s is above {vk:.6g} m/s, the most the curvature "
-                f"{kappa0:.6g} 1/m there allows with a_r_max = {lim.a_r_max!r} m/s^2"
-            )
-
-
-def _check_accel(name: str, a: float, v: float, kappa0: float, dkappa0: float, lim: Limits) -> None:
-    lo, hi = K.accel_bounds(v, kappa0, dkappa0, lim.a_t_max * (1 + 1e-9), lim.a_r_max,
-                            lim.j_r_max / 0.95)
-    if a < lo - 1e-12 or a > hi + 1e-12:
-        raise InfeasibleProfileError(
-            f"{name} = {a!r} m/s^2 is outside [{lo:.6g}, {hi:.6g}] m/s^2, the tangential "
-            f"acceleration the limits allow at that speed and curvature"
-        )
 
 
 def _internal(lim: Limits):
@@ -705,33 +672,11 @@ def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end, refine: bool
     Returns (sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end)) with
     the boundary values as floats (or None for a free end).
     """
-    v_start = _finite("v_start", v_start)
-    a_start = _finite("a_start", a_start)
-    v_end = _finite("v_end", v_end, allow_none=True)
-    if a_end is END_DEFAULT:
-        # a free end frees both; a given end speed is reached at rest in a_T
-        a_end = None if v_end is None else 0.0
-    a_end = _finite("a_end", a_end, allow_none=True)
-    if v_end is None and a_end is not None:
-        raise InfeasibleProfileError(
-            f"a_end = {a_end!r} m/s^2 needs a v_end: with v_end=None the end is free in "
-            f"speed and acceleration"
-        )
+    ends = BoundaryConditions(v_start=v_start, a_start=a_start, v_end=v_end, a_end=a_end)
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, line_ds=_default_line_ds(lim),
                                                refine=refine, curvature_tol=curvature_tolerance(lim))
-    _check_speed("v_start", v_start, float(kappa[0]), lim)
-    _check_accel("a_start", a_start, v_start, float(kappa[0]), float(dkappa[0]), lim)
-    if v_start == 0.0 and a_start < 0.0:
-        raise InfeasibleProfileError(f"a_start = {a_start!r} m/s^2 at rest would mean reversing")
-    if v_end is not None:
-        _check_speed("v_end", v_end, float(kappa[-1]), lim)
-        if a_end is not None:
-            _check_accel("a_end", a_end, v_end, float(kappa[-1]), float(dkappa[-1]), lim)
-            if v_end == 0.0 and a_end > 0.0:
-                raise InfeasibleProfileError(
-                    f"a_end = {a_end!r} m/s^2 at rest would mean reversing before the end"
-                )
-    return sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end)
+    ends.check_against(lim, float(kappa[0]), float(dkappa[0]), float(kappa[-1]), float(dkappa[-1]))
+    return sampled, s, kappa, dkappa, ends.as_tuple()
 
 
 def min_time_profile(
@@ -757,7 +702,10 @@ def min_time_profile(
     Parameters
     ----------
     path : Path or SampledPath
-        The geometry.  A Path is sampled with step `ds`.
+        The geometry.  A Path is sampled with step `ds`; a SampledPath (from
+        :meth:`~mintraj.geometry.Path.sample`, or built from your own
+        arrays) is used as it is, refined only if it came from a Path with a
+        looser curvature tolerance than the limits need.
     limits : Limits
         Kinematic limits (SI units).
     v_start, a_start : float, optional
@@ -791,8 +739,10 @@ def min_time_profile(
     -------
     Trajectory
         Exact kinematics between its knots (see :mod:`mintraj.trajectory`);
-        ``.info`` says what the solver did (:class:`ProfileInfo`).  Building
-        it is cheap; for the travel time alone see :func:`travel_time`.
+        ``.info`` says what the solver did (:class:`ProfileInfo`);
+        ``.path`` is the Path followed, ``.sampled_path`` the samples timed.
+        For the travel time alone (an optimiser's objective) see
+        :func:`travel_time`.
 
     Guarantee
     ---------
@@ -811,8 +761,10 @@ def min_time_profile(
 
     Raises
     ------
-    LimitsError
-        `limits` is not a Limits.
+    ArgumentError
+        An argument of the wrong type (`path` neither a Path nor a
+        SampledPath, `limits` not a Limits, a boundary value not a finite
+        number), an unknown `method`, or `a_end` given with ``v_end=None``.
     GeometryError
         Empty or zero-length path, or a curvature jump (named by arc length).
     InfeasibleProfileError
@@ -821,17 +773,16 @@ def min_time_profile(
     """
     lim = _check_limits(limits)
     if method not in ("fast", "nlp"):
-        raise MintrajError(f"method must be 'fast' or 'nlp', got {method!r}")
+        raise ArgumentError(f"method must be 'fast' or 'nlp', got {method!r}")
+    _check_polish(polish)
+    if method == "nlp" and polish is not None:
+        raise ArgumentError(
+            f"polish = {polish!r} belongs to method='fast'; the NLP is solved to its "
+            f"optimum (leave polish=None)"
+        )
     sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
         path, lim, ds, v_start, a_start, v_end, a_end)
-    if polish is not None and not isinstance(polish, bool):
-        raise ArgumentError(f"polish must be True, False or None, got {polish!r}")
     if method == "nlp":
-        if polish is not None:
-            raise ArgumentError(
-                f"polish = {polish!r} belongs to method='fast'; the NLP is solved to its "
-                f"optimum (leave polish=None)"
-            )
         from .nlp import solve_nlp_profile
 
         traj = solve_nlp_profile(sampled, lim, v_start=v_start, a_start=a_start,
@@ -846,38 +797,112 @@ def min_time_profile(
     return Trajectory._from_kernel(sampled, t, s_k, v, a, lim, info)
 
 
-def travel_time(path, limits: Limits, **kwargs) -> float:
-    """Duration (s) of :func:`min_time_profile` with the same arguments.
+def _check_polish(polish) -> None:
+    if polish is not None and not isinstance(polish, bool):
+        raise ArgumentError(f"polish must be True, False or None, got {polish!r}")
 
-    The cheap call for optimisers: no geometry is evaluated beyond the
-    sampling, and the Trajectory's arrays are never built.
+
+def travel_time(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
+    ds: float | None = None,
+    polish: bool | None = False,
+) -> float:
+    """Travel time (s) of the verified jerk-limited profile: what optimisers call.
+
+    The duration of :func:`min_time_profile` (fast method) with the same
+    arguments, except that the optimisation stage does not run unless asked
+    for (``polish=False``: the two-step profile, proven like every profile;
+    it costs a millisecond or a few per thousand samples, where the stage
+    costs tens to hundreds).  No Trajectory is built, so samples without
+    their Path (a SampledPath with ``path=None``) can be timed too.
+
+    Which call for which use:
+
+    - the motion itself, to report, export or drive:
+      :func:`min_time_profile` (it runs the optimisation stage where it pays);
+    - the verified travel time of a candidate, as an optimiser's objective or
+      to compare paths: this function;
+    - a cheaper objective that only ranks candidates during a search, not
+      verified: :func:`mintraj.profile.search.search_travel_time` (time the
+      result again with one of the above).
+
+    ``travel_time(..., polish=None)`` is the duration of the default
+    :func:`min_time_profile`.  Arguments, boundary checks and exceptions are
+    those of :func:`min_time_profile`.
     """
-    return min_time_profile(path, limits, **kwargs).duration
+    lim = _check_limits(limits)
+    _check_polish(polish)
+    _, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
+        path, lim, ds, v_start, a_start, v_end, a_end)
+    t = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end, polish=polish)[0]
+    return float(t[-1])
+
+
+@dataclass(frozen=True)
+class AccelLimitedSpeed:
+    """The speed- and acceleration-limited profile of :func:`accel_limited_speed`.
+
+    Attributes
+    ----------
+    s : numpy.ndarray, shape (N,)
+        Arc length of the samples, m.
+    v : numpy.ndarray, shape (N,)
+        Largest speed at the samples, m/s.
+    duration : float
+        Travel time (the trapezoid rule over the samples), s.
+    """
+
+    s: np.ndarray
+    v: np.ndarray
+    duration: float
 
 
 def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
-                        v_end: float | None = 0.0, ds: float | None = None):
+                        v_end: float | None = 0.0, ds: float | None = None) -> AccelLimitedSpeed:
     """Step 1 alone: the speed- and acceleration-limited maximum speed.
 
     Ignores the jerk limits except through the radial jerk: the speed limit
     curve and the window of the tangential acceleration keep |j_R| <=
     j_r_max reachable (set ``j_r_max`` very large to remove them).
 
+    Parameters
+    ----------
+    path : Path or SampledPath
+    limits : Limits
+    v_start : float
+        Speed at the start, m/s.
+    v_end : float or None
+        Speed at the end, m/s; None: free.
+    ds : float, optional
+        Sampling step of a Path, m (default as :func:`min_time_profile`).
+
     Returns
     -------
-    s, v : numpy.ndarray
-        Arc length (m) and speed (m/s) at the samples.
-    duration : float
-        Travel time with the trapezoid rule, s.
+    AccelLimitedSpeed
+
+    Raises
+    ------
+    ArgumentError
+        An argument of the wrong type.
+    InfeasibleProfileError
+        A speed outside [0, v_max] or above the curvature's limit at its end.
     """
     lim = _check_limits(limits)
+    ends = BoundaryConditions(v_start=v_start, v_end=v_end)
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, split_joints=False)
+    ends.check_speeds(lim, float(kappa[0]), float(kappa[-1]))
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
     vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
-    vlim[0] = max(vlim[0], float(v_start))
-    w_end = -1.0 if v_end is None else float(v_end) ** 2
-    w = K.step1(s, kappa, dkappa, vlim, float(v_start) ** 2, w_end, a_t, a_r, j_r)
+    vlim[0] = max(vlim[0], ends.v_start)
+    w_end = -1.0 if ends.v_end is None else ends.v_end ** 2
+    w = K.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r)
     n = s.shape[0]
     tt, vv, aa = np.empty(n), np.empty(n), np.empty(n)
     T = K.step1_knots(s, w, tt, vv, aa)
-    return s, vv, float(T)
+    return AccelLimitedSpeed(s=s, v=vv, duration=float(T))

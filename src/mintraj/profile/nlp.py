@@ -53,8 +53,9 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from ..errors import InfeasibleProfileError, MintrajError, NlpUnavailableError
+from ..errors import ArgumentError, InfeasibleProfileError, MintrajError, NlpUnavailableError
 from ..limits import Limits
+from .boundary import END_DEFAULT, BoundaryConditions
 
 __all__ = ["NlpSolution", "solve_nlp_profile", "solve_nlp_knots"]
 
@@ -116,23 +117,13 @@ class NlpSolution:
 # input checking
 
 
-def _finite_float(name: str, value: Any) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InfeasibleProfileError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise InfeasibleProfileError(f"{name} must be finite, got {value!r}")
-    return x
-
-
 def _path_arrays(sampled: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     try:
         s = np.asarray(sampled.s, dtype=float)
         kappa = np.asarray(sampled.curvature, dtype=float)
         dkappa = np.asarray(sampled.dcurvature, dtype=float)
     except AttributeError:
-        raise MintrajError(
+        raise ArgumentError(
             f"solve_nlp_profile needs a SampledPath (arrays s, curvature, dcurvature), "
             f"got {type(sampled).__name__}"
         ) from None
@@ -330,7 +321,7 @@ def solve_nlp_knots(
     v_start: float = 0.0,
     a_start: float = 0.0,
     v_end: float | None = 0.0,
-    a_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
     n_intervals: int | None = None,
     max_iter: int = 1500,
     tol: float = 1e-9,
@@ -355,13 +346,13 @@ def solve_nlp_knots(
     """
     t_wall = time.perf_counter()
     if not isinstance(limits, Limits):
-        raise MintrajError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
+        raise ArgumentError(f"limits must be a mintraj.Limits, got {type(limits).__name__}")
+    v_start, a_start, v_end, a_end = BoundaryConditions(
+        v_start=v_start, a_start=a_start, v_end=v_end, a_end=a_end).as_tuple()
     s_smp, kap_smp, dkap_smp = _path_arrays(sampled)
     length = float(s_smp[-1])
-    v_start = _finite_float("v_start", v_start)
-    a_start = _finite_float("a_start", a_start)
-    v_end = None if v_end is None else _finite_float("v_end", v_end)
-    a_end = None if a_end is None else _finite_float("a_end", a_end)
+    # The limits on the end states are checked here on their own (not by
+    # BoundaryConditions.check_against): the NLP is the independent reference.
     for name, val in (("v_start", v_start), ("v_end", v_end)):
         if val is not None and not 0.0 <= val <= limits.v_max:
             raise InfeasibleProfileError(
@@ -380,7 +371,7 @@ def solve_nlp_knots(
         n = _default_intervals(probe[0], limits)
     else:
         if isinstance(n_intervals, bool) or int(n_intervals) != n_intervals or n_intervals < 4:
-            raise MintrajError(f"n_intervals must be an integer >= 4, got {n_intervals!r}")
+            raise ArgumentError(f"n_intervals must be an integer >= 4, got {n_intervals!r}")
         n = int(n_intervals)
 
     ca = _import_casadi()
@@ -712,7 +703,7 @@ def solve_nlp_profile(
     v_start: float = 0.0,
     a_start: float = 0.0,
     v_end: float | None = 0.0,
-    a_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
     n_intervals: int | None = None,
 ) -> Any:
     """Minimum-time speed profile along a sampled path, by direct collocation + IPOPT.
@@ -727,8 +718,10 @@ def solve_nlp_profile(
     v_start, a_start : float
         Speed (m/s) and tangential acceleration (m/s^2) at ``s = 0``.
     v_end, a_end : float or None
-        Speed (m/s) and tangential acceleration (m/s^2) at the path end;
-        ``None`` leaves that end value free.
+        Speed (m/s) and tangential acceleration (m/s^2) at the path end, as
+        :class:`~mintraj.profile.boundary.BoundaryConditions` reads them:
+        ``v_end=None`` frees both, ``a_end=None`` the acceleration alone;
+        `a_end` defaults to 0 with a given `v_end`.
     n_intervals : int, optional
         Number ``N`` of time intervals.  Default: two per ``a_Tmax/j_Tmax``
         of a rough duration estimate, clipped to [80, 200].  Step lengths
@@ -745,6 +738,8 @@ def solve_nlp_profile(
 
     Raises
     ------
+    ArgumentError
+        An argument of the wrong type.
     NlpUnavailableError
         If CasADi is not installed (``pip install 'mintraj[nlp]'``).
     InfeasibleProfileError
@@ -768,4 +763,7 @@ def solve_nlp_profile(
 def _to_trajectory(sampled: Any, sol: NlpSolution, limits: Limits) -> Any:
     from ..trajectory import Trajectory  # noqa: PLC0415  (profile -> trajectory, lazy)
 
-    return Trajectory(sampled.path, sol.t, sol.s, sol.v, sol.a_t, limits)
+    from ..geometry import SampledPath  # noqa: PLC0415
+
+    path = sampled if isinstance(sampled, SampledPath) else sampled.path
+    return Trajectory(path, sol.t, sol.s, sol.v, sol.a_t, limits)

@@ -1,6 +1,6 @@
 """A cheap travel-time estimate for optimisers (not a verified profile).
 
-:func:`mintraj.profile.travel_time` returns the duration of a profile that is
+:func:`mintraj.travel_time` returns the duration of a profile that is
 verified exactly and repaired until it keeps every limit (see
 :mod:`mintraj.profile.core`).  On the awkward candidate paths an optimiser
 tries, that verification-repair loop runs the kernels up to 40 times; an
@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ..errors import InfeasibleProfileError
+from ..errors import ArgumentError, InfeasibleProfileError
 from ..limits import Limits
 from . import core as _core
 
@@ -50,8 +50,10 @@ def search_travel_time(
     :func:`mintraj.min_time_profile` (fast method), but the duration of the
     kernels' first pass is returned after at most `repairs` rounds of the
     verification-repair loop, and no limit is guaranteed (a pass that stalls
-    is still recovered as in the verified profile).  With ``repairs >= 40``
-    (the verified profile's own budget) it is :func:`mintraj.profile.travel_time`.
+    is still recovered as in the verified profile).  The optimisation stage
+    never runs.  With ``repairs >= 40`` (the verified profile's own budget)
+    it is :func:`mintraj.travel_time` (whose default is the two-step
+    profile too).
 
     Parameters
     ----------
@@ -75,17 +77,18 @@ def search_travel_time(
 
     Raises
     ------
-    LimitsError, GeometryError, InfeasibleProfileError
-        As :func:`mintraj.min_time_profile`.  Unlike it, a profile whose
+    ArgumentError, GeometryError, InfeasibleProfileError
+        As :func:`mintraj.min_time_profile` (an ArgumentError also for a
+        `repairs` that is not an integer >= 0).  Unlike it, a profile whose
         repairs do not converge is *not* refused.
     """
     if isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer)) or repairs < 0:
-        raise InfeasibleProfileError(f"repairs must be an integer >= 0, got {repairs!r}")
+        raise ArgumentError(f"repairs must be an integer >= 0, got {repairs!r}")
     lim = _core._check_limits(limits)
     _sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _core._prepare(
         path, lim, ds, v_start, a_start, v_end, a_end, refine=repairs >= _core._REPAIR_MAX)
     ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
-                              repairs=int(repairs))[0]
+                              repairs=int(repairs), polish=False)[0]
     return _duration(ot)
 
 
