@@ -7,7 +7,7 @@ import csv
 import numpy as np
 import pytest
 
-from mintraj import Limits, MintrajError, Trajectory
+from mintraj import ArgumentError, Limits, MintrajError, Trajectory
 from mintraj.geometry import Line, Path, demo_path
 from mintraj.trajectory import CSV_HEADER
 
@@ -151,3 +151,32 @@ def test_limits_needed_for_ellipses():
     with pytest.raises(MintrajError, match="limits"):
         traj.accel_active
     assert traj.jerk_ellipse(LIM).shape == (4,)
+
+
+def test_wrong_argument_types_are_argument_errors():
+    t, s, v, a, _ = _cubic_knots()
+    with pytest.raises(ArgumentError, match="path must be a mintraj Path or SampledPath.*got str"):
+        Trajectory("line.json", t, s, v, a)
+    with pytest.raises(ArgumentError, match="limits must be a mintraj.Limits or None, got dict"):
+        Trajectory(LINE, t, s, v, a, LIM.as_dict())
+    with pytest.raises(ArgumentError, match="trajectory array v must hold numbers"):
+        Trajectory(LINE, t, s, ["fast"] * len(t), a)
+    traj = Trajectory(LINE, t, s, v, a, LIM)
+    with pytest.raises(ArgumentError, match="times must be numbers"):
+        traj.at_time("1 s")
+    with pytest.raises(ArgumentError, match="extrapolate"):
+        traj.at_time(1.0, extrapolate="hold")
+    with pytest.raises(ArgumentError, match="dt must be a number, got '10ms'"):
+        traj.sample("10ms")
+    with pytest.raises(ArgumentError, match="limits must be a mintraj.Limits, got tuple"):
+        traj.accel_ellipse((1.0, 1.0))
+
+
+def test_path_is_the_path_whether_given_as_path_or_samples():
+    t, s, v, a, _ = _cubic_knots()
+    samples = LINE.sample(0.1)
+    from_samples = Trajectory(samples, t, s, v, a)
+    assert from_samples.path is LINE and from_samples.sampled_path is samples
+    from_path = Trajectory(LINE, t, s, v, a)
+    assert from_path.path is LINE and from_path.sampled_path is None
+    np.testing.assert_array_equal(from_samples.x, from_path.x)

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 from .errors import ArgumentError, MintrajError
 from .geometry.path import Path, SampledPath
 from .io import atomic_write
+from .limits import Limits
 
 __all__ = ["Trajectory", "TrajectoryState"]
 
@@ -131,13 +132,20 @@ class Trajectory:
         s: ArrayLike,
         v: ArrayLike,
         a_t: ArrayLike,
-        limits=None,
+        limits: Limits | None = None,
         *,
         _source: "Trajectory | None" = None,
     ) -> None:
+        if limits is not None and not isinstance(limits, Limits):
+            raise ArgumentError(f"limits must be a mintraj.Limits or None, got "
+                                f"{type(limits).__name__}")
         arrays = []
         for name, arr in (("t", t), ("s", s), ("v", v), ("a_t", a_t)):
-            a = np.array(arr, dtype=float)
+            try:
+                a = np.array(arr, dtype=float)
+            except (TypeError, ValueError):
+                raise ArgumentError(f"trajectory array {name} must hold numbers, got "
+                                    f"{arr!r:.60}") from None
             if a.ndim != 1:
                 raise MintrajError(f"trajectory array {name} must be 1-D, got shape {a.shape}")
             if not np.all(np.isfinite(a)):
@@ -287,8 +295,11 @@ class Trajectory:
             ``extrapolate="raise"``.
         """
         if extrapolate not in ("raise", "clamp"):
-            raise MintrajError(f"extrapolate must be 'raise' or 'clamp', got {extrapolate!r}")
-        tq = np.asarray(t, dtype=float)
+            raise ArgumentError(f"extrapolate must be 'raise' or 'clamp', got {extrapolate!r}")
+        try:
+            tq = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"at_time: times must be numbers, got {t!r:.60}") from None
         scalar = tq.ndim == 0
         tq1 = np.atleast_1d(tq)
         if not np.all(np.isfinite(tq1)):
@@ -327,7 +338,7 @@ class Trajectory:
             still gives the original (exact) motion.
         """
         if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)):
-            raise MintrajError(f"time step dt must be a number, got {dt!r}")
+            raise ArgumentError(f"time step dt must be a number, got {dt!r}")
         dt = float(dt)
         if not math.isfinite(dt) or dt <= 0.0:
             raise MintrajError(f"time step dt must be finite and > 0, got {dt!r} s")
@@ -378,7 +389,9 @@ class Trajectory:
     def _require_limits(self, limits):
         lim = limits if limits is not None else self.limits
         if lim is None:
-            raise MintrajError("this trajectory has no limits; pass limits=")
+            raise ArgumentError("this trajectory has no limits; pass limits=")
+        if not isinstance(lim, Limits):
+            raise ArgumentError(f"limits must be a mintraj.Limits, got {type(lim).__name__}")
         return lim
 
     def accel_ellipse(self, limits=None) -> np.ndarray:
