@@ -31,8 +31,6 @@ from mintraj.geometry import Line, Path, QuinticBezier, SampledPath
 
 from _profile_paths import CURVED, clothoid_arc, starts_in_curve, tight_s_curve
 
-ruckig = pytest.importorskip("ruckig")
-
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
 LIMIT_SETS = [
     PAPER,
@@ -43,6 +41,8 @@ LIMIT_SETS = [
 
 
 def ruckig_duration(length, v_max, a_max, j_max, v0=0.0):
+    """Ruckig's time-optimal duration (the test calling it is skipped without Ruckig)."""
+    ruckig = pytest.importorskip("ruckig")
     inp = ruckig.InputParameter(1)
     out = ruckig.Trajectory(1)
     inp.current_position = [0.0]
@@ -132,12 +132,10 @@ def test_jerk_limit_is_used():
 
 
 # -------------------------------------------------------------------- toppra
-toppra = pytest.importorskip("toppra")
-
-
 def _toppra_duration(s, kappa, lim, sides=64):
     import logging
 
+    toppra = pytest.importorskip("toppra")
     import toppra.algorithm as ta
     from toppra.constraint.constraint import DiscretizationType
     from toppra.constraint.linear_constraint import LinearConstraint

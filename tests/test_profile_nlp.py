@@ -10,21 +10,25 @@
 from __future__ import annotations
 
 import functools
+import importlib.util
 import sys
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-ca = pytest.importorskip("casadi")
+from mintraj import Limits, travel_time
+from mintraj.errors import InfeasibleProfileError, MintrajError
+from mintraj.geometry import Line, Path
+from mintraj.profile import nlp
+from mintraj.profile.nlp import solve_nlp_knots
 
-from mintraj import Limits  # noqa: E402
-from mintraj.errors import InfeasibleProfileError, MintrajError  # noqa: E402
-from mintraj.geometry import Line, Path  # noqa: E402
-from mintraj.profile import nlp  # noqa: E402
-from mintraj.profile.nlp import solve_nlp_knots  # noqa: E402
+from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, line
 
-from _profile_paths import ANALYTIC_CURVES, NLP_PATHS, line  # noqa: E402
+# Only the tests that solve the NLP need CasADi; the input checks run before
+# it is imported, and one test is about its absence.
+requires_casadi = pytest.mark.skipif(importlib.util.find_spec("casadi") is None,
+                                     reason="the NLP needs CasADi (pip install 'mintraj[nlp]')")
 
 # Paper section 6.1 (racetrack) and Table 2 (warehouse, unloaded / loaded).
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
@@ -126,6 +130,7 @@ LINE_CASES = [
 ]
 
 
+@requires_casadi
 @pytest.mark.parametrize("length,lim", LINE_CASES)
 def test_line_rest_to_rest_matches_ruckig(length, lim):
     # On a line the optimum is piecewise-constant jerk, which the NLP
@@ -140,6 +145,7 @@ def test_line_rest_to_rest_matches_ruckig(length, lim):
     assert np.all(np.diff(sol.t) > 0) and np.all(np.diff(sol.s) >= 0)
 
 
+@requires_casadi
 @pytest.mark.parametrize("v0,v1", [(0.8, 0.0), (0.5, 1.2), (1.7, 0.3)])
 def test_line_moving_start_and_end_matches_ruckig(v0, v1):
     length = 6.0  # long enough that the optimum never reverses
@@ -150,11 +156,19 @@ def test_line_moving_start_and_end_matches_ruckig(v0, v1):
     assert sol.v[-1] == pytest.approx(v1, abs=1e-7)
 
 
+@requires_casadi
 def test_free_end_is_faster_and_ends_at_full_speed():
     path = line(3.0).sample()
     fixed = solve_nlp_knots(path, PAPER, v_end=0.0, n_intervals=60)
     free = solve_nlp_knots(path, PAPER, v_end=None, a_end=None, n_intervals=60)
     assert free.duration < fixed.duration
+    # v_end=None frees the end acceleration too, as in the fast profile: on a
+    # line too short to reach v_max the optimum ends accelerating
+    short = line(0.5).sample()
+    free_short = solve_nlp_knots(short, PAPER, v_end=None, n_intervals=60)
+    assert free_short.a_t[-1] > 0.5 * PAPER.a_t_max
+    assert free_short.duration == solve_nlp_knots(short, PAPER, v_end=None, a_end=None,
+                                                  n_intervals=60).duration
     # Covering 3 m from rest as fast as possible: Ruckig reaching the end at
     # the speed the free-end profile chose is an upper bound for it.
     ref = ruckig_duration(3.0, PAPER, 0.0, min(float(free.v[-1]), PAPER.v_max))
@@ -168,6 +182,7 @@ def test_free_end_is_faster_and_ends_at_full_speed():
 CURVED = ANALYTIC_CURVES
 
 
+@requires_casadi
 @pytest.mark.parametrize("name", sorted(CURVED))
 def test_curved_limits_hold_between_knots(name):
     path = CURVED[name]
@@ -181,6 +196,7 @@ def test_curved_limits_hold_between_knots(name):
     assert max(v_max, acc, jerk) > 0.99
 
 
+@requires_casadi
 @pytest.mark.parametrize("name", ["sharp", "chain"])
 def test_bezier_paths_limits_hold_between_knots(name):
     sol = nlp_reference(name, "paper")
@@ -190,6 +206,7 @@ def test_bezier_paths_limits_hold_between_knots(name):
     assert jerk <= 1.005, f"jerk ellipse {jerk}"
 
 
+@requires_casadi
 def test_nlp_trajectory_respects_limits_densely():
     sampled = sampled_path("demo")
     sol = nlp_reference("demo", "paper")
@@ -207,6 +224,7 @@ def test_nlp_trajectory_respects_limits_densely():
     assert acc.max() > 0.99  # the motion uses the limits somewhere
 
 
+@requires_casadi
 def test_min_time_profile_dispatches_to_nlp():
     from mintraj.profile import min_time_profile
     from mintraj.trajectory import Trajectory
@@ -217,6 +235,7 @@ def test_min_time_profile_dispatches_to_nlp():
     assert traj.duration == pytest.approx(ruckig_duration(2.0, PAPER), rel=1e-3)
 
 
+@requires_casadi
 @pytest.mark.slow
 def test_curved_refinement_converges():
     path = CURVED["s-curve"].sample()
@@ -233,6 +252,7 @@ def test_curved_refinement_converges():
 def test_hermite_bspline_matches_scipy():
     from scipy.interpolate import CubicHermiteSpline
 
+    ca = pytest.importorskip("casadi")
     rng = np.random.default_rng(3)
     x = np.concatenate([[0.0], np.sort(rng.uniform(0, 5, 12)), [5.0]])
     y, dy = np.sin(2 * x), 2 * np.cos(2 * x)
@@ -257,6 +277,7 @@ def test_start_speed_above_v_max_is_rejected():
         solve_nlp_knots(line(1.0).sample(), PAPER, v_start=2.0)
 
 
+@requires_casadi
 def test_stop_too_short_reports_ipopt_status():
     with pytest.raises(InfeasibleProfileError, match="status"):
         solve_nlp_knots(line(0.05).sample(), PAPER, v_start=1.75, n_intervals=40)
@@ -323,14 +344,15 @@ def _cases(ci, slow):
     return ci + [pytest.param(*case, marks=pytest.mark.slow) for case in slow]
 
 
+@requires_casadi
 @pytest.mark.parametrize("name,limits_name", _cases(FAST_CASES, FAST_CASES_SLOW))
 def test_fast_profile_within_one_percent_of_nlp(name, limits_name):
     _fast_vs_nlp(name, limits_name)
 
 
 # The analytic arcs and S-curve (no Path behind them, one dkappa/ds per
-# sample as a user's own sampler gives it): the fast profile through the
-# kernels (a Trajectory needs geometry), on the NLP's samples.
+# sample as a user's own sampler gives it): the fast profile's duration
+# (a Trajectory needs geometry), on the NLP's samples.
 ANALYTIC_CASES = [("clothoid-arc", "unloaded"), ("sharp-clothoid", "paper"), ("s-curve", "loaded")]
 ANALYTIC_CASES_SLOW = [
     (name, lim) for name in sorted(CURVED) for lim in LIMITS if (name, lim) not in ANALYTIC_CASES
@@ -338,21 +360,20 @@ ANALYTIC_CASES_SLOW = [
 
 
 def _fast_vs_nlp_analytic(name, limits_name):
-    from mintraj.profile import core
-
     lim = LIMITS[limits_name]
     sampled = CURVED[name].sample()
-    _, s, kappa, dkappa, bc = core._prepare(sampled, lim, None, 0.0, 0.0, 0.0, 0.0)
-    fast = float(core._profile_knots(s, kappa, dkappa, lim, *bc)[0][-1])
+    fast = travel_time(sampled, lim, polish=None)  # the default profile's duration
     ref = solve_nlp_knots(sampled, lim, n_intervals=NLP_INTERVALS).duration
     _assert_within_one_percent(fast, ref)
 
 
+@requires_casadi
 @pytest.mark.parametrize("name,limits_name", _cases(ANALYTIC_CASES, ANALYTIC_CASES_SLOW))
 def test_fast_profile_on_arcs_within_one_percent_of_nlp(name, limits_name):
     _fast_vs_nlp_analytic(name, limits_name)
 
 
+@requires_casadi
 @pytest.mark.parametrize("bc", [{"v_start": 1.0}, {"v_end": None, "a_end": None}])
 def test_fast_profile_boundary_conditions_against_nlp(bc):
     _fast_vs_nlp("demo", "paper", **bc)
