@@ -301,21 +301,22 @@ def test_every_failure_status_has_a_message_naming_the_values(v_end, a_end, name
     """Each status a pass can end with reaches the user as one sentence with
     the values involved (the free end spelt out, never 'None'); an unknown
     status is an internal error, not an infeasibility."""
-    from mintraj.profile import _kernels as K
+    from mintraj.profile import _kernels as kernels
     from mintraj.profile.core import _raise_status
 
     s = np.linspace(0.0, 2.5, 11)
     expected = {
-        K.ERR_V_START: "v_start = 1.25 m/s", K.ERR_V_END: "v_end = 0.5 m/s",
-        K.ERR_END_CONE: named, K.ERR_END: named, K.ERR_START: "a_start = 0.125 m/s^2",
-        K.ERR_STALL: "s = 1.25 m", K.ERR_STUCK: "s = 1.25 m",
+        kernels.ERR_V_START: "v_start = 1.25 m/s", kernels.ERR_V_END: "v_end = 0.5 m/s",
+        kernels.ERR_END_CONE: named, kernels.ERR_END: named,
+        kernels.ERR_START: "a_start = 0.125 m/s^2",
+        kernels.ERR_STALL: "s = 1.25 m", kernels.ERR_STUCK: "s = 1.25 m",
     }
     for status, text in expected.items():
         with pytest.raises(InfeasibleProfileError) as info:
             _raise_status(status, 5, s, 1.25, 0.125, v_end, a_end)
         assert text in str(info.value) and "None" not in str(info.value)
     with pytest.raises(MintrajError, match="internal error") as info:
-        _raise_status(K.OK, 5, s, 1.25, 0.125, v_end, a_end)
+        _raise_status(kernels.OK, 5, s, 1.25, 0.125, v_end, a_end)
     assert not isinstance(info.value, InfeasibleProfileError)
 
 

@@ -190,10 +190,10 @@ def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
 
 
 def test_the_margins_add_up_to_the_published_guarantee():
-    from mintraj.profile import tolerances as T
+    from mintraj.profile import tolerances
 
-    proof_value = math.sqrt(1.0 + T.PROOF_ELLIPSE_SQ) - 1.0
+    proof_value = math.sqrt(1.0 + tolerances.PROOF_ELLIPSE_SQ) - 1.0
     assert proof_value <= PROOF_ELLIPSE - 1.0
     # the sampled curvature costs a_R, or j_T and both terms of j_R, one share each
-    assert proof_value + 3.0 * T.GEOMETRY_SHARE <= T.ELLIPSE_PUBLISHED
-    assert T.PROOF_SPEED <= T.SPEED_PUBLISHED
+    assert proof_value + 3.0 * tolerances.GEOMETRY_SHARE <= tolerances.ELLIPSE_PUBLISHED
+    assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED

@@ -16,7 +16,7 @@ import pytest
 
 from mintraj import Limits, MintrajError, check_trajectory, min_time_profile
 from mintraj.geometry import Line, Path
-from mintraj.profile import _polish as KP
+from mintraj.profile import _polish as polish_kernels
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS
 
 from _profile_paths import demo_path, sharp_path
@@ -27,7 +27,7 @@ DATA = FsPath(__file__).parent / "data"
 def _point(S, kappa, dkappa, lim, x, theta, mode, wts):
     g = np.zeros((3, 5))
     Hb = np.zeros((5, 5))
-    vals = KP._point(S, kappa, dkappa, x, theta, lim, mode, np.zeros((4, 5)), g, wts, Hb,
+    vals = polish_kernels._point(S, kappa, dkappa, x, theta, lim, mode, np.zeros((4, 5)), g, wts, Hb,
                      np.zeros((8, 5)), math.nan, 0)
     return np.array(vals), g, np.tril(Hb) + np.tril(Hb, -1).T
 
@@ -48,7 +48,7 @@ def test_derivatives_of_the_limits_match_finite_differences(theta):
     def weighted_gradient(x):
         _, g, _ = _point(S, kappa, dkappa, lim, x, theta, 1, wts)
         Jp = np.zeros((4, 5))
-        KP._state(x, theta, Jp)
+        polish_kernels._state(x, theta, Jp)
         return wts[0] * g[0] + wts[1] * g[1] + wts[2] * g[2] + wts[3:] @ Jp[:3]
 
     vals, g, H = _point(S, kappa, dkappa, lim, x, theta, 2, wts)

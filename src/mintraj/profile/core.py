@@ -48,10 +48,10 @@ from ..geometry import Line, Path, SampledPath
 from ..limits import Limits
 from ..trajectory import Trajectory
 from . import _bound
-from . import tolerances as T
-from . import _kernels as K
-from . import _samples as KS
-from . import polish as KPol
+from . import _kernels as kernels
+from . import _samples as sample_kernels
+from . import polish as polish_stage
+from . import tolerances
 from .boundary import END_DEFAULT, BoundaryConditions
 from .diagnostics import Counts, ProfileInfo
 
@@ -59,11 +59,11 @@ __all__ = ["AccelLimitedSpeed", "END_DEFAULT", "accel_limited_speed", "min_time_
            "sampled_arrays", "travel_time"]
 
 # Planning margins and the proof's acceptance levels: see tolerances.
-_ACC_MARGIN = T.PLAN_ACCEL
-_JERK_MARGIN = T.PLAN_JERK
-_ENV_TOL = T.ENVELOPE_SPEED
-_ENV_ACC = T.ENVELOPE_ACCEL
-_ENV_JERK = T.ENVELOPE_JERK
+_ACC_MARGIN = tolerances.PLAN_ACCEL
+_JERK_MARGIN = tolerances.PLAN_JERK
+_ENV_TOL = tolerances.ENVELOPE_SPEED
+_ENV_ACC = tolerances.ENVELOPE_ACCEL
+_ENV_JERK = tolerances.ENVELOPE_JERK
 
 # Default sampling: steps of at most 5 mm and at least 1000 steps.  On
 # straight lines the cost grows with the samples a braking test spans while
@@ -80,7 +80,7 @@ def _default_line_ds(lim: Limits) -> float:
     return min(_DEFAULT_LINE_DS, 0.1 * lim.v_max * lim.a_t_max / lim.j_t_max)
 
 
-_GEOMETRY_SHARE = T.GEOMETRY_SHARE
+_GEOMETRY_SHARE = tolerances.GEOMETRY_SHARE
 
 
 def curvature_tolerance(lim: Limits) -> tuple[float, float]:
@@ -194,17 +194,17 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
     n = s.shape[0]
     if n < 2 or kappa.shape != (n,) or dkappa.shape != (n,):
         raise GeometryError(f"a sampled path needs at least 2 samples, got {n}")
-    status, k = KS.check_samples(s, kappa, dkappa)
-    if status == KS.NOT_FINITE:
+    status, k = sample_kernels.check_samples(s, kappa, dkappa)
+    if status == sample_kernels.NOT_FINITE:
         raise GeometryError(
             f"the sampled path has a non-finite arc length or curvature at sample {k}"
         )
-    if status == KS.NOT_INCREASING:
+    if status == sample_kernels.NOT_INCREASING:
         raise GeometryError(f"arc length must increase strictly; sample {k} at s = {s[k]!r} m")
-    if status in (KS.CURVATURE_JUMP, KS.CURVATURE_JUMP_SPLIT):
+    if status in (sample_kernels.CURVATURE_JUMP, sample_kernels.CURVATURE_JUMP_SPLIT):
         # A curvature change not explained by dkappa/ds: a jerk-limited
         # motion would have to stop there.
-        if status == KS.CURVATURE_JUMP_SPLIT:
+        if status == sample_kernels.CURVATURE_JUMP_SPLIT:
             k0, k1, where = k, k + 2, s[k + 1]
         else:
             k0, k1, where = k, k + 1, 0.5 * (s[k] + s[k + 1])
@@ -254,7 +254,7 @@ def _split_joints(sampled, s, kappa, dkappa):
         np.abs(dl - dr) > 1e-9 * (1.0 + np.abs(dl) + np.abs(dr)))
     if not split.any():
         return s, kappa, dkappa
-    return KS.insert_after(s, kappa, dkappa, j[split], np.ascontiguousarray(dl[split]),
+    return sample_kernels.insert_after(s, kappa, dkappa, j[split], np.ascontiguousarray(dl[split]),
                            np.ascontiguousarray(dr[split]), _JOINT_EPS)
 
 
@@ -308,7 +308,7 @@ def _split_kinks(s, kappa, dkappa):
     j = np.array(sorted(joints), dtype=np.int64)
     dl = np.array([joints[x][0] for x in j])
     dr = np.array([joints[x][1] for x in j])
-    return KS.insert_after(s, kappa, dkappa, j, dl, dr, _JOINT_EPS)
+    return sample_kernels.insert_after(s, kappa, dkappa, j, dl, dr, _JOINT_EPS)
 
 
 def _joint_dcurvature(segs):
@@ -345,8 +345,8 @@ def _internal(lim: Limits):
 # Verification-repair: every pass is evaluated exactly (at the knots and
 # inside the pieces); where a value exceeds 1 + _REPAIR_TOL the limit curve is
 # lowered there and the pass is run again.
-_REPAIR_TOL = T.PROOF_ELLIPSE_SQ
-_REPAIR_SPEED_TOL = T.PROOF_SPEED
+_REPAIR_TOL = tolerances.PROOF_ELLIPSE_SQ
+_REPAIR_SPEED_TOL = tolerances.PROOF_SPEED
 _REPAIR_MAX = 40
 
 
@@ -387,7 +387,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         st, last, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                               vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
-        if st != K.OK:
+        if st != kernels.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
                 _raise_status(st, last, s, v_start, a_start, v_end, a_end)
             # The pass could not follow the envelope through a dip (it
@@ -414,7 +414,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
-            vlim = K.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0])
+            vlim = kernels.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0])
         _lower(s, vlim, vscale, os_, ov, bad, over, it >= _REPAIR_SCALED)
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
@@ -428,10 +428,10 @@ def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, always: bool
               counts: Counts):
     """The verified profile, or the optimisation stage's if that is clean
     under the same exact check and faster."""
-    if not (always or KPol.worth_polishing(s, kappa, dkappa, knots, lim)):
+    if not (always or polish_stage.worth_polishing(s, kappa, dkappa, knots, lim)):
         return knots
     counts.polish_ran = True
-    better, counts.polish_iterations = KPol.polish_knots(s, kappa, dkappa, knots, lim,
+    better, counts.polish_iterations = polish_stage.polish_knots(s, kappa, dkappa, knots, lim,
                                                          v_end, a_end)
     if better is None or not better[0][-1] < knots[0][-1]:
         return knots
@@ -494,7 +494,7 @@ def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_s
         st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                            trial_scale, v_start, a_start, v_end, a_end)
         counts.relax_passes += 1
-        if (st == K.OK and ot[-1] < best[0][-1]
+        if (st == kernels.OK and ot[-1] < best[0][-1]
                 and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
                            counts, strict=False)):
             best = (ot, os_, ov, oa)
@@ -580,7 +580,7 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
 
 # Failures of a pass that a locally lower limit curve can cure, and how
 # many such retries a profile gets (each widens and deepens the dent).
-_RECOVERABLE = (K.ERR_STALL, K.ERR_END_CONE, K.ERR_END, K.ERR_STUCK)
+_RECOVERABLE = (kernels.ERR_STALL, kernels.ERR_END_CONE, kernels.ERR_END, kernels.ERR_STUCK)
 _RECOVER_MAX = 12
 _RECOVER_LOCAL = 4
 _RECOVER_GLOBAL = 0.97
@@ -603,21 +603,21 @@ def _lower_around(s, vscale, k, attempt):
 # What each failure status of the kernels means to the user; the fields are
 # filled in by _raise_status.
 _STATUS_MESSAGES = {
-    K.ERR_V_START: "v_start = {v_start!r} m/s cannot be braked down in time for the end "
+    kernels.ERR_V_START: "v_start = {v_start!r} m/s cannot be braked down in time for the end "
                    "condition or the curvature ahead on this {L:.6g} m path",
-    K.ERR_V_END: "v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
+    kernels.ERR_V_END: "v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
                  "v_start = {v_start!r} m/s within the limits",
-    K.ERR_END_CONE: "the end condition {end} cannot be met on this {L:.6g} m path within "
+    kernels.ERR_END_CONE: "the end condition {end} cannot be met on this {L:.6g} m path within "
                     "the limits",
-    K.ERR_START: "from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits "
+    kernels.ERR_START: "from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits "
                  "cannot be kept: the path is too short to brake for the end condition or "
                  "the curvature ahead",
-    K.ERR_END: "the end condition {end} cannot be met on this {L:.6g} m path from "
+    kernels.ERR_END: "the end condition {end} cannot be met on this {L:.6g} m path from "
                "v_start = {v_start!r} m/s (too short to brake or to reach it with the jerk "
                "limits)",
-    K.ERR_STALL: "the speed falls to zero at s = {s_last:.6g} m; the limits cannot be kept "
+    kernels.ERR_STALL: "the speed falls to zero at s = {s_last:.6g} m; the limits cannot be kept "
                  "beyond it",
-    K.ERR_STUCK: "the speed profile makes no progress near s = {s_last:.6g} m (the limits "
+    kernels.ERR_STUCK: "the speed profile makes no progress near s = {s_last:.6g} m (the limits "
                  "leave no room to follow the path there at the sampling used; a finer ds "
                  "may help)",
 }
@@ -643,12 +643,12 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
               v_end, a_end):
     """One run of the kernels; returns (status, last sample, t, s, v, a)."""
     L = float(s[-1])
-    st, ot, os_, ov, oa, last = K.profile_knots(
+    st, ot, os_, ov, oa, last = kernels.profile_knots(
         s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
         v_end is not None, 0.0 if v_end is None else v_end,
         a_end is not None, 0.0 if a_end is None else a_end,
     )
-    if st != K.OK:
+    if st != kernels.OK:
         return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
     ot, os_, ov, oa = _tidy(ot, os_, ov, oa, L, v_end, a_end)
     return st, last, ot, os_, ov, oa
@@ -657,7 +657,7 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
 def _tidy(ot, os_, ov, oa, L, v_end, a_end):
     """Knots tidied (see _samples.tidy_knots), ending exactly in the end
     state asked for."""
-    ot, os_, ov, oa = KS.tidy_knots(ot, os_, ov, oa, L)
+    ot, os_, ov, oa = sample_kernels.tidy_knots(ot, os_, ov, oa, L)
     if v_end is not None:
         ov[-1] = v_end
         if a_end is not None:
@@ -898,11 +898,11 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, split_joints=False)
     ends.check_speeds(lim, float(kappa[0]), float(kappa[-1]))
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
-    vlim = K.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
+    vlim = kernels.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
     vlim[0] = max(vlim[0], ends.v_start)
     w_end = -1.0 if ends.v_end is None else ends.v_end ** 2
-    w = K.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r)
+    w = kernels.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r)
     n = s.shape[0]
     tt, vv, aa = np.empty(n), np.empty(n), np.empty(n)
-    T = K.step1_knots(s, w, tt, vv, aa)
-    return AccelLimitedSpeed(s=s, v=vv, duration=float(T))
+    duration = kernels.step1_knots(s, w, tt, vv, aa)
+    return AccelLimitedSpeed(s=s, v=vv, duration=float(duration))

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..limits import Limits
-from . import _polish as KP
+from . import _polish as polish_kernels
 
 __all__ = ["polish_knots", "worth_polishing"]
 
@@ -57,7 +57,8 @@ _TOL = 1e-9
 def worth_polishing(s, kappa, dkappa, knots, lim: Limits) -> bool:
     """Whether the greedy profile's radial jerk reaches _TRIGGER j_r_max."""
     ot, os_, ov, oa = knots
-    return KP.radial_jerk_peak(s, kappa, dkappa, ot, os_, ov, oa) >= _TRIGGER * lim.j_r_max
+    peak = polish_kernels.radial_jerk_peak(s, kappa, dkappa, ot, os_, ov, oa)
+    return peak >= _TRIGGER * lim.j_r_max
 
 
 def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
@@ -91,9 +92,9 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     # knot pinned to each, so that no evaluation point crosses the jump; the
     # piece from it covers the extra interval at once (a piece that short
     # would be dropped from the output, and its neighbours' jerk with it).
-    joints = np.flatnonzero(np.diff(s) < KP._SHORT_INTERVAL)
+    joints = np.flatnonzero(np.diff(s) < polish_kernels._SHORT_INTERVAL)
     for j in joints:
-        ot, os_, ov, oa = KP.split_at(ot, os_, ov, oa, float(s[j]))
+        ot, os_, ov, oa = polish_kernels.split_at(ot, os_, ov, oa, float(s[j]))
     pinned = np.zeros(ot.shape[0], dtype=bool)
     inside = np.zeros(ot.shape[0], dtype=bool)
     for j in joints:
@@ -129,14 +130,14 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     span = _SPAN * np.maximum(np.diff(os_), _sample_spacing(s, os_[:-1]))
     s_joint = np.where(pinned[1:], os_[1:], np.nan)
     at_rest = ov[0] == 0.0 and oa[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
-    _, X, iterations, found, _ = KP.polish(s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span,
-                                           s_joint, bool(at_rest), _MU0,
-                                           int(_MAX_ITER if max_iter is None else max_iter), _TOL)
+    _, X, iterations, found, _ = polish_kernels.polish(
+        s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span, s_joint, bool(at_rest), _MU0,
+        int(_MAX_ITER if max_iter is None else max_iter), _TOL)
     iterations = int(iterations)
     if not found:
         return None, iterations
     n_end = 1 if v_end is None else (2 if a_end is None else 3)
-    t, s_k, v_k, a_k, corr = KP.consistent_knots(X, N, n_end)
+    t, s_k, v_k, a_k, corr = polish_kernels.consistent_knots(X, N, n_end)
     if not (corr < _MAX_CORRECTION and np.all(np.diff(t) > 0.0)
             and np.all(np.diff(s_k) >= -1e-12) and np.all(v_k >= -1e-12)):
         return None, iterations
@@ -147,7 +148,7 @@ def _sample_spacing(s, at):
     """Length of the sample interval at each arc length in `at` (m); an
     extra interval at a joint counts as the one after it."""
     gaps = np.diff(s)
-    short = np.flatnonzero(gaps < KP._SHORT_INTERVAL)
+    short = np.flatnonzero(gaps < polish_kernels._SHORT_INTERVAL)
     if short.size:
         gaps = gaps.copy()
         gaps[short] = gaps[np.minimum(short + 1, gaps.shape[0] - 1)]
