@@ -25,10 +25,9 @@ PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
 WH_UNLOADED = Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0)
 WH_LOADED = Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0)
 
-# Paths on which the profile used to overshoot its limits at its own knots
-# (accel ellipse up to 1.058, jerk ellipse up to 1.22).  repro_wh_*.json are
-# legs of the warehouse study, repro_rt_22.json a racetrack-study path; copied
-# from /work/wt/repro/ (the reproducer of the profile-fix task).
+# Paths on which the profile once overshot its limits at its own knots:
+# repro_wh_*.json are legs of the warehouse study, repro_rt_22.json a
+# racetrack-study path.
 REPRO = [
     ("repro_wh_F.json", WH_UNLOADED),
     ("repro_wh_F.json", WH_LOADED),

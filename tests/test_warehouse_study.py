@@ -1,7 +1,7 @@
 """The warehouse study: optimal turns F and N, Table 3, the output files.
 
-The full study takes a few seconds, so CI runs it whole; the CLI test uses a
-tiny optimisation budget.
+CI runs the full study once (a module fixture; the README's Table 3 row
+gives its time); the CLI test uses a tiny optimisation budget.
 """
 
 from __future__ import annotations

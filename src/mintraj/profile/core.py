@@ -544,8 +544,7 @@ def _dents(s, vscale):
 # Half width of a repair dent around a bad sample interval, m; the dent
 # covers at least both ends of the interval.  Narrow dents lose less: the
 # speed taken away at a dent carries over the braking and acceleration
-# around it (0.05 m before 2026-12-15: 240 random tight chains 0.2 % slower
-# in total, the NLP-gap cases 1.6 points).
+# around it (5 cm against 1.5 cm: benchmarks/README.md, random chains).
 _REPAIR_HALF_WIDTH = 0.015
 
 
