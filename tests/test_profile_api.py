@@ -107,6 +107,9 @@ def test_options_of_another_type_are_argument_errors():
         min_time_profile(LINE, PAPER, method="exact")
     with pytest.raises(ArgumentError, match="polish must be True, False or None, got 1"):
         min_time_profile(LINE, PAPER, polish=1)
+    for polish in (True, False):  # the NLP has no optimisation stage to switch
+        with pytest.raises(ArgumentError, match="belongs to method='fast'"):
+            min_time_profile(LINE, PAPER, method="nlp", polish=polish)
     with pytest.raises(ArgumentError, match="ds cannot be given"):
         min_time_profile(LINE.sample(0.01), PAPER, ds=0.01)
     with pytest.raises(ArgumentError, match="n_intervals"):
