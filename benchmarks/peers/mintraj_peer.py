@@ -125,13 +125,15 @@ def prepare_full(case: Case, lim: BenchLimits, verify: bool = True) -> Prepared:
 
 
 def prepare_travel_time(case: Case, lim: BenchLimits) -> Prepared:
-    """mintraj.profile.travel_time: the same profile, duration only (what optimisers call)."""
+    """mintraj.profile.travel_time with polish=None: the same profile as
+    min_time_profile's default, duration only (optimisers call it with its
+    own default, polish=False: the two-step profile)."""
     fn = travel_time_function()
     mlim = limits(lim)
     path = case.sampled
 
     def run() -> Outcome:
-        return Outcome(float(fn(path, mlim)), None, jerk_limited=True)
+        return Outcome(float(fn(path, mlim, polish=None)), None, jerk_limited=True)
 
     return Prepared(run, f"mintraj {version()} travel_time",
                     "same problem as min_time_profile, returns only the duration")
