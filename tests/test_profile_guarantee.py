@@ -5,7 +5,7 @@ Every returned trajectory keeps the limits over the exact continuous motion:
 the profile proves it (``Trajectory.info``'s bounds, 1 = at the limit, within
 1 + 5e-4 on the ellipse values and 1 + 1e-6 on the speed), and an
 independent check by finite differences of the output positions
-(:func:`mintraj.check_trajectory`, squared ellipse values) agrees.
+(:func:`mintraj.check_trajectory`) agrees.
 """
 
 from __future__ import annotations
@@ -20,18 +20,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mintraj import (
-    GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
+    ArgumentError, GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
     min_time_profile,
 )
 
 CASES = FsPath(__file__).resolve().parents[2] / "shared" / "cases"
 
-# The proof's bounds (ellipse values, not squared) and the finite-difference
-# check's allowance on the squared values (its own truncation error at 1 ms
-# steps is of the order of 1e-4 on these paths).
+# The proof's bounds and the finite-difference check's allowance (its own
+# truncation error at 1 ms steps is of the order of 1e-4 on these paths),
+# both on the ellipse values (1 = at the limit).
 PROOF_ELLIPSE = 1.0 + 5e-4
 PROOF_SPEED = 1.0 + 1e-6
-FD_ELLIPSE_SQ = 1.0 + 2e-3
+FD_ELLIPSE = 1.0 + 1e-3
 
 
 def _case(name: str) -> dict:
@@ -48,8 +48,8 @@ def _assert_proven_and_checked(traj, lim: Limits, dt: float = 1e-3) -> None:
     assert info.bound_jerk <= PROOF_ELLIPSE, info
     check = check_trajectory(traj, lim, dt=dt)
     assert check.speed <= 1.0 + 1e-6, check
-    assert check.accel <= FD_ELLIPSE_SQ, check
-    assert check.jerk <= FD_ELLIPSE_SQ, check
+    assert check.accel <= FD_ELLIPSE, check
+    assert check.jerk <= FD_ELLIPSE, check
 
 
 # ------------------------------------------------------------ shared cases
@@ -155,7 +155,7 @@ def test_a_free_end_frees_speed_and_acceleration():
     line = Path([Line((0, 0), (10, 0))])
     traj = min_time_profile(line, TOUR_LIMITS, v_end=None)
     assert traj.v[-1] == pytest.approx(1.75, rel=1e-5)
-    with pytest.raises(InfeasibleProfileError, match="a_end = 0.0"):
+    with pytest.raises(ArgumentError, match="a_end = 0.0"):
         min_time_profile(line, TOUR_LIMITS, v_end=None, a_end=0.0)
 
 
@@ -209,10 +209,10 @@ def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
 
 
 def test_the_margins_add_up_to_the_published_guarantee():
-    from mintraj.profile import tolerances as T
+    from mintraj.profile import tolerances
 
-    proof_value = math.sqrt(1.0 + T.PROOF_ELLIPSE_SQ) - 1.0
+    proof_value = math.sqrt(1.0 + tolerances.PROOF_ELLIPSE_SQ) - 1.0
     assert proof_value <= PROOF_ELLIPSE - 1.0
     # the sampled curvature costs a_R, or j_T and both terms of j_R, one share each
-    assert proof_value + 3.0 * T.GEOMETRY_SHARE <= T.ELLIPSE_PUBLISHED
-    assert T.PROOF_SPEED <= T.SPEED_PUBLISHED
+    assert proof_value + 3.0 * tolerances.GEOMETRY_SHARE <= tolerances.ELLIPSE_PUBLISHED
+    assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED

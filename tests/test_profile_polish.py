@@ -16,7 +16,7 @@ import pytest
 
 from mintraj import Limits, MintrajError, check_trajectory, min_time_profile
 from mintraj.geometry import Line, Path
-from mintraj.profile import _polish as KP
+from mintraj.profile import _polish as polish_kernels
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS
 
 from _profile_paths import demo_path, sharp_path
@@ -27,7 +27,7 @@ DATA = FsPath(__file__).parent / "data"
 def _point(S, kappa, dkappa, lim, x, theta, mode, wts):
     g = np.zeros((3, 5))
     Hb = np.zeros((5, 5))
-    vals = KP._point(S, kappa, dkappa, x, theta, lim, mode, np.zeros((4, 5)), g, wts, Hb,
+    vals = polish_kernels._point(S, kappa, dkappa, x, theta, lim, mode, np.zeros((4, 5)), g, wts, Hb,
                      np.zeros((8, 5)), math.nan, 0)
     return np.array(vals), g, np.tril(Hb) + np.tril(Hb, -1).T
 
@@ -48,7 +48,7 @@ def test_derivatives_of_the_limits_match_finite_differences(theta):
     def weighted_gradient(x):
         _, g, _ = _point(S, kappa, dkappa, lim, x, theta, 1, wts)
         Jp = np.zeros((4, 5))
-        KP._state(x, theta, Jp)
+        polish_kernels._state(x, theta, Jp)
         return wts[0] * g[0] + wts[1] * g[1] + wts[2] * g[2] + wts[3:] @ Jp[:3]
 
     vals, g, H = _point(S, kappa, dkappa, lim, x, theta, 2, wts)
@@ -99,7 +99,7 @@ def test_coarse_samples_through_a_curvature_peak():
     """The regression case of tests/data/polish_coarse_peak.json (see
     SOURCE.md): 2.3 cm samples through a curvature peak."""
     path = Path.from_json(DATA / "polish_coarse_peak.json")
-    lim = Limits(1.0, 1.0, 0.5, 4.0, 4.0)
+    lim = Limits(v_max=1.0, a_r_max=1.0, a_t_max=0.5, j_r_max=4.0, j_t_max=4.0)
     two_step, polished = _faster_and_within(path, lim, ds=0.0234375)
     assert polished.duration < two_step.duration
 
@@ -108,7 +108,7 @@ def test_not_run_where_the_radial_jerk_stays_low():
     """The demo path with the paper's limits (the speed benchmark's path):
     radial jerk at most ~25 % of its limit, so the default runs the paper's
     algorithm alone (the same profile as polish=False)."""
-    lim = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
+    lim = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
     auto = min_time_profile(demo_path(), lim)
     two_step = min_time_profile(demo_path(), lim, polish=False)
     assert auto.duration == two_step.duration
@@ -119,7 +119,7 @@ def test_not_below_ruckig_on_a_line():
     """On a straight line the two-step profile is Ruckig's optimum to 0.5 %;
     the stage (forced) may close that gap but must not go below the optimum."""
     ruckig = pytest.importorskip("ruckig")
-    lim = Limits(1.0, 1.0, 0.8, 4.0, 2.5)
+    lim = Limits(v_max=1.0, a_r_max=1.0, a_t_max=0.8, j_r_max=4.0, j_t_max=2.5)
     path = Path([Line((0.0, 0.0), (3.0, 0.0))])
     polished = min_time_profile(path, lim, polish=True)
     inp = ruckig.InputParameter(1)

@@ -1,7 +1,7 @@
 """The warehouse study: optimal turns F and N, Table 3, the output files.
 
-The full study takes a few seconds, so CI runs it whole; the CLI test uses a
-tiny optimisation budget.
+CI runs the full study once (a module fixture; the README's Table 3 row
+gives its time); the CLI test uses a tiny optimisation budget.
 """
 
 from __future__ import annotations
@@ -35,13 +35,13 @@ def test_legs_satisfy_their_load_limits(study):
     for (a, b, turn, load), traj in study.legs.items():
         limits = lay.loaded if load == "loaded" else lay.unloaded
         rep = check_trajectory(traj, limits, dt=1e-3)
-        # The profile's promise: speed within 1e-6, both ellipses within 0.5 %.
+        # The profile's promise: speed within 1e-6, both ellipse values within 0.25 %.
         assert rep.ok(), (a, b, turn, load, rep)
         # The loaded legs would break the loaded limits if driven at empty speed:
         # make sure the study really drove them with their own limits.
         if load == "unloaded":
             rep_loaded = check_trajectory(traj, lay.loaded, dt=1e-3)
-            assert max(_report_values(rep_loaded)) > 1.05
+            assert max(_report_values(rep_loaded)) > 1.025
 
 
 def test_loaded_legs_go_from_pup_to_dop(study):
@@ -68,7 +68,7 @@ def test_no_leg_enters_a_rack_or_the_wall(study):
     for key, traj in study.legs.items():
         xy = np.column_stack([traj.x, traj.y])
         # Dense points along the driven path itself (every 5 mm of arc length).
-        geom = getattr(traj.path, "path", traj.path)  # a SampledPath knows its Path
+        geom = traj.path
         x, y, *_ = geom.evaluate(np.linspace(0.0, geom.length, int(geom.length / 0.005) + 2))
         xy = np.vstack([xy, np.column_stack([x, y])])
         d, _ = tree.query(xy)
