@@ -216,3 +216,32 @@ def test_the_margins_add_up_to_the_published_guarantee():
     # the sampled curvature costs a_R, or j_T and both terms of j_R, one share each
     assert proof_value + 3.0 * tolerances.GEOMETRY_SHARE <= tolerances.ELLIPSE_PUBLISHED
     assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED
+
+
+# ------------------------------------------------------ known false refusals
+_FALSE_REFUSALS = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
+
+
+@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
+@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
+                   reason="known false refusal: the greedy pass (or the end cone, the pass "
+                          "run backwards from the end state) brakes into a stall; "
+                          "method='nlp' solves it (nlp_s)")
+def test_known_false_refusals(case_file):
+    """Feasible rest-to-rest problems (the NLP's optimum is stored with each)
+    that the fast profile still refuses.  Strict: once one is solved, the
+    xfail must go and the result is checked here."""
+    case = json.loads(case_file.read_text())
+    lim = Limits(**case["limits"])
+    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration <= case["nlp_s"] * 1.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
+def test_the_nlp_solves_the_known_false_refusals(case_file):
+    pytest.importorskip("casadi")
+    case = json.loads(case_file.read_text())
+    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
+    assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
