@@ -409,7 +409,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             if full and polish is not False:
                 worth = polish is True or _radial_jerk_costs_time(
                     s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start, v_end, a_end,
-                    knots)
+                    float(ot[-1]))
                 if worth:
                     knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
                                       counts=counts)
@@ -437,25 +437,12 @@ _RADIAL_JERK_COST = 2e-3
 # "Lifted": j_r,max times this (the radial jerk of any motion of the
 # sampled path stays far below it).
 _LIFT = 1e9
-# Below this share of j_r,max at every knot the radial jerk leaves the band
-# of accel_bounds (0.95 j_r,max) and the limit curve alone and the jerk
-# ellipse at least sqrt(1 - 0.5^2) = 87 % of the tangential jerk, and the
-# lifted pass is not run (with jerk limits -> infinity it would double the
-# cost for nothing).
-_RADIAL_JERK_IDLE = 0.5
 
 
 def _radial_jerk_costs_time(s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start,
-                            v_end, a_end, knots) -> bool:
-    """Whether the radial-jerk limit costs the greedy profile (knots `knots`)
-    more than _RADIAL_JERK_COST of its time."""
-    ot, os_, ov, oa = knots
-    k = np.interp(os_, s, kappa)
-    dk = np.interp(os_, s, dkappa)
-    radial_jerk = np.abs(3.0 * ov * oa * k + ov ** 3 * dk)
-    if radial_jerk.max() < _RADIAL_JERK_IDLE * lim_fwd[2]:
-        return False
-    duration = float(ot[-1])
+                            v_end, a_end, duration: float) -> bool:
+    """Whether the radial-jerk limit costs the greedy profile (of `duration`,
+    s) more than _RADIAL_JERK_COST of its time."""
     fwd = lim_fwd.copy()
     env = lim_env.copy()
     fwd[2] *= _LIFT
@@ -769,9 +756,8 @@ def min_time_profile(
         an interior-point solve started from the two-step profile, kept only
         if it is verified like it and faster.  None (default): where the
         radial-jerk limit costs the two-step profile more than 0.2 % of its
-        time, measured by one more two-step pass with that limit lifted
-        where the radial jerk reaches half its limit (a lower bound of the
-        optimum up to a few hundredths of a per cent;
+        time, measured by one more two-step pass with that limit lifted (a
+        lower bound of the optimum up to a few hundredths of a per cent;
         where the radial jerk binds the two-step algorithm can be several per
         cent slower than the optimum).
         True: always; False: never (the paper's algorithm alone).  It costs
