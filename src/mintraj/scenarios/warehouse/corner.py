@@ -26,23 +26,25 @@ lane), like :class:`~.study._ShapeMap`.
 The objective is the travel time, rest to rest, of the turn between two
 straight approaches long enough to reach v_max, with the speed profile's
 two-step algorithm (``polish=False``) at 2 cm steps; a turn closer than the
-margin to a rack or wall pays 100 s per metre of intrusion.  The final turn
+margin to a rack or wall pays 100 s per metre of intrusion.  The search is
+the one of the Tables 2-3 study (:func:`mintraj.optimize.shape_search.shape_search`:
+a grid, then Nelder-Mead).  The final turn
 is checked every 5 mm by arc length without tolerance.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
-from ...errors import LayoutError, MintrajError
+from ...errors import LayoutError
 from ...geometry import Line, Path, QuinticBezier
 from ...limits import Limits
+from ...optimize.shape_search import logit, shape_search, sigmoid
+from ...optimize.travel_time import TravelTimeProblem
 from .floor import obstacle_clearance
 from .lanegraph import TurnGeometry
 
@@ -130,16 +132,12 @@ def corner_curves(e: float, g: float, d1: float, d5: float) -> tuple[QuinticBezi
     return c1, QuinticBezier(back.control_points[::-1]), k
 
 
-def _sigmoid(x: float) -> float:
-    return 1.0 / (1.0 + math.exp(-max(-40.0, min(40.0, x))))
-
-
 def _shape(z: np.ndarray, room: float) -> tuple[float, float, float, float]:
-    e = room * _sigmoid(z[0])
-    g = e * (_SQRT2 - 1.0) * (_G_LO + _G_SPAN * _sigmoid(z[1]))
+    e = room * sigmoid(z[0])
+    g = e * (_SQRT2 - 1.0) * (_G_LO + _G_SPAN * sigmoid(z[1]))
     k = _arc_rule(e, g)
-    d5 = _sigmoid(z[2]) * math.sqrt((e / _SQRT2 - g) / (1.25 * k))
-    d1 = _sigmoid(z[3]) * (e - _SQRT2 * (g + 1.25 * d5 * d5 * k)) / 1.5
+    d5 = sigmoid(z[2]) * math.sqrt((e / _SQRT2 - g) / (1.25 * k))
+    d1 = sigmoid(z[3]) * (e - _SQRT2 * (g + 1.25 * d5 * d5 * k)) / 1.5
     return e, g, d1, d5
 
 
@@ -196,51 +194,29 @@ def optimise_corner(
     room, margin = geometry.room, geometry.margin
     approach = acceleration_distance(limits) + 0.5
     lam = np.linspace(0.0, 1.0, 200)
-    cache: dict[tuple, float] = {}
-    n_eval = n_fail = 0
 
-    def objective(z: np.ndarray) -> float:
-        nonlocal n_eval, n_fail
-        key = tuple(np.round(z, 12))
-        if key in cache:
-            return cache[key]
-        try:
-            c1, c2, _ = corner_curves(*_shape(z, room))
-            pts = np.vstack([c1.curve(lam), c2.curve(lam)])
-            # 0.1 mm covers what 200 points a curve can miss between them
-            short = margin + 1e-4 - float(obstacle_clearance(obstacles, pts).min())
-            t = min_time_profile(_leg(room, approach, (c1, c2)), limits, ds=ds, polish=False).duration
-            n_eval += 1
-        except MintrajError:
-            # a shape the construction or the profile refuses is skipped and counted
-            val = 1e6
-            n_fail += 1
-        else:
-            val = float(t) + (100.0 * short if short > 0 else 0.0)
-        cache[key] = val
-        return val
+    def build(z: np.ndarray) -> Path:
+        c1, c2, _ = corner_curves(*_shape(z, room))
+        return _leg(room, approach, (c1, c2))
+
+    def slack(path: Path, z: np.ndarray) -> np.ndarray:
+        c1, c2 = path.segments[1:3]
+        pts = np.vstack([c1.curve(lam), c2.curve(lam)])
+        # 0.1 mm covers what 200 points a curve can miss between them
+        return np.array([float(obstacle_clearance(obstacles, pts).min()) - (margin + 1e-4)])
 
     def lin(a, b):
         return np.linspace(a, b, grid) if grid > 1 else np.array([0.5 * (a + b)])
 
-    logit = lambda u: math.log(u / (1.0 - u))  # noqa: E731
     axes = [[logit(u) for u in lin(0.3, 0.9)], [logit(u) for u in lin(0.2, 0.8)],
             [logit(u) for u in lin(0.25, 0.85)], [logit(u) for u in lin(0.25, 0.85)]]
-    best_z, best_f = None, math.inf
-    for z in itertools.product(*axes):
-        f = objective(np.array(z))
-        if f < best_f:
-            best_z, best_f = np.array(z), f
-    if max_evaluations > 0:
-        simplex = np.tile(best_z, (5, 1))
-        simplex[1:] += 0.4 * np.eye(4)
-        res = minimize(objective, best_z, method="Nelder-Mead",
-                       options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4,
-                                "initial_simplex": simplex})
-        if res.fun < best_f:
-            best_z, best_f = res.x, float(res.fun)
-    if best_f >= 1e6:
-        raise LayoutError(f"no turn could be built for turn geometry {index} ({n_fail} candidates failed)")
+    problem = TravelTimeProblem(build=build, limits=limits, slacks=slack, n_slacks=1,
+                                v_end=0.0, a_end=0.0, ds=ds)
+    found = shape_search(problem, axes, max_evaluations=max_evaluations, simplex_step=0.4)
+    if not found.found:
+        raise LayoutError(f"no turn could be built for turn geometry {index} ({found.n_failures} candidates failed)")
+    best_z = found.x
+    n_eval, n_fail = found.n_evaluations, found.n_failures
     e, g, d1, d5 = _shape(best_z, room)
     c1, c2, k = corner_curves(e, g, d1, d5)
     turn = Path([c1, c2])

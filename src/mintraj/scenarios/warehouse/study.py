@@ -11,27 +11,31 @@
    cases: N loaded + N empty, F loaded + F empty, F loaded + N empty; ``mu``
    is the increase in percent over the last case.
 
-The optimiser is a coarse grid over the free parameters followed by
-Nelder-Mead on their logarithms (they are all positive); a turn that comes
-closer than the margin to a rack or wall is penalised in proportion to the
-shortfall, and the final shape is checked without tolerance.
+The optimiser is :func:`mintraj.optimize.shape_search.shape_search` (the
+one the travel-time matrix uses for its junction turns): a coarse grid over
+the free parameters (the joint offset by its logarithm, the others mapped
+into the convex region by sigmoids, :class:`_ShapeMap`) followed by
+Nelder-Mead; a turn that comes closer than the margin to a rack or wall is
+penalised in proportion to the shortfall, and the final shape is checked
+without tolerance.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import minimize
 
-from ...errors import GeometryError, LayoutError, MintrajError
+from ...errors import GeometryError, LayoutError
+from ...geometry import QuinticBezier
 from ...limits import Limits
+from ...optimize.shape_search import logit, shape_search, sigmoid
+from ...optimize.travel_time import TravelTimeProblem
 from .layout import Layout, LegPlan
-from .turns import TurnShape, check_leg_clear, leg_path, turn_curves
+from .turns import TurnShape, check_leg_clear, leg_path
 
 __all__ = [
     "TurnOptimum",
@@ -58,18 +62,6 @@ def _min_time_profile(path, limits: Limits, ds: float, polish: bool | None = Non
 
     return min_time_profile(path, limits, v_start=0.0, a_start=0.0, v_end=0.0, a_end=0.0, ds=ds,
                             polish=polish)
-
-
-def _turn_clearance(layout: Layout, plan: LegPlan, shape: TurnShape, n: int = 400) -> float:
-    """Smallest distance of the turn's two curves to a rack or wall, m.
-
-    Sampled at `n` points per curve in the curve parameter: cheap enough for
-    every evaluation of the optimiser (the final path is checked by arc length).
-    """
-    c1, c2, _ = turn_curves(plan, shape)
-    lam = np.linspace(0.0, 1.0, n)
-    pts = np.vstack([c1.curve(lam), c2.curve(lam)])
-    return float(layout.clearance(pts).min())
 
 
 def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limits, ds: float = 0.02,
@@ -132,15 +124,6 @@ class TurnOptimum:
     n_failures: int = 0
 
 
-def _sigmoid(x: float) -> float:
-    return 1.0 / (1.0 + math.exp(-max(-40.0, min(40.0, x))))
-
-
-def _logit(u: float) -> float:
-    u = min(max(u, 1e-3), 1.0 - 1e-3)
-    return math.log(u / (1.0 - u))
-
-
 class _ShapeMap:
     """Unconstrained optimiser variables <-> a sane TurnShape.
 
@@ -162,12 +145,12 @@ class _ShapeMap:
         h = self.h
         e = math.exp(max(-8.0, min(5.0, float(z[0]))))
         if self.free_k:
-            d5 = _sigmoid(z[1]) * h
-            k = _sigmoid(z[3]) * 0.8 * e / (d5 * d5)
+            d5 = sigmoid(z[1]) * h
+            k = sigmoid(z[3]) * 0.8 * e / (d5 * d5)
         else:
             k = 2.0 * e / (e * e + h * h)
-            d5 = _sigmoid(z[1]) * min(h, math.sqrt(0.8 * e / k))
-        d1 = _sigmoid(z[2]) * (e - 1.25 * d5 * d5 * k) / 1.5
+            d5 = sigmoid(z[1]) * min(h, math.sqrt(0.8 * e / k))
+        d1 = sigmoid(z[2]) * (e - 1.25 * d5 * d5 * k) / 1.5
         return TurnShape(d1, d5, e, k if self.free_k else None)
 
     def z(self, shape: TurnShape) -> np.ndarray:
@@ -177,9 +160,9 @@ class _ShapeMap:
         u5 = shape.d5 / d5_max
         d5 = min(u5, 0.999) * d5_max
         u1 = 1.5 * shape.d1 / max(e - 1.25 * d5 * d5 * k, 1e-9)
-        z = [math.log(e), _logit(u5), _logit(u1)]
+        z = [math.log(e), logit(u5), logit(u1)]
         if self.free_k:
-            z.append(_logit(k * d5 * d5 / (0.8 * e)))
+            z.append(logit(k * d5 * d5 / (0.8 * e)))
         return np.array(z)
 
 
@@ -233,66 +216,40 @@ def optimise_turn(
     gap = abs(float((plan.line_out_start - plan.line_in_end) @ np.array([-math.sin(plan.heading_in), math.cos(plan.heading_in)])))
     h = 0.5 * gap
     smap = _ShapeMap(h, free_joint_curvature)
-    n_eval = 0
-    n_fail = 0
-    cache: dict[tuple, float] = {}
+    lam = np.linspace(0.0, 1.0, 400)
 
-    def objective(z: np.ndarray) -> float:
-        nonlocal n_eval, n_fail
-        key = tuple(np.round(z, 12))
-        if key in cache:
-            return cache[key]
-        try:
-            shape = smap.shape(z)
-            # 0.1 mm of safety covers what the coarse sampling of
-            # _turn_clearance can miss between its points (~3e-5 m).
-            short = layout.margin + 1e-4 - _turn_clearance(layout, plan, shape)
-            # the two-step profile: hundreds of evaluations (the final legs
-            # of the study get the optimisation stage)
-            t = leg_trajectory(layout, plan, shape, limits, ds, polish=False).duration
-            n_eval += 1
-        except MintrajError:
-            # A shape the construction or the speed profile rejects (or, for
-            # an internal profile error, cannot handle) is skipped, counted
-            # and reported, never fatal to the search.
-            val = 1e6
-            n_fail += 1
-        else:
-            # A turn that enters a rack costs 100 s per metre of intrusion:
-            # large against the ~1 % differences of interest, yet graded so
-            # that the simplex walks back to the feasible side.
-            val = float(t) + (100.0 * short if short > 0 else 0.0)
-        cache[key] = val
-        return val
+    def build(z: np.ndarray):
+        return leg_path(layout, plan, smap.shape(z))
+
+    def slack(path, z: np.ndarray) -> np.ndarray:
+        # The turn's two curves, at 400 points each in the curve parameter:
+        # cheap enough for every evaluation (the final path is checked by arc
+        # length); 0.1 mm of safety covers what they can miss (~3e-5 m).
+        c1, c2 = [seg for seg in path.segments if isinstance(seg, QuinticBezier)]
+        pts = np.vstack([c1.curve(lam), c2.curve(lam)])
+        return np.array([float(layout.clearance(pts).min()) - (layout.margin + 1e-4)])
 
     # Coarse grid: the joint offset relative to the half-gap h, which sets
     # the scale of the turn; the other variables across their sane ranges.
     def lin(a, b):
         return np.linspace(a, b, grid) if grid > 1 else np.array([0.5 * (a + b)])
 
-    axes = [np.log(lin(0.3, 1.1) * h), [_logit(u) for u in lin(0.25, 0.85)], [_logit(u) for u in lin(0.25, 0.85)]]
+    axes = [np.log(lin(0.3, 1.1) * h), [logit(u) for u in lin(0.25, 0.85)], [logit(u) for u in lin(0.25, 0.85)]]
     if free_joint_curvature:
-        axes.append([_logit(u) for u in lin(0.25, 0.85)])
-    best_z, best_f = None, math.inf
-    starts = [np.array(z, dtype=float) for z in itertools.product(*axes)]
-    starts += [smap.z(seed) for seed in seeds]
-    for z in starts:
-        f = objective(z)
-        if f < best_f:
-            best_z, best_f = z, f
-    if max_evaluations > 0:
-        res = minimize(
-            objective,
-            best_z,
-            method="Nelder-Mead",
-            options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(best_z, 0.3)},
-        )
-        if res.fun < best_f:
-            best_z, best_f = res.x, float(res.fun)
-    if best_f >= 1e6:
+        axes.append([logit(u) for u in lin(0.25, 0.85)])
+    # the two-step profile for hundreds of evaluations (the final legs of the
+    # study get the optimisation stage); a turn that enters a rack costs 100 s
+    # per metre of intrusion: large against the ~1 % differences of interest,
+    # yet graded so that the simplex walks back to the feasible side
+    problem = TravelTimeProblem(build=build, limits=limits, slacks=slack, n_slacks=1,
+                                v_end=0.0, a_end=0.0, ds=ds)
+    found = shape_search(problem, axes, seeds=[smap.z(seed) for seed in seeds],
+                         max_evaluations=max_evaluations, simplex_step=0.3)
+    if not found.found:
         raise LayoutError(
-            f"no turn could be built on leg {start!r} -> {end!r} ({n_fail} speed profiles failed)"
+            f"no turn could be built on leg {start!r} -> {end!r} ({found.n_failures} speed profiles failed)"
         )
+    best_z, n_eval, n_fail = found.x, found.n_evaluations, found.n_failures
     shape = smap.shape(best_z)
     try:
         path = leg_path(layout, plan, shape)
@@ -311,14 +268,6 @@ def optimise_turn(
         n_failures=n_fail,
         seconds=time.perf_counter() - t0,
     )
-
-
-def _simplex(z0: np.ndarray, step: float) -> np.ndarray:
-    n = len(z0)
-    simplex = np.tile(z0, (n + 1, 1))
-    for i in range(n):
-        simplex[i + 1, i] += step
-    return simplex
 
 
 @dataclass(frozen=True)
