@@ -18,6 +18,7 @@ warms the numba cache of the worker processes.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 from mintraj.scenarios.warehouse.floor import floor_from_mapping
@@ -77,6 +78,7 @@ def main() -> None:
     options = MatrixOptions(polish=None if args.polish == "auto" else False)
     runs = {}
     for w in (int(v) for v in args.workers.split(",")):
+        load_before = os.getloadavg()
         t0 = time.perf_counter()
         res = compute_matrix(floor, loads, options=options, workers=w)
         wall = time.perf_counter() - t0
@@ -85,13 +87,17 @@ def main() -> None:
         n = s["legs"]
         print(f"workers {w}: {n} legs in {wall:.1f} s (turns {s['run_time_s']['turns']:.1f} s, "
               f"matrix {s['run_time_s']['matrix']:.1f} s): {s['legs_per_second_per_worker']:.2f} legs/s per "
-              f"worker; {s['distinct_turn_geometries']} turn geometries, {s['turn_optimisations']} turns "
-              f"optimised; {s['routes']['routes_timed']} routes timed, a longer route won "
+              f"worker; {s['distinct_turn_geometries']} turn geometries, {s['turn_optimisations']} turns, "
+              f"{s['turn_searches']} searched; {s['routes']['routes_timed']} routes timed, a longer route won "
               f"{s['routes']['legs_won_by_a_longer_route']} legs (at most {s['routes']['largest_gain_s']:.3f} s)")
         work = s["work_s"]
-        print(f"  per route: profile {1e3 * work['profile'] / work['routes']:.1f} ms; per leg: routing "
-              f"{1e3 * work['routing'] / n:.1f} ms, checks {1e3 * work['check'] / n:.1f} ms; scheduling "
-              f"and idle {100 * s['overhead_share']:.1f} % of the workers' time")
+        print(f"  {s['profiles_computed']} profiles computed ({s['profile_ms_per_profile']:.1f} ms and "
+              f"{s['samples_per_profile']:.0f} samples each); per leg: routing {1e3 * work['routing'] / n:.1f} ms, "
+              f"checks {1e3 * work['check'] / n:.1f} ms, all {1e3 * work['task'] / n:.1f} ms "
+              f"({1e3 * work['cpu'] / n:.1f} ms CPU: the workers got {100 * s['worker_cpu_share']:.0f} % of "
+              f"a core each); scheduling and idle {100 * s['overhead_share']:.1f} % of the workers' time")
+        print("  load average before / after: " + " ".join(f"{v:.2f}" for v in load_before) + " / "
+              + " ".join(f"{v:.2f}" for v in os.getloadavg()))
         print("  " + res.check_line())
     ws = sorted(runs)
     ref = runs[ws[0]][0].legs

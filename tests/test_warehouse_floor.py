@@ -182,3 +182,31 @@ def test_optimised_turn_keeps_the_margin_and_beats_its_seed_grid():
         dx = np.maximum(np.maximum(obstacles[None, :, 0] - pts[:, None, 0], pts[:, None, 0] - obstacles[None, :, 2]), 0)
         dy = np.maximum(np.maximum(obstacles[None, :, 1] - pts[:, None, 1], pts[:, None, 1] - obstacles[None, :, 3]), 0)
         assert np.hypot(dx, dy).min() >= geo.margin
+
+
+def _without_seconds(turn):
+    return {k: v for k, v in turn.as_dict().items() if k != "seconds"}
+
+
+def test_a_turn_is_adopted_exactly_where_its_search_would_end_the_same():
+    from mintraj.scenarios.warehouse.corner import adopt_corner
+    from mintraj.scenarios.warehouse.floor import default_floor
+    from mintraj.scenarios.warehouse.lanegraph import TurnGeometry
+
+    graph = build_lane_graph(default_floor())
+    lim = graph.plan.loaded
+    src, other = graph.geometries[0], graph.geometries[1]
+    assert src != other and src.room == other.room
+    kw = dict(grid=1, max_evaluations=20)
+    turn = optimise_corner(src, lim, index=0, **kw)
+    adopted = adopt_corner(turn, src, other, 1)
+    # the oracle: the search run in the other geometry
+    assert adopted is not None and _without_seconds(adopted) == _without_seconds(optimise_corner(other, lim, index=1, **kw))
+    # a rack in the inner corner that some candidate comes too close to: the
+    # search would see it, so the turn is not adopted
+    c = turn.g / math.sqrt(2.0) + 0.3                 # 0.42 m from the turn's joint
+    close = TurnGeometry(room=src.room, margin=src.margin, obstacles=((-10.0, c, -c, 10.0),))
+    assert adopt_corner(turn, src, close, 2) is None
+    # nor in a geometry of another room
+    wider = TurnGeometry(room=src.room + 0.5, margin=src.margin, obstacles=src.obstacles)
+    assert adopt_corner(turn, src, wider, 3) is None

@@ -65,12 +65,13 @@ def test_every_leg_is_verified_within_the_limits(runs, tiny):
     res = runs[0]
     for r in res.legs:
         assert r.fd_speed <= 1 + 1e-6 and r.fd_accel <= 1.005 and r.fd_jerk <= 1.005, r
-        assert r.own_speed <= 1 + 1e-6 and r.own_accel <= 1.005 and r.own_jerk <= 1.005, r
+        assert r.proof_speed <= 1 + 1e-6 and r.proof_accel <= 1 + 1e-3 and r.proof_jerk <= 1 + 1e-3, r
         assert r.clearance_m >= tiny.margin, r
     s = res.summary()
     assert s["check"]["legs_checked"] == len(res.legs)
     assert s["distinct_turn_geometries"] == len(res.graph.geometries) < s["turn_sites"]
     assert s["turn_optimisations"] == 2 * len(res.graph.geometries)
+    assert 2 <= s["turn_searches"] <= s["turn_optimisations"]
     assert "checked 24 legs" in res.check_line()
 
 
@@ -119,19 +120,69 @@ def test_routes_follow_the_one_way_lanes(runs, tiny):
     assert r.turns == 2 and set(r.route) in ({"J3", "J1"}, {"J4", "J2"})
 
 
+def _bare_plan(graph, limits):
+    return M._Plan(graph=graph, limits=limits, routing={}, curves={}, setbacks={}, shapes={},
+                   curve_clearance={ld: {} for ld in limits}, options=OPTS)
+
+
 def test_a_leg_that_enters_a_rack_is_an_error(tiny):
-    graph = build_lane_graph(tiny)
-    plan = M._Plan(graph=graph, limits={"loaded": tiny.loaded}, routing={}, curves={}, options=OPTS)
-    path = MPath([Line((2.0, 2.25), (2.0, 4.0))])          # into rack 'middle' at y = 3.5
-    traj = min_time_profile(path, tiny.loaded)
+    plan = _bare_plan(build_lane_graph(tiny), {"loaded": tiny.loaded})
+    into_rack = [(np.array([2.0, 2.25]), np.array([2.0, 4.0]))]    # into rack 'middle' at y = 3.5
     with pytest.raises(M.LegVerificationError, match=r"close to a rack or wall .* less than the margin"):
-        M._verify(plan, "S1", "X", "loaded", path, traj)
-    # an overspeeding profile is caught as well
-    fast = tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max)
-    ok_path = MPath([Line((2.0, 2.25), (8.0, 2.25))])
-    plan.limits["loaded"] = fast
-    with pytest.raises(M.LegVerificationError, match="speed"):
-        M._verify(plan, "S1", "S2", "loaded", ok_path, min_time_profile(ok_path, tiny.loaded))
+        M._verify_clearance(plan, "S1", "X", "loaded", into_rack, [])
+    along = [(np.array([2.0, 2.25]), np.array([8.0, 2.25]))]
+    assert M._verify_clearance(plan, "S1", "S2", "loaded", along, []) == pytest.approx(1.25)
+
+
+def test_a_profile_beyond_the_limits_is_an_error(tiny):
+    path = MPath([Line((2.0, 2.25), (8.0, 2.25))])
+    traj = min_time_profile(path, tiny.loaded)
+    proof, fd = M._check_profile(traj, tiny.loaded, 5e-3)
+    assert max(proof) <= 1 + 1e-3 and fd[0] <= 1 + 1e-6
+    # checked against slower limits, the finite differences see the overspeed
+    with pytest.raises(M.LegVerificationError, match="finite-difference check finds speed"):
+        M._check_profile(traj, tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max), 5e-3)
+    # a proof that does not reach is an error too
+    traj.info = dataclasses.replace(traj.info, bound_jerk=1.01)
+    with pytest.raises(M.LegVerificationError, match="proof bounds"):
+        M._check_profile(traj, tiny.loaded, 5e-3)
+
+
+def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
+    # the profile of a route is computed on its shape's path (in its own frame,
+    # first turn to the left): same length, same |curvature| at every arc length
+    res = runs[0]
+    import networkx as nx
+
+    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
+    s_grid = np.linspace(0.0, 1.0, 997)
+    mirrored = 0
+    for r in res.legs:
+        g = plan.routing[r.load]
+        states = next(nx.shortest_simple_paths(g, ("src", r.origin), ("dst", r.destination), weight="w"))
+        lines, sites, _ = res.graph.route_pieces(r.origin, states, plan.setbacks[r.load])
+        world = res.graph.route_path(r.origin, states, plan.curves[r.load])[0]
+        shape = M.route_shape(lines, sites, res.graph)
+        own = M.shape_path(*shape, plan.shapes[r.load])
+        assert own.length == pytest.approx(world.length, abs=1e-12)
+        k_world = world.evaluate(s_grid * world.length)[3]
+        k_own = own.evaluate(s_grid * world.length)[3]
+        np.testing.assert_allclose(np.abs(k_own), np.abs(k_world), atol=1e-9)
+        if sites:
+            flip = not res.graph.turns[sites[0]].left
+            mirrored += flip
+            np.testing.assert_allclose(k_own, -k_world if flip else k_world, atol=1e-9)
+    assert mirrored > 0
+
+
+def test_legs_of_one_shape_share_their_profile_whatever_the_order(runs, tiny):
+    res = runs[0]
+    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
+    legs = [(r.origin, r.destination, r.load) for r in res.legs]
+    backwards, work = M._time_chunk(plan, legs[::-1])
+    assert backwards[::-1] == res.legs
+    # the tiny floor has congruent routes: fewer profiles than routes
+    assert work["profiles"] == len(plan.profiles) < work["routes"]
 
 
 def test_matrix_on_a_movingai_map():

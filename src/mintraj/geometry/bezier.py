@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.polynomial import polynomial as _P
 from numpy.typing import ArrayLike
 
 from ..errors import GeometryError
@@ -102,13 +103,16 @@ class QuinticBezier:
         acceleration follows it.  |dr/dlam|^2 is a polynomial of degree 8;
         its minimum over [0, 1] is at an end or a root of its derivative.
         """
-        dx = np.polynomial.Polynomial(self._coef[:, 0]).deriv()
-        dy = np.polynomial.Polynomial(self._coef[:, 1]).deriv()
-        speed2 = dx * dx + dy * dy
-        roots = speed2.deriv().roots()
+        # power-basis coefficients, lowest degree first (numpy.polynomial's
+        # functions on arrays: its Polynomial objects cost a millisecond here)
+        k = np.arange(1.0, 6.0)
+        dx = self._coef[1:, 0] * k
+        dy = self._coef[1:, 1] * k
+        speed2 = np.convolve(dx, dx) + np.convolve(dy, dy)
+        roots = _P.polyroots(speed2[1:] * np.arange(1.0, 9.0))
         lam = np.concatenate([[0.0, 1.0], roots.real[(np.abs(roots.imag) < 1e-9)
                                                      & (roots.real > 0.0) & (roots.real < 1.0)]])
-        values = speed2(lam)
+        values = _P.polyval(lam, speed2)
         k = int(np.argmin(values))
         slowest = math.sqrt(max(float(values[k]), 0.0))
         if slowest <= _CUSP_SPEED * self._length:

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,7 +48,7 @@ from ...optimize.travel_time import TravelTimeProblem
 from .floor import obstacle_clearance
 from .lanegraph import TurnGeometry
 
-__all__ = ["CornerTurn", "corner_curves", "optimise_corner", "acceleration_distance"]
+__all__ = ["CornerTurn", "corner_curves", "optimise_corner", "adopt_corner", "acceleration_distance"]
 
 _SQRT2 = math.sqrt(2.0)
 # The joint's distance from the junction as a multiple of the circular arc's
@@ -81,6 +81,9 @@ class CornerTurn:
         Speed profiles computed, candidates the construction or profile refused.
     seconds : float
         Wall time of the optimisation, s.
+    candidates : tuple
+        The curve points of every candidate the search measured against the
+        obstacles, with the shortfall it found, m (see :func:`adopt_corner`).
     """
 
     geometry: int
@@ -97,6 +100,7 @@ class CornerTurn:
     n_evaluations: int
     n_failures: int
     seconds: float
+    candidates: tuple = field(default=(), repr=False, compare=False)
 
     def as_dict(self) -> dict:
         return {
@@ -194,6 +198,7 @@ def optimise_corner(
     room, margin = geometry.room, geometry.margin
     approach = acceleration_distance(limits) + 0.5
     lam = np.linspace(0.0, 1.0, 200)
+    candidates = []
 
     def build(z: np.ndarray) -> Path:
         c1, c2, _ = corner_curves(*_shape(z, room))
@@ -203,7 +208,9 @@ def optimise_corner(
         c1, c2 = path.segments[1:3]
         pts = np.vstack([c1.curve(lam), c2.curve(lam)])
         # 0.1 mm covers what 200 points a curve can miss between them
-        return np.array([float(obstacle_clearance(obstacles, pts).min()) - (margin + 1e-4)])
+        slack = float(obstacle_clearance(obstacles, pts).min()) - (margin + 1e-4)
+        candidates.append((pts, slack))
+        return np.array([slack])
 
     def lin(a, b):
         return np.linspace(a, b, grid) if grid > 1 else np.array([0.5 * (a + b)])
@@ -233,4 +240,47 @@ def optimise_corner(
         control_points=(c1.control_points.copy(), c2.control_points.copy()),
         length=float(turn.length), leg_time=t, clearance=clearance,
         n_evaluations=n_eval + 1, n_failures=n_fail, seconds=time.perf_counter() - t0,
+        candidates=tuple(candidates),
     )
+
+
+def _penalised(slack: float) -> float:
+    # what the search's objective adds for this slack (shape_search's penalty)
+    return -slack if slack < 0.0 else 0.0
+
+
+def adopt_corner(turn: CornerTurn, source: TurnGeometry, geometry: TurnGeometry, index: int) -> CornerTurn | None:
+    """`turn` (optimised for `source`) for `geometry`, if the search would have found it there.
+
+    Both under the same limits.
+    The search (:func:`optimise_corner`) sees the obstacles only through the
+    penalty of each candidate it measures.  If every candidate of `turn`'s
+    search gets the same penalty among `geometry`'s obstacles (typically
+    none: racks that never come near the curves), the search in `geometry`
+    evaluates the same objective values at the same points and ends at the
+    same turn, so that turn is returned with its clearance in `geometry`,
+    without a speed profile; otherwise None (the geometry needs its own
+    search).
+
+    Raises
+    ------
+    LayoutError
+        If the adopted turn comes closer than the margin to `geometry`'s
+        obstacles (it cannot: its candidates' clearances are equal).
+    """
+    if geometry.room != source.room or geometry.margin != source.margin:
+        return None
+    t0 = time.perf_counter()
+    obstacles = np.array(geometry.obstacles, dtype=float).reshape(-1, 4)
+    for pts, slack in turn.candidates:
+        mine = float(obstacle_clearance(obstacles, pts).min()) - (geometry.margin + 1e-4)
+        if _penalised(mine) != _penalised(slack):
+            return None
+    c1, c2, _ = corner_curves(turn.e, turn.g, turn.d1, turn.d5)
+    clearance = float(obstacle_clearance(obstacles, Path([c1, c2]).sample(0.005).points).min())
+    if clearance < geometry.margin:
+        raise LayoutError(
+            f"no turn fits in turn geometry {index} (room {geometry.room} m): the best one comes "
+            f"{clearance:.3f} m close to a rack or wall, less than the margin {geometry.margin} m"
+        )
+    return replace(turn, geometry=index, clearance=clearance, seconds=time.perf_counter() - t0)

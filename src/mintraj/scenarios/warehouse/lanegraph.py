@@ -31,7 +31,8 @@ from ...errors import LayoutError
 from ...geometry import Line, Path, QuinticBezier
 from .floor import ON_LANE_TOL, FloorPlan
 
-__all__ = ["HEADINGS", "Node", "Arm", "TurnSite", "TurnGeometry", "LaneGraph", "build_lane_graph"]
+__all__ = ["HEADINGS", "Node", "Arm", "TurnSite", "TurnGeometry", "LaneGraph", "build_lane_graph",
+           "pieces_path"]
 
 #: Unit vectors of the four headings 0 east, 1 north, 2 west, 3 south.
 HEADINGS = ((1, 0), (0, 1), (-1, 0), (0, -1))
@@ -186,7 +187,56 @@ class LaneGraph:
         inner = [s for s in states if s[0] == "n"]
         return [s[1] for s in inner], [s[2] for s in inner]
 
-    def route_path(self, start: str, states: Sequence, curves: Mapping[tuple[int, int, int], tuple]) -> tuple[Path, list[str], int]:
+    def route_pieces(self, start: str, states: Sequence, setbacks: Mapping[tuple[int, int, int], float]
+                     ) -> tuple[list[tuple[np.ndarray, np.ndarray]], list[tuple[int, int, int]], list[str]]:
+        """The straight pieces of a route, its turns and the junctions it passes.
+
+        Parameters
+        ----------
+        start : str
+            The departure station.
+        states : sequence
+            From ``("src", start)`` to ``("dst", end)`` in :meth:`routing_graph`.
+        setbacks : mapping
+            (junction, h_in, h_out) -> the turn's setback e, m.
+
+        Returns
+        -------
+        lines : list of (start point, end point)
+            The straight pieces in driving order, one more than the turns
+            (a piece can have zero length: a station where a turn begins).
+        sites : list of (junction, h_in, h_out)
+            The turns, the i-th between lines i and i + 1.
+        passed : list of str
+            The names of the junctions passed.
+        """
+        nodes, heads = self.route_nodes(states)
+        cur = self.point(self.station_node[start])
+        lines, sites, passed = [], [], []
+        for i in range(len(nodes) - 1):
+            q, h, h2 = nodes[i], heads[i], heads[i + 1]
+            if self.nodes[q].kind == "junction":
+                passed.append(self.nodes[q].name)
+            if h2 == h:
+                continue
+            e = setbacks[(q, h, h2)]
+            jq = self.point(q)
+            a = jq - e * np.array(HEADINGS[h], dtype=float)
+            lines.append((cur, a))
+            sites.append((q, h, h2))
+            cur = jq + e * np.array(HEADINGS[h2], dtype=float)
+        lines.append((cur, self.point(nodes[-1])))
+        return lines, sites, passed
+
+    def turn_curves(self, site: tuple[int, int, int], control_points: Sequence) -> tuple[QuinticBezier, QuinticBezier]:
+        """The two curves of turn `site` on the floor, from their control points in the turn's frame."""
+        frame = self.turns[site].frame()
+        jq = self.point(site[0])
+        c1, c2 = (QuinticBezier(jq + np.asarray(cp) @ frame.T) for cp in control_points)
+        return c1, c2
+
+    def route_path(self, start: str, states: Sequence,
+                   curves: Mapping[tuple[int, int, int], tuple]) -> tuple[Path, list[str], int]:
         """The G2 path of a route, the junctions it passes, and its number of turns.
 
         Parameters
@@ -196,40 +246,28 @@ class LaneGraph:
         states : sequence
             From ``("src", start)`` to ``("dst", end)`` in :meth:`routing_graph`.
         curves : mapping
-            (junction, h_in, h_out) -> (e, (control points of curve 1, of
-            curve 2)) in the turn's own frame.
+            (junction, h_in, h_out) -> (e, (curve 1, curve 2)): the turn's
+            setback and its curves on the floor (:meth:`turn_curves`).
         """
-        nodes, heads = self.route_nodes(states)
-        p0 = self.point(self.station_node[start])
-        end = self.point(nodes[-1])
-        segs = []
-        passed = []
-        cur = p0
-        n_turns = 0
-        for i in range(len(nodes) - 1):
-            q, h, h2 = nodes[i], heads[i], heads[i + 1]
-            if self.nodes[q].kind == "junction":
-                passed.append(self.nodes[q].name)
-            if h2 == h:
-                continue
-            site = self.turns[(q, h, h2)]
-            e, (cp1, cp2) = curves[(q, h, h2)]
-            jq = self.point(q)
-            frame = site.frame()
-            a = jq - e * np.array(HEADINGS[h], dtype=float)
-            if math.hypot(*(a - cur)) > 1e-12:
-                segs.append(Line(cur, a))
-            for cp in (cp1, cp2):
-                segs.append(QuinticBezier(jq + np.asarray(cp) @ frame.T))
-            cur = jq + e * np.array(HEADINGS[h2], dtype=float)
-            n_turns += 1
-        if math.hypot(*(end - cur)) > 1e-12:
-            segs.append(Line(cur, end))
-        return Path(segs), passed, n_turns
+        lines, sites, passed = self.route_pieces(start, states, {k: v[0] for k, v in curves.items()})
+        return pieces_path(lines, sites, curves), passed, len(sites)
 
     def station_pairs(self) -> list[tuple[str, str]]:
         names = [s.name for s in self.plan.stations]
         return [(a, b) for a in names for b in names if a != b]
+
+
+def pieces_path(lines: Sequence[tuple[np.ndarray, np.ndarray]], sites: Sequence[tuple[int, int, int]],
+                curves: Mapping[tuple[int, int, int], tuple]) -> Path:
+    """The path of a route from :meth:`LaneGraph.route_pieces` and the turns' curves
+    (``site -> (e, (curve 1, curve 2))``); lines of zero length are left out."""
+    segs = []
+    for i, (p, q) in enumerate(lines):
+        if math.hypot(*(q - p)) > 1e-12:
+            segs.append(Line(p, q))
+        if i < len(sites):
+            segs.extend(curves[sites[i]][1])
+    return Path(segs)
 
 
 def _key(x: float, y: float) -> tuple[float, float]:

@@ -14,11 +14,19 @@
    a straight line of its length, rest to rest under v_max, a_t_max and
    j_t_max alone, takes longer than the best time found (a lower bound of
    every path of that length: the elliptic limits only slow it further).
-4. Every winning leg is verified, and a leg that fails is an error
-   (:class:`LegVerificationError`), never a quiet result: its profile's own
-   values at the knots (speed, acceleration and jerk ellipses), the
-   finite-difference check :func:`mintraj.check_trajectory` at 1 ms, and the
-   clearance to every rack and wall sampled every 5 mm of arc length.
+   A route's profile depends only on its *shape* (:func:`route_shape`: the
+   lengths of its straight pieces and its turns' geometries), so it is
+   computed on the shape's own path (:func:`shape_path`) once per worker and
+   shared by every congruent route; the legs are put into tasks in the order
+   of their shapes so that congruent legs share a worker.
+4. Every route timed is verified, and a leg that fails is an error
+   (:class:`LegVerificationError`), never a quiet result: its profile's
+   proof (upper bounds of speed and both ellipses over the whole continuous
+   motion, ``Trajectory.info``) and the finite-difference check
+   :func:`mintraj.check_trajectory` every 5 ms (see :func:`_check_profile`);
+   the clearance of the winner to every rack and wall, exact on its lines
+   and every 5 mm of arc length on its curves (each turn's curves measured
+   once).
 
 Every leg depends on its inputs only, so the matrix is the same to the bit
 whatever the number of workers, the chunking or the scheduler.
@@ -37,10 +45,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ...errors import MintrajError
+from ...geometry import Line, Path, QuinticBezier
 from ...limits import Limits
-from .corner import CornerTurn, optimise_corner
+from .corner import CornerTurn, adopt_corner, optimise_corner
 from .floor import CLEARANCE_TOL, FloorPlan, obstacle_clearance
-from .lanegraph import LaneGraph, build_lane_graph
+from .lanegraph import HEADINGS, LaneGraph, TurnSite, build_lane_graph, pieces_path
 
 __all__ = [
     "LOADS",
@@ -50,6 +59,9 @@ __all__ = [
     "LegVerificationError",
     "ScaleDependencyError",
     "straight_line_time",
+    "route_shape",
+    "shape_path",
+    "line_step",
     "compute_matrix",
 ]
 
@@ -58,6 +70,12 @@ LOADS = ("loaded", "unloaded")
 #: rack reports this value).
 CLEARANCE_WINDOW = 2.0
 INSTALL_HINT = "pip install 'mintraj[scale]'"
+#: What a profile's proof may bound (v / v_max, both ellipse values): the
+#: guarantee of :func:`mintraj.min_time_profile`.
+PROOF_SPEED_TOL = 1e-6
+PROOF_ELLIPSE_TOL = 1e-3
+#: The tallies of the workers' time (s) and counts.
+WORK_KEYS = ("routing", "profile", "check", "routes", "profiles", "samples", "task", "cpu")
 
 
 class LegVerificationError(RuntimeError):
@@ -95,7 +113,8 @@ class MatrixOptions:
         its optimisation stage where the radial jerk binds; False: the
         paper's two-step profile alone, about 30 times cheaper per leg).
     check_dt : float
-        Time step of the finite-difference check, s.
+        Time step of the finite-difference check, s (the profile's proof
+        covers the motion between the samples).
     clearance_ds : float
         Arc-length step of the clearance check on curves, m (the distance
         of a straight line to a rack is exact).
@@ -107,7 +126,7 @@ class MatrixOptions:
 
     k: int = 4
     polish: bool | None = False
-    check_dt: float = 1e-3
+    check_dt: float = 5e-3
     clearance_ds: float = 0.005
     grid: int = 2
     max_evaluations: int = 100
@@ -146,10 +165,13 @@ class LegResult:
     routes_timed : int
     shortest_route_time_s : float
         Time of the shortest route by length, s.
-    own_speed, own_accel, own_jerk : float
-        Largest normalised values of the profile at its knots.
+    proof_speed, proof_accel, proof_jerk : float
+        The profile's proof: upper bounds over its whole continuous motion
+        of v / v_max and of the acceleration- and jerk-ellipse values
+        (``sqrt((a_R/a_r_max)^2 + (a_T/a_t_max)^2)``, 1 = at the limit).
     fd_speed, fd_accel, fd_jerk : float
-        Largest normalised values of the finite-difference check.
+        Largest normalised values of the finite-difference check
+        (:func:`mintraj.check_trajectory`, its ellipse values).
     clearance_m : float
         Least distance of the path to a rack or wall (every 5 mm), m.
     """
@@ -164,9 +186,9 @@ class LegResult:
     route_rank: int
     routes_timed: int
     shortest_route_time_s: float
-    own_speed: float
-    own_accel: float
-    own_jerk: float
+    proof_speed: float
+    proof_accel: float
+    proof_jerk: float
     fd_speed: float
     fd_accel: float
     fd_jerk: float
@@ -185,8 +207,18 @@ class _Plan:
     graph: LaneGraph
     limits: dict[str, Limits]
     routing: dict
+    #: per load: turn site -> (e, (curve 1, curve 2) on the floor)
     curves: dict
+    #: per load: turn site -> e, m
+    setbacks: dict
+    #: per load: turn geometry -> (e, control points in the turn's frame)
+    shapes: dict
+    #: per load: turn site -> (least clearance of its curves, m, where)
+    curve_clearance: dict
     options: MatrixOptions
+    #: filled on each worker: (load, route shape) -> _Timed, and a line's clearance
+    profiles: dict = field(default_factory=dict)
+    line_clearance: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -203,6 +235,8 @@ class MatrixResult:
     scheduler: str
     seconds: dict[str, float] = field(default_factory=dict)
     work: dict[str, float] = field(default_factory=dict)
+    #: turn searches run (the other turns adopted a search's result)
+    turn_searches: int = 0
 
     def summary(self) -> dict:
         """Counts, mean and worst times, the checks' worst values, run time and workers."""
@@ -229,6 +263,7 @@ class MatrixResult:
             "turn_sites": len(self.graph.turns),
             "distinct_turn_geometries": len(self.graph.geometries),
             "turn_optimisations": len(self.turns),
+            "turn_searches": self.turn_searches,
             "times": by_load,
             "routes": {
                 "k": self.options.k,
@@ -240,9 +275,9 @@ class MatrixResult:
             },
             "check": {
                 "legs_checked": len(legs),
-                "worst_own_speed": max(r.own_speed for r in legs),
-                "worst_own_accel_ellipse": max(r.own_accel for r in legs),
-                "worst_own_jerk_ellipse": max(r.own_jerk for r in legs),
+                "worst_proof_speed": max(r.proof_speed for r in legs),
+                "worst_proof_accel_ellipse": max(r.proof_accel for r in legs),
+                "worst_proof_jerk_ellipse": max(r.proof_jerk for r in legs),
                 "worst_fd_speed": max(r.fd_speed for r in legs),
                 "worst_fd_accel_ellipse": max(r.fd_accel for r in legs),
                 "worst_fd_jerk_ellipse": max(r.fd_jerk for r in legs),
@@ -260,7 +295,13 @@ class MatrixResult:
             # work: scheduling, transfers, idle workers at the end
             "overhead_share": (1.0 - sum(self.work.get(k, 0.0) for k in ("routing", "profile", "check"))
                                / (matrix_s * n_workers)) if matrix_s > 0 else None,
-            "profile_ms_per_route": 1e3 * self.work.get("profile", 0.0) / max(1, self.work.get("routes", 0)),
+            # a route whose shape a worker had timed before costs no profile
+            "profiles_computed": int(self.work.get("profiles", 0)),
+            # CPU time of the worker processes over the wall time of their tasks: below 1
+            # when other jobs share the cores (with the threaded scheduler, all threads')
+            "worker_cpu_share": (self.work["cpu"] / self.work["task"]) if self.work.get("task") else None,
+            "profile_ms_per_profile": 1e3 * self.work.get("profile", 0.0) / max(1, self.work.get("profiles", 0)),
+            "samples_per_profile": self.work.get("samples", 0) / max(1, self.work.get("profiles", 0)),
             "options": asdict(self.options),
         }
 
@@ -270,9 +311,9 @@ class MatrixResult:
         return (
             f"checked {c['legs_checked']} legs: speed <= {c['worst_fd_speed']:.4f}, acceleration "
             f"ellipse <= {c['worst_fd_accel_ellipse']:.4f}, jerk ellipse <= {c['worst_fd_jerk_ellipse']:.4f} "
-            f"of the limits (finite differences at {1e3 * c['check_dt_s']:g} ms; the profiles' own "
-            f"{c['worst_own_speed']:.4f} / {c['worst_own_accel_ellipse']:.4f} / "
-            f"{c['worst_own_jerk_ellipse']:.4f}); clearance >= {c['least_clearance_m']:.4f} m "
+            f"of the limits (finite differences at {1e3 * c['check_dt_s']:g} ms; the profiles' proofs "
+            f"{c['worst_proof_speed']:.4f} / {c['worst_proof_accel_ellipse']:.4f} / "
+            f"{c['worst_proof_jerk_ellipse']:.4f}); clearance >= {c['least_clearance_m']:.4f} m "
             f"(margin {c['margin_m']} m, every {1e3 * c['clearance_ds_m']:g} mm)"
         )
 
@@ -319,46 +360,210 @@ def _turn_task(geometry, limits: Limits, index: int, load: str, options: MatrixO
                            max_evaluations=options.max_evaluations, ds=options.turn_ds)
 
 
+def _optimise_turns(runner: "_Runner", graph: LaneGraph, jobs: list[tuple]) -> tuple[dict, int]:
+    """Every turn of `jobs` (one per geometry and load), and how many were searched.
+
+    The first geometry of each room (and load) is searched; the others of
+    that room adopt its turn where the search would have ended there too
+    (:func:`~.corner.adopt_corner`: no candidate of it sees their
+    obstacles differently), and are searched themselves, side by side,
+    where not.
+    """
+    first: dict[tuple, tuple] = {}
+    for job in jobs:
+        geo, _, _, load, _ = job
+        first.setdefault((load, geo.room, geo.margin), job)
+    turns = {(t.geometry, t.load): t for t in runner.run(_turn_task, list(first.values()))}
+    rest = []
+    for job in jobs:
+        geo, _, index, load, _ = job
+        if (index, load) in turns:
+            continue
+        src_geo, _, src_index, _, _ = first[(load, geo.room, geo.margin)]
+        adopted = adopt_corner(turns[(src_index, load)], src_geo, geo, index)
+        if adopted is None:
+            rest.append(job)
+        else:
+            turns[(index, load)] = adopted
+    if rest:
+        turns.update({(t.geometry, t.load): t for t in runner.run(_turn_task, rest)})
+    order = {(index, load): n for n, (_, _, index, load, _) in enumerate(jobs)}
+    return dict(sorted(turns.items(), key=lambda kv: order[kv[0]])), len(first) + len(rest)
+
+
 def _make_plan(graph: LaneGraph, turns: dict[tuple[int, str], CornerTurn], loads: Sequence[str],
                options: MatrixOptions) -> _Plan:
-    routing, curves = {}, {}
+    routing, curves, shapes, setbacks, clearance = {}, {}, {}, {}, {}
+    floor = graph.plan
     for load in loads:
-        lengths, cur = {}, {}
+        lengths, cur, clear = {}, {}, {}
         for key, site in graph.turns.items():
             t = turns[(site.geometry, load)]
             lengths[key] = (t.length, t.e)
-            cur[key] = (t.e, t.control_points)
+            cur[key] = (t.e, graph.turn_curves(key, t.control_points))
+            clear[key] = _curves_clearance(floor, cur[key][1], options.clearance_ds)
         routing[load] = graph.routing_graph(lengths)
         curves[load] = cur
+        setbacks[load] = {key: v[0] for key, v in cur.items()}
+        clearance[load] = clear
+        shapes[load] = {i: (t.e, t.control_points) for (i, ld), t in turns.items() if ld == load}
     return _Plan(graph=graph, limits={ld: graph.plan.limits(ld) for ld in loads},
-                 routing=routing, curves=curves, options=options)
+                 routing=routing, curves=curves, setbacks=setbacks, shapes=shapes,
+                 curve_clearance=clearance, options=options)
 
 
-def _piece_values(traj, path, lim: Limits) -> tuple[float, float, float]:
-    """Largest v/v_max, acceleration- and jerk-ellipse values of a profile's own pieces.
+def route_shape(lines: Sequence[tuple[np.ndarray, np.ndarray]], sites: Sequence[tuple[int, int, int]],
+                graph: LaneGraph) -> tuple[tuple[float, ...], tuple[tuple[int, bool], ...]]:
+    """What a route's speed profile depends on: its straight lengths and its turns.
 
-    Between knots the profile has a constant input u = d2v/dt2, so s, v and
-    a_t are exact polynomials there; they are evaluated just inside both
-    ends and in the middle of every piece (inside, so that a piece ending at
-    a curve joint sees its own side of the jump of dkappa/ds), with the
-    path's exact curvature.  (The knots' jerk of :class:`Trajectory`, from
-    its quintic interpolation, loses its digits on pieces of microseconds.)
+    Returns the lengths of the straight pieces (m, in driving order) and,
+    for each turn, its geometry and whether it turns left; mirrored as a
+    whole so that the first turn is a left one.  Two routes of equal shape
+    are congruent (the same curves, rotated, shifted or mirrored, joined by
+    lines of the same lengths), so their profiles are the same motion: the
+    limits depend on the curvature only through a_R^2 and j_R^2.
     """
-    t, s0, v0, a0 = traj.t, traj.s, traj.v, traj.a_t
-    h = np.diff(t)
-    u = np.diff(a0) / h
-    taus = np.array([0.01, 0.5, 0.99])[:, None] * h[None, :]
-    v = v0[:-1] + taus * (a0[:-1] + 0.5 * u * taus)
-    a = a0[:-1] + u * taus
-    s = s0[:-1] + taus * (v0[:-1] + taus * (0.5 * a0[:-1] + taus * u / 6.0))
-    _, _, _, k, dk = path.evaluate(np.clip(s.ravel(), 0.0, path.length))
-    k, dk = k.reshape(s.shape), dk.reshape(s.shape)
-    jt = u - v**3 * k * k
-    jr = 3.0 * v * a * k + v**3 * dk
-    speed = max(float(np.max(v)), float(np.max(v0))) / lim.v_max
-    acc = float(np.max((v * v * k / lim.a_r_max) ** 2 + (a / lim.a_t_max) ** 2))
-    jerk = float(np.max((jt / lim.j_t_max) ** 2 + (jr / lim.j_r_max) ** 2))
-    return speed, acc, jerk
+    lengths = tuple(math.hypot(*(q - p)) for p, q in lines)
+    turns = tuple((graph.turns[site].geometry, graph.turns[site].left) for site in sites)
+    if turns and not turns[0][1]:
+        turns = tuple((g, not left) for g, left in turns)
+    return lengths, turns
+
+
+def shape_path(lengths: Sequence[float], turns: Sequence[tuple[int, bool]],
+               shapes: dict[int, tuple[float, tuple]]) -> Path:
+    """The path of a route shape (:func:`route_shape`) in the route's own frame.
+
+    It starts at the origin heading east; `shapes` maps each turn geometry
+    to its setback e and its curves' control points in the turn's frame.
+    The path is a function of the shape alone, so every route of that shape
+    gets the same profile to the bit.
+    """
+
+    pos, h = np.zeros(2), 0
+    segs = []
+    for i, length in enumerate(lengths):
+        u = np.array(HEADINGS[h], dtype=float)
+        end = pos + length * u
+        if length > 1e-12:
+            segs.append(Line(pos, end))
+        pos = end
+        if i == len(turns):
+            break
+        geometry, left = turns[i]
+        e, control_points = shapes[geometry]
+        h_out = (h + 1) % 4 if left else (h + 3) % 4
+        frame = TurnSite(0, h, h_out, geometry).frame()
+        junction = pos + e * u
+        segs.extend(QuinticBezier(junction + np.asarray(cp) @ frame.T) for cp in control_points)
+        pos, h = junction + e * np.array(HEADINGS[h_out], dtype=float), h_out
+    return Path(segs)
+
+
+def line_step(lim: Limits) -> float:
+    """Sampling step of the profiles on straight lines, m: 0.4 of the jerk ramp at top speed.
+
+    The ramp ``v_max a_t_max / j_t_max`` is the distance over which the
+    tangential acceleration ramps to its limit, the length scale of a
+    straight motion's switches.  On lines the curvature is zero, so the
+    step only sets where the profile can switch: on the default floor the
+    routes' durations differ from those at the profile's default (at most
+    2 cm) by at most 4e-7 s (300 random legs, all faster or equal to 2e-12 s).
+    """
+    return 0.4 * lim.v_max * lim.a_t_max / lim.j_t_max
+
+
+@dataclass(frozen=True)
+class _Timed:
+    """A route shape's profile: its duration and its checks."""
+
+    duration: float
+    samples: int
+    proof: tuple[float, float, float]
+    fd: tuple[float, float, float]
+
+
+def _time_shape(plan: _Plan, load: str, shape: tuple, work: dict) -> _Timed:
+    """The verified profile of a route shape (computed once per worker)."""
+    key = (load, shape)
+    hit = plan.profiles.get(key)
+    if hit is not None:
+        return hit
+    from ...profile import curvature_tolerance, min_time_profile
+    from ...profile.core import sampled_arrays
+
+    lim = plan.limits[load]
+    t0 = time.perf_counter()
+    path = shape_path(*shape, plan.shapes[load])
+    sampled = sampled_arrays(path, line_ds=line_step(lim), curvature_tol=curvature_tolerance(lim))[0]
+    traj = min_time_profile(sampled, lim, polish=plan.options.polish)
+    t1 = time.perf_counter()
+    proof, fd = _check_profile(traj, lim, plan.options.check_dt)
+    work["profile"] += t1 - t0
+    work["check"] += time.perf_counter() - t1
+    work["profiles"] += 1
+    work["samples"] += int(traj.info.samples)
+    timed = _Timed(float(traj.duration), int(traj.info.samples), proof, fd)
+    plan.profiles[key] = timed
+    return timed
+
+
+def _check_profile(traj, lim: Limits, dt: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """The two limit checks of a profile: its own proof and finite differences.
+
+    The proof (``traj.info``: upper bounds over the whole continuous motion,
+    on the sampled curvature, which the profile's sampling holds to the
+    curve within :func:`mintraj.profile.curvature_tolerance`) is the sound
+    one; the finite differences of the positions on the path
+    (:func:`mintraj.check_trajectory` every `dt` s) are independent of the
+    profile's arithmetic and catch a motion that does not follow its path.
+
+    Raises
+    ------
+    LegVerificationError
+        If either finds a limit broken.
+    """
+    from ...verify import check_trajectory
+
+    info = traj.info
+    proof = (float(info.bound_speed), float(info.bound_accel), float(info.bound_jerk))
+    rep = check_trajectory(traj, lim, dt=dt)
+    problems = []
+    if not (proof[0] <= 1.0 + PROOF_SPEED_TOL and proof[1] <= 1.0 + PROOF_ELLIPSE_TOL
+            and proof[2] <= 1.0 + PROOF_ELLIPSE_TOL):
+        problems.append(f"its profile's proof bounds speed {proof[0]:.6f}, acceleration ellipse "
+                        f"{proof[1]:.6f}, jerk ellipse {proof[2]:.6f} of the limits")
+    if not rep.ok():
+        problems.append(f"the finite-difference check finds speed {rep.speed:.4f}, acceleration ellipse "
+                        f"{rep.accel:.4f}, jerk ellipse {rep.jerk:.4f} of the limits")
+    if problems:
+        raise LegVerificationError("; ".join(problems))
+    return proof, (float(rep.speed), float(rep.accel), float(rep.jerk))
+
+
+def _curves_clearance(floor: FloorPlan, curves, ds: float) -> tuple[float, np.ndarray]:
+    """Least distance of a turn's curves to a rack or wall (every `ds` m), and where."""
+    return _clearance(floor, Path(list(curves)), ds)
+
+
+def _route_clearance(plan: _Plan, load: str, lines, sites) -> tuple[float, np.ndarray]:
+    """Least distance of a route to a rack or wall, and where: its lines exactly, its
+    turns' curves from the plan (sampled every clearance_ds once per turn)."""
+    best, where = CLEARANCE_WINDOW, np.asarray(lines[0][0], dtype=float)
+    for p, q in lines:
+        if math.hypot(*(q - p)) <= 1e-12:
+            continue
+        key = (float(p[0]), float(p[1]), float(q[0]), float(q[1]))
+        got = plan.line_clearance.get(key)
+        if got is None:
+            got = plan.line_clearance[key] = _clearance(plan.graph.plan, Path([Line(p, q)]), 1.0)
+        if got[0] < best:
+            best, where = got
+    for site in sites:
+        c, at = plan.curve_clearance[load][site]
+        if c < best:
+            best, where = c, at
+    return best, where
 
 
 def _clearance(floor: FloorPlan, path, ds: float) -> tuple[float, np.ndarray]:
@@ -369,8 +574,6 @@ def _clearance(floor: FloorPlan, path, ds: float) -> tuple[float, np.ndarray]:
     point).  Each segment is measured against the obstacles within
     CLEARANCE_WINDOW of its bounding box, so the value is capped there.
     """
-    from ...geometry import Line
-
     obs = floor.obstacles
     best, where = CLEARANCE_WINDOW, np.asarray(path.evaluate(np.array([0.0]))[:2]).ravel()
     for seg in path.segments:
@@ -434,71 +637,62 @@ def _nearest_on_segment(ends: np.ndarray, r: np.ndarray) -> np.ndarray:
     return pts[int(np.argmin(obstacle_clearance(r[None, :], pts)))]
 
 
-def _verify(plan: _Plan, origin: str, dest: str, load: str, path, traj) -> tuple[float, ...]:
-    from ...verify import check_trajectory
-
-    lim = plan.limits[load]
-    opt = plan.options
-    own = _piece_values(traj, path, lim)
-    rep = check_trajectory(traj, lim, dt=opt.check_dt)
-    clearance, where = _clearance(plan.graph.plan, path, opt.clearance_ds)
-    floor = plan.graph.plan
-    problems = []
-    if own[0] > 1.0 + 1e-6 or own[1] > 1.005 or own[2] > 1.005:
-        problems.append(f"its profile reaches speed {own[0]:.4f}, acceleration ellipse {own[1]:.4f}, "
-                        f"jerk ellipse {own[2]:.4f} of the limits")
-    if not rep.ok():
-        problems.append(f"the finite-difference check finds speed {rep.speed:.4f}, acceleration ellipse "
-                        f"{rep.accel:.4f}, jerk ellipse {rep.jerk:.4f} of the limits")
-    if clearance < floor.margin - CLEARANCE_TOL:
-        problems.append(f"it comes {clearance:.4f} m close to a rack or wall at "
-                        f"({where[0]:.3f}, {where[1]:.3f}), less than the margin {floor.margin} m")
-    if problems:
-        raise LegVerificationError(f"leg {origin!r} -> {dest!r} ({load}) fails its check: " + "; ".join(problems))
-    return own + (rep.speed, rep.accel, rep.jerk, clearance)
+def _verify_clearance(plan: _Plan, origin: str, dest: str, load: str, lines, sites) -> float:
+    clearance, where = _route_clearance(plan, load, lines, sites)
+    margin = plan.graph.plan.margin
+    if clearance < margin - CLEARANCE_TOL:
+        raise LegVerificationError(
+            f"leg {origin!r} -> {dest!r} ({load}) fails its check: it comes {clearance:.4f} m close to "
+            f"a rack or wall at ({where[0]:.3f}, {where[1]:.3f}), less than the margin {margin} m")
+    return clearance
 
 
 def _time_leg(plan: _Plan, origin: str, dest: str, load: str, work: dict) -> LegResult:
     import networkx as nx
 
-    from ...profile import min_time_profile
-
     lim = plan.limits[load]
     opt = plan.options
     g = plan.routing[load]
+    setbacks = plan.setbacks[load]
     t0 = time.perf_counter()
     routes = nx.shortest_simple_paths(g, ("src", origin), ("dst", dest), weight="w")
     best = None
     first_time = math.nan
     timed = 0
     for rank, states in enumerate(routes, 1):
-        path, passed, n_turns = plan.graph.route_path(origin, states, plan.curves[load])
+        lines, sites, passed = plan.graph.route_pieces(origin, states, setbacks)
+        shape = route_shape(lines, sites, plan.graph)
         work["routing"] += time.perf_counter() - t0
-        if best is not None and straight_line_time(path.length, lim) >= best[0]:
+        if best is not None and straight_line_time(nx.path_weight(g, states, "w"), lim) >= best[0].duration:
             break
-        t1 = time.perf_counter()
-        traj = min_time_profile(path, lim, polish=opt.polish)
-        work["profile"] += time.perf_counter() - t1
+        try:
+            got = _time_shape(plan, load, shape, work)
+        except LegVerificationError as exc:
+            raise LegVerificationError(f"leg {origin!r} -> {dest!r} ({load}) fails its check: {exc}") from None
         work["routes"] += 1
         timed += 1
         if rank == 1:
-            first_time = traj.duration
-        if best is None or traj.duration < best[0]:
-            best = (traj.duration, rank, path, passed, n_turns, traj)
+            first_time = got.duration
+        if best is None or got.duration < best[0].duration:
+            best = (got, rank, lines, sites, passed)
         if rank >= opt.k:
             break
         t0 = time.perf_counter()
-    duration, rank, path, passed, n_turns, traj = best
+    got, rank, lines, sites, passed = best
     t1 = time.perf_counter()
-    checks = _verify(plan, origin, dest, load, path, traj)
+    clearance = _verify_clearance(plan, origin, dest, load, lines, sites)
     work["check"] += time.perf_counter() - t1
-    return LegResult(origin, dest, load, float(duration), float(path.length), tuple(passed), n_turns,
-                     rank, timed, float(first_time), *checks)
+    length = pieces_path(lines, sites, plan.curves[load]).length
+    return LegResult(origin, dest, load, got.duration, float(length), tuple(passed), len(sites),
+                     rank, timed, float(first_time), *got.proof, *got.fd, clearance)
 
 
 def _time_chunk(plan: _Plan, legs: Sequence[tuple[str, str, str]]) -> tuple[list[LegResult], dict]:
-    work = {"routing": 0.0, "profile": 0.0, "check": 0.0, "routes": 0}
+    work = dict.fromkeys(WORK_KEYS, 0.0)
+    t0, c0 = time.perf_counter(), time.process_time()
     out = [_time_leg(plan, a, b, load, work) for a, b, load in legs]
+    work["task"] = time.perf_counter() - t0
+    work["cpu"] = time.process_time() - c0
     return out, work
 
 
@@ -580,7 +774,6 @@ def _warm_up(floor: FloorPlan, options: MatrixOptions) -> None:
     the same kernels side by side; compiled here first, they load them from
     the cache beside the package instead.
     """
-    from ...geometry import Line, Path
     from ...profile import min_time_profile
     from ...verify import check_trajectory
     from .corner import corner_curves
@@ -591,7 +784,27 @@ def _warm_up(floor: FloorPlan, options: MatrixOptions) -> None:
     traj = min_time_profile(path, lim, polish=options.polish)
     min_time_profile(path, lim, ds=options.turn_ds, polish=False)
     check_trajectory(traj, lim, dt=options.check_dt)
-    _piece_values(traj, path, lim)
+
+
+def _by_shape(plan: _Plan, legs: Sequence[tuple[str, str, str]]) -> list[int]:
+    """The legs' indices ordered by the shape of their shortest route.
+
+    Legs of one shape then share a task, and with it the worker that times
+    their profile once (:func:`_time_shape`); the order changes nothing in
+    the results, only how often a profile is computed.
+    """
+    import networkx as nx
+
+    paths: dict[tuple[str, str], dict] = {}
+    keys = []
+    for origin, dest, load in legs:
+        tree = paths.get((origin, load))
+        if tree is None:
+            tree = paths[(origin, load)] = nx.single_source_dijkstra_path(
+                plan.routing[load], ("src", origin), weight="w")
+        lines, sites, _ = plan.graph.route_pieces(origin, tree[("dst", dest)], plan.setbacks[load])
+        keys.append((load, route_shape(lines, sites, plan.graph)))
+    return sorted(range(len(legs)), key=keys.__getitem__)
 
 
 def _chunks(items: list, size: int) -> list[list]:
@@ -662,19 +875,24 @@ def compute_matrix(
         seconds = {"setup": time.perf_counter() - t_start}
         t0 = time.perf_counter()
         say(f"optimising {len(jobs)} turns (each geometry once per load) on {runner.name}")
-        turns = {(t.geometry, t.load): t for t in runner.run(_turn_task, jobs)}
+        turns, searched = _optimise_turns(runner, graph, jobs)
         seconds["turns"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        shared = runner.share(_make_plan(graph, turns, loads, options))
+        plan = _make_plan(graph, turns, loads, options)
+        order = _by_shape(plan, legs)
+        shared = runner.share(plan)
         size = options.chunk or max(1, min(50, math.ceil(len(legs) / (8 * max(runner.workers, 1)))))
-        chunks = _chunks(legs, size)
+        chunks = _chunks([legs[i] for i in order], size)
         say(f"timing {len(legs)} legs in {len(chunks)} tasks of up to {size} legs")
         parts = runner.run(_time_chunk, [(shared, c) for c in chunks])
         seconds["matrix"] = time.perf_counter() - t0
     finally:
         runner.close()
-    results = [r for part, _ in parts for r in part]
-    work = {key: float(sum(w[key] for _, w in parts)) for key in ("routing", "profile", "check", "routes")}
+    results = [None] * len(legs)
+    for i, r in zip(order, (r for part, _ in parts for r in part)):
+        results[i] = r
+    work = {key: float(sum(w[key] for _, w in parts)) for key in WORK_KEYS}
     seconds["total"] = time.perf_counter() - t_start
     return MatrixResult(floor=floor, graph=graph, turns=turns, legs=results, loads=loads, options=options,
-                        workers=runner.workers, scheduler=runner.name, seconds=seconds, work=work)
+                        workers=runner.workers, scheduler=runner.name, seconds=seconds, work=work,
+                        turn_searches=searched)
