@@ -108,6 +108,26 @@ def test_legs_are_no_faster_than_a_straight_line_and_straight_legs_match_ruckig(
     assert [r.length_m for r in s1s2] == [6.0, 6.0] and all(r.route == () for r in s1s2)
 
 
+def test_lines_sampled_at_the_line_step_lose_nothing(runs):
+    # the matrix samples straight lines at 0.4 of the jerk ramp instead of the
+    # profile's default (at most 2 cm): the same durations to 1e-6 s
+    from mintraj.profile import curvature_tolerance
+    from mintraj.profile.core import sampled_arrays
+
+    res = runs[0]
+    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
+    M._time_chunk(plan, [(r.origin, r.destination, r.load) for r in res.legs])
+    assert len(plan.profiles) >= 10
+    for (load, shape), timed in plan.profiles.items():
+        lim = plan.limits[load]
+        path = M.shape_path(*shape, plan.shapes[load])
+        assert M.line_step(lim) > 0.02
+        coarse = sampled_arrays(path, line_ds=M.line_step(lim), curvature_tol=curvature_tolerance(lim))[0]
+        assert len(coarse) < len(path.sample(0.005, line_ds=0.02))
+        assert timed.duration == min_time_profile(coarse, lim, polish=False).duration
+        assert timed.duration == pytest.approx(min_time_profile(path, lim, polish=False).duration, abs=1e-6)
+
+
 def test_routes_follow_the_one_way_lanes(runs, tiny):
     # S2 -> S1 cannot go east (the east lane only leads south back onto the
     # south aisle's end): the route is straight west along the aisle.
@@ -164,7 +184,7 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
         world = res.graph.route_path(r.origin, states, plan.curves[r.load])[0]
         shape = M.route_shape(lines, sites, res.graph)
         own = M.shape_path(*shape, plan.shapes[r.load])
-        assert own.length == pytest.approx(world.length, abs=1e-12)
+        assert own.length == pytest.approx(world.length, abs=1e-8)
         k_world = world.evaluate(s_grid * world.length)[3]
         k_own = own.evaluate(s_grid * world.length)[3]
         np.testing.assert_allclose(np.abs(k_own), np.abs(k_world), atol=1e-9)

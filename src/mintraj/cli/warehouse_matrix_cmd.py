@@ -50,7 +50,7 @@ def matrix(layout_file, map_file, cell, stations_file, half_width, clearance, lo
 
     Every leg starts and ends at rest; the k shortest routes by length are
     timed with the jerk-limited profile and the fastest is kept; every leg is
-    verified (limits by the profile's pieces and by finite differences,
+    verified (limits by the profile's proof and by finite differences,
     clearance to racks every 5 mm). A leg that fails its check stops the run
     with exit status 1.
     """

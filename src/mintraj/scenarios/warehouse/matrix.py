@@ -74,6 +74,8 @@ INSTALL_HINT = "pip install 'mintraj[scale]'"
 #: guarantee of :func:`mintraj.min_time_profile`.
 PROOF_SPEED_TOL = 1e-6
 PROOF_ELLIPSE_TOL = 1e-3
+#: Decimals (of a metre) of the straight lengths of a route shape.
+SHAPE_DIGITS = 9
 #: The tallies of the workers' time (s) and counts.
 WORK_KEYS = ("routing", "profile", "check", "routes", "profiles", "samples", "task", "cpu")
 
@@ -416,14 +418,16 @@ def route_shape(lines: Sequence[tuple[np.ndarray, np.ndarray]], sites: Sequence[
                 graph: LaneGraph) -> tuple[tuple[float, ...], tuple[tuple[int, bool], ...]]:
     """What a route's speed profile depends on: its straight lengths and its turns.
 
-    Returns the lengths of the straight pieces (m, in driving order) and,
-    for each turn, its geometry and whether it turns left; mirrored as a
-    whole so that the first turn is a left one.  Two routes of equal shape
-    are congruent (the same curves, rotated, shifted or mirrored, joined by
-    lines of the same lengths), so their profiles are the same motion: the
-    limits depend on the curvature only through a_R^2 and j_R^2.
+    Returns the lengths of the straight pieces (m, in driving order,
+    rounded to 1 nm: the same lane piece between junctions of other
+    coordinates comes out a few ulps apart) and, for each turn, its geometry
+    and whether it turns left; mirrored as a whole so that the first turn is
+    a left one.  Two routes of equal shape are congruent (the same curves,
+    rotated, shifted or mirrored, joined by lines of the same lengths), so
+    their profiles are the same motion: the limits depend on the curvature
+    only through a_R^2 and j_R^2.
     """
-    lengths = tuple(math.hypot(*(q - p)) for p, q in lines)
+    lengths = tuple(round(math.hypot(*(q - p)), SHAPE_DIGITS) for p, q in lines)
     turns = tuple((graph.turns[site].geometry, graph.turns[site].left) for site in sites)
     if turns and not turns[0][1]:
         turns = tuple((g, not left) for g, left in turns)

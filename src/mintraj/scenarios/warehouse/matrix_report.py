@@ -27,7 +27,8 @@ __all__ = ["MATRIX_COLUMNS", "matrix_rows", "turns_json", "write_matrix_outputs"
 
 MATRIX_COLUMNS = (
     "from", "to", "load", "time_s", "length_m", "route", "turns", "route_rank", "routes_timed",
-    "shortest_route_time_s", "gain_s", "fd_speed", "fd_accel", "fd_jerk", "clearance_m",
+    "shortest_route_time_s", "gain_s", "proof_speed", "proof_accel", "proof_jerk", "fd_speed", "fd_accel",
+    "fd_jerk", "clearance_m",
 )
 _HEADING_NAMES = ("east", "north", "west", "south")
 
@@ -40,6 +41,7 @@ def matrix_rows(result: MatrixResult) -> list[dict]:
             "length_m": r.length_m, "route": list(r.route), "turns": r.turns,
             "route_rank": r.route_rank, "routes_timed": r.routes_timed,
             "shortest_route_time_s": r.shortest_route_time_s, "gain_s": r.gain_s,
+            "proof_speed": r.proof_speed, "proof_accel": r.proof_accel, "proof_jerk": r.proof_jerk,
             "fd_speed": r.fd_speed, "fd_accel": r.fd_accel, "fd_jerk": r.fd_jerk,
             "clearance_m": r.clearance_m,
         }
