@@ -2,7 +2,7 @@
 
 Tolerances (from issue 3):
 - finite-difference check of the output motion at a fixed dt: speed
-  <= v_max (1 + 1e-6), acceleration and jerk ellipses <= 1.005;
+  <= v_max (1 + 1e-6), acceleration and jerk ellipse values <= 1.0025;
 - straight lines: duration within +0.5 % of Ruckig's time-optimal duration and
   never shorter by more than 0.05 %;
 - very large jerk limits: within 0.3 % of toppra (acceleration ellipse as a
@@ -27,22 +27,22 @@ from mintraj import (
     min_time_profile,
     travel_time,
 )
-from mintraj.geometry import Line, Path, QuinticBezier
+from mintraj.geometry import Line, Path, QuinticBezier, SampledPath
 
 from _profile_paths import CURVED, clothoid_arc, starts_in_curve, tight_s_curve
-
-ruckig = pytest.importorskip("ruckig")
 
 PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
 LIMIT_SETS = [
     PAPER,
-    Limits(3.0, 2.0, 1.5, 4.0, 3.0),
-    Limits(1.0, 0.5, 0.5, 40.0, 30.0),
-    Limits(2.0, 1.0, 1.0, 2.0, 2.0),
+    Limits(v_max=3.0, a_r_max=2.0, a_t_max=1.5, j_r_max=4.0, j_t_max=3.0),
+    Limits(v_max=1.0, a_r_max=0.5, a_t_max=0.5, j_r_max=40.0, j_t_max=30.0),
+    Limits(v_max=2.0, a_r_max=1.0, a_t_max=1.0, j_r_max=2.0, j_t_max=2.0),
 ]
 
 
 def ruckig_duration(length, v_max, a_max, j_max, v0=0.0):
+    """Ruckig's time-optimal duration (the test calling it is skipped without Ruckig)."""
+    ruckig = pytest.importorskip("ruckig")
     inp = ruckig.InputParameter(1)
     out = ruckig.Trajectory(1)
     inp.current_position = [0.0]
@@ -62,8 +62,8 @@ def ruckig_duration(length, v_max, a_max, j_max, v0=0.0):
 def assert_within_limits(traj, limits, dt=1e-3):
     rep = check_trajectory(traj, limits, dt=dt)
     assert rep.speed <= 1.0 + 1e-6, rep
-    assert rep.accel <= 1.005, rep
-    assert rep.jerk <= 1.005, rep
+    assert rep.accel <= 1.0025, rep
+    assert rep.jerk <= 1.0025, rep
     return rep
 
 
@@ -79,7 +79,7 @@ def _random_line_cases(n, seed):
 @pytest.mark.parametrize("case", list(_random_line_cases(60, seed=20261213)))
 def test_line_duration_matches_ruckig(case):
     length, v_max, a_max, j_max = case
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     ref = ruckig_duration(length, v_max, a_max, j_max)
     rel = traj.duration / ref - 1.0
@@ -91,14 +91,14 @@ def test_line_duration_matches_ruckig(case):
 @pytest.mark.parametrize("case", list(_random_line_cases(8, seed=7)))
 def test_line_output_within_limits_between_knots(case):
     length, v_max, a_max, j_max = case
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     # a step that is not a multiple of anything the profile used
     assert_within_limits(traj, lim, dt=min(1e-3, traj.duration / 1500) * 0.937)
 
 
 def test_line_from_moving_start_matches_ruckig():
-    lim = Limits(1.5, 1.0, 0.7, 1.0, 5.0)
+    lim = Limits(v_max=1.5, a_r_max=1.0, a_t_max=0.7, j_r_max=1.0, j_t_max=5.0)
     traj = min_time_profile(Path([Line((0.0, 0.0), (4.0, 0.0))]), lim, v_start=1.0)
     ref = ruckig_duration(4.0, 1.5, 0.7, 5.0, v0=1.0)
     assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3
@@ -132,12 +132,10 @@ def test_jerk_limit_is_used():
 
 
 # -------------------------------------------------------------------- toppra
-toppra = pytest.importorskip("toppra")
-
-
 def _toppra_duration(s, kappa, lim, sides=64):
     import logging
 
+    toppra = pytest.importorskip("toppra")
     import toppra.algorithm as ta
     from toppra.constraint.constraint import DiscretizationType
     from toppra.constraint.linear_constraint import LinearConstraint
@@ -189,8 +187,7 @@ def test_rest_to_rest_boundaries():
     assert traj.t[0] == 0.0 and traj.s[0] == 0.0
     assert traj.v[0] == 0.0 and traj.a_t[0] == 0.0
     assert traj.v[-1] == 0.0 and traj.a_t[-1] == 0.0
-    assert traj.s[-1] == pytest.approx(traj.path.path.length if hasattr(traj.path, "path")
-                                       else traj.path.length, abs=1e-9)
+    assert traj.s[-1] == pytest.approx(traj.path.length, abs=1e-9)
     end = traj.at_time(traj.duration)
     assert end.v == pytest.approx(0.0, abs=1e-9)
 
@@ -240,21 +237,31 @@ def test_speed_and_acceleration_continuous_at_joints():
         assert 0 < k < len(traj)
 
 
-def test_travel_time_is_the_duration():
-    path = CURVED["quarter_turn"]()
-    assert travel_time(path, PAPER) == min_time_profile(path, PAPER).duration
+def test_travel_time_is_the_two_step_profiles_duration():
+    """travel_time, the optimisers' call, skips the optimisation stage unless
+    asked for; with polish=None it is the default profile's duration."""
+    path = CURVED["tight_s"]()
+    default = min_time_profile(path, PAPER)
+    assert default.info.polish_kept  # the stage pays on this path: the two calls differ
+    assert travel_time(path, PAPER) == min_time_profile(path, PAPER, polish=False).duration
+    assert travel_time(path, PAPER, polish=None) == default.duration
+    assert travel_time(path, PAPER) > default.duration
+    with pytest.raises(ArgumentError, match="polish"):
+        travel_time(path, PAPER, polish="auto")
+    with pytest.raises(TypeError):
+        travel_time(path, PAPER, method="nlp")
 
 
 # ---------------------------------------------------------------- bad input
 def test_limits_must_be_limits():
-    with pytest.raises(LimitsError, match="Limits"):
+    with pytest.raises(ArgumentError, match="limits must be a mintraj.Limits, got dict"):
         min_time_profile(CURVED["demo"](), {"v_max": 1.0})
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), 0.0, -1.0])
 def test_bad_limit_values(bad):
     with pytest.raises(LimitsError, match="v_max"):
-        Limits(bad, 1.0, 1.0, 1.0, 1.0)
+        Limits(v_max=bad, a_r_max=1.0, a_t_max=1.0, j_r_max=1.0, j_t_max=1.0)
 
 
 def test_start_speed_above_v_max():
@@ -294,21 +301,22 @@ def test_every_failure_status_has_a_message_naming_the_values(v_end, a_end, name
     """Each status a pass can end with reaches the user as one sentence with
     the values involved (the free end spelt out, never 'None'); an unknown
     status is an internal error, not an infeasibility."""
-    from mintraj.profile import _kernels as K
+    from mintraj.profile import _kernels as kernels
     from mintraj.profile.core import _raise_status
 
     s = np.linspace(0.0, 2.5, 11)
     expected = {
-        K.ERR_V_START: "v_start = 1.25 m/s", K.ERR_V_END: "v_end = 0.5 m/s",
-        K.ERR_END_CONE: named, K.ERR_END: named, K.ERR_START: "a_start = 0.125 m/s^2",
-        K.ERR_STALL: "s = 1.25 m", K.ERR_STUCK: "s = 1.25 m",
+        kernels.ERR_V_START: "v_start = 1.25 m/s", kernels.ERR_V_END: "v_end = 0.5 m/s",
+        kernels.ERR_END_CONE: named, kernels.ERR_END: named,
+        kernels.ERR_START: "a_start = 0.125 m/s^2",
+        kernels.ERR_STALL: "s = 1.25 m", kernels.ERR_STUCK: "s = 1.25 m",
     }
     for status, text in expected.items():
         with pytest.raises(InfeasibleProfileError) as info:
             _raise_status(status, 5, s, 1.25, 0.125, v_end, a_end)
         assert text in str(info.value) and "None" not in str(info.value)
     with pytest.raises(MintrajError, match="internal error") as info:
-        _raise_status(K.OK, 5, s, 1.25, 0.125, v_end, a_end)
+        _raise_status(kernels.OK, 5, s, 1.25, 0.125, v_end, a_end)
     assert not isinstance(info.value, InfeasibleProfileError)
 
 
@@ -346,34 +354,29 @@ def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
 
 
 def test_smooth_samples_without_joints_are_left_alone():
-    from types import SimpleNamespace
-
     from mintraj.profile.core import sampled_arrays
 
     seg = QuinticBezier.from_construction(p0=(0.0, 0.0), phi1=0.0, d1=0.4, kappa0=0.0,
                                           p5=(1.0, 1.0), phi5=math.pi / 2, d5=0.4, kappa5=0.0)
     own = Path([seg]).sample(0.005)
-    bare = SimpleNamespace(s=own.s, curvature=own.curvature, dcurvature=own.dcurvature)
+    bare = SampledPath(s=own.s, x=own.x, y=own.y, heading=own.heading, curvature=own.curvature,
+                       dcurvature=own.dcurvature, joint_indices=own.joint_indices, path=None)
     _, s, _, dkappa = sampled_arrays(bare)
     np.testing.assert_array_equal(s, own.s)
     np.testing.assert_array_equal(dkappa, own.dcurvature)
 
 
+def _samples(s):
+    z = np.zeros_like(s)
+    return SampledPath(s=s, x=s, y=z, heading=z, curvature=z, dcurvature=z,
+                       joint_indices=np.array([0, max(len(s) - 1, 0)]), path=None)
+
+
 def test_zero_length_and_empty_paths():
-    class Empty:
-        s = np.zeros(0)
-        curvature = np.zeros(0)
-        dcurvature = np.zeros(0)
-
-    class Point:
-        s = np.zeros(2)
-        curvature = np.zeros(2)
-        dcurvature = np.zeros(2)
-
     with pytest.raises(GeometryError, match="at least 2 samples"):
-        min_time_profile(Empty(), PAPER)
+        min_time_profile(_samples(np.zeros(0)), PAPER)
     with pytest.raises(GeometryError, match="increase"):
-        min_time_profile(Point(), PAPER)
+        min_time_profile(_samples(np.zeros(2)), PAPER)
 
 
 def test_unknown_method():
@@ -382,12 +385,12 @@ def test_unknown_method():
 
 
 def test_a_end_needs_v_end():
-    with pytest.raises(InfeasibleProfileError, match="a_end"):
+    with pytest.raises(ArgumentError, match="a_end = 0.0 m/s.2 needs a v_end"):
         min_time_profile(CURVED["demo"](), PAPER, v_end=None, a_end=0.0)
 
 
 def test_tight_curve_is_slow_but_feasible():
-    lim = Limits(3.0, 2.0, 1.5, 4.0, 3.0)
+    lim = Limits(v_max=3.0, a_r_max=2.0, a_t_max=1.5, j_r_max=4.0, j_t_max=3.0)
     traj = min_time_profile(tight_s_curve(), lim)
     rep = assert_within_limits(traj, lim)
     assert rep.speed < 0.6  # the tight bend keeps it well under v_max
@@ -404,7 +407,7 @@ from hypothesis import given, strategies as st  # noqa: E402
     j_max=st.floats(0.2, 200.0),
 )
 def test_line_property_ruckig(length, v_max, a_max, j_max):
-    lim = Limits(v_max, 1.0, a_max, 1.0, j_max)
+    lim = Limits(v_max=v_max, a_r_max=1.0, a_t_max=a_max, j_r_max=1.0, j_t_max=j_max)
     traj = min_time_profile(Path([Line((0.0, 0.0), (length, 0.0))]), lim)
     ref = ruckig_duration(length, v_max, a_max, j_max)
     assert -5e-4 <= traj.duration / ref - 1.0 <= 5e-3

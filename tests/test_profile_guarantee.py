@@ -5,7 +5,7 @@ Every returned trajectory keeps the limits over the exact continuous motion:
 the profile proves it (``Trajectory.info``'s bounds, 1 = at the limit, within
 1 + 5e-4 on the ellipse values and 1 + 1e-6 on the speed), and an
 independent check by finite differences of the output positions
-(:func:`mintraj.check_trajectory`, squared ellipse values) agrees.
+(:func:`mintraj.check_trajectory`) agrees.
 """
 
 from __future__ import annotations
@@ -20,18 +20,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mintraj import (
-    GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
+    ArgumentError, GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
     min_time_profile,
 )
 
 CASES = FsPath(__file__).resolve().parents[2] / "shared" / "cases"
 
-# The proof's bounds (ellipse values, not squared) and the finite-difference
-# check's allowance on the squared values (its own truncation error at 1 ms
-# steps is of the order of 1e-4 on these paths).
+# The proof's bounds and the finite-difference check's allowance (its own
+# truncation error at 1 ms steps is of the order of 1e-4 on these paths),
+# both on the ellipse values (1 = at the limit).
 PROOF_ELLIPSE = 1.0 + 5e-4
 PROOF_SPEED = 1.0 + 1e-6
-FD_ELLIPSE_SQ = 1.0 + 2e-3
+FD_ELLIPSE = 1.0 + 1e-3
 
 
 def _case(name: str) -> dict:
@@ -48,8 +48,8 @@ def _assert_proven_and_checked(traj, lim: Limits, dt: float = 1e-3) -> None:
     assert info.bound_jerk <= PROOF_ELLIPSE, info
     check = check_trajectory(traj, lim, dt=dt)
     assert check.speed <= 1.0 + 1e-6, check
-    assert check.accel <= FD_ELLIPSE_SQ, check
-    assert check.jerk <= FD_ELLIPSE_SQ, check
+    assert check.accel <= FD_ELLIPSE, check
+    assert check.jerk <= FD_ELLIPSE, check
 
 
 # ------------------------------------------------------------ shared cases
@@ -76,15 +76,34 @@ def test_limits_hold_between_knots_with_a_huge_tangential_jerk_limit():
     _assert_proven_and_checked(traj, lim, dt=2e-4)
 
 
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="known false refusal (small j_r_max, large j_t_max): the greedy "
-                          "pass stalls where the radial jerk forces acceleration; the NLP "
-                          "finds about 14.1 s")
-def test_feasible_rest_to_rest_problem_is_solved():
+# method="nlp" on false-refusal.json (IPOPT, default settings; about 30 s):
+# the live solve is the slow test below.
+FALSE_REFUSAL_NLP_S = 14.0952
+
+
+def _false_refusal_problem():
     case = _case("false-refusal.json")
-    lim = Limits(**case["limits"])
-    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    return Path.from_dict(case["path"]), Limits(**case["limits"])
+
+
+def test_feasible_rest_to_rest_problem_is_solved():
+    """Small j_r_max, huge j_t_max: the pass once braked to a stall where a
+    piece's end state lay beyond the radial-jerk band (there the ellipse
+    leaves no tangential jerk, and the input was pinned to v^3 kappa^2)."""
+    path, lim = _false_refusal_problem()
+    traj = min_time_profile(path, lim)
     _assert_proven_and_checked(traj, lim)
+    assert FALSE_REFUSAL_NLP_S * (1 - 5e-3) <= traj.duration <= FALSE_REFUSAL_NLP_S * 1.01
+
+
+@pytest.mark.slow
+def test_false_refusal_case_against_a_live_nlp_solve():
+    pytest.importorskip("casadi")
+    path, lim = _false_refusal_problem()
+    nlp = min_time_profile(path, lim, method="nlp")
+    assert nlp.duration == pytest.approx(FALSE_REFUSAL_NLP_S, rel=1e-3)
+    fast = min_time_profile(path, lim)
+    assert nlp.duration * (1 - 5e-3) <= fast.duration <= nlp.duration * 1.01
 
 
 # ------------------------------------------------ coarse sampling, end states
@@ -136,7 +155,7 @@ def test_a_free_end_frees_speed_and_acceleration():
     line = Path([Line((0, 0), (10, 0))])
     traj = min_time_profile(line, TOUR_LIMITS, v_end=None)
     assert traj.v[-1] == pytest.approx(1.75, rel=1e-5)
-    with pytest.raises(InfeasibleProfileError, match="a_end = 0.0"):
+    with pytest.raises(ArgumentError, match="a_end = 0.0"):
         min_time_profile(line, TOUR_LIMITS, v_end=None, a_end=0.0)
 
 
@@ -190,10 +209,39 @@ def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
 
 
 def test_the_margins_add_up_to_the_published_guarantee():
-    from mintraj.profile import tolerances as T
+    from mintraj.profile import tolerances
 
-    proof_value = math.sqrt(1.0 + T.PROOF_ELLIPSE_SQ) - 1.0
+    proof_value = math.sqrt(1.0 + tolerances.PROOF_ELLIPSE_SQ) - 1.0
     assert proof_value <= PROOF_ELLIPSE - 1.0
     # the sampled curvature costs a_R, or j_T and both terms of j_R, one share each
-    assert proof_value + 3.0 * T.GEOMETRY_SHARE <= T.ELLIPSE_PUBLISHED
-    assert T.PROOF_SPEED <= T.SPEED_PUBLISHED
+    assert proof_value + 3.0 * tolerances.GEOMETRY_SHARE <= tolerances.ELLIPSE_PUBLISHED
+    assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED
+
+
+# ------------------------------------------------------ known false refusals
+_FALSE_REFUSALS = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
+
+
+@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
+@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
+                   reason="known false refusal: the greedy pass (or the end cone, the pass "
+                          "run backwards from the end state) brakes into a stall; "
+                          "method='nlp' solves it (nlp_s)")
+def test_known_false_refusals(case_file):
+    """Feasible rest-to-rest problems (the NLP's optimum is stored with each)
+    that the fast profile still refuses.  Strict: once one is solved, the
+    xfail must go and the result is checked here."""
+    case = json.loads(case_file.read_text())
+    lim = Limits(**case["limits"])
+    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration <= case["nlp_s"] * 1.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
+def test_the_nlp_solves_the_known_false_refusals(case_file):
+    pytest.importorskip("casadi")
+    case = json.loads(case_file.read_text())
+    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
+    assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)

@@ -3,7 +3,7 @@
 Oracle: mintraj.verify.check_trajectory, which differentiates the positions
 x(t), y(t) by finite differences (independent of the profile's own arrays).
 Required (issue 3): speed <= v_max (1 + 1e-6), acceleration and jerk
-ellipses <= 1.005, at every sampling step the optimisers use.
+ellipse values <= 1.0025, at every sampling step the optimisers use.
 """
 
 from __future__ import annotations
@@ -21,14 +21,13 @@ from _profile_paths import random_chain
 
 DATA = FsPath(__file__).parent / "data"
 
-PAPER = Limits(1.75, 1.6, 0.8, 16.0, 12.0)
-WH_UNLOADED = Limits(2.25, 4.0, 2.0, 16.0, 16.0)
-WH_LOADED = Limits(1.0, 2.0, 1.0, 4.0, 4.0)
+PAPER = Limits(v_max=1.75, a_r_max=1.6, a_t_max=0.8, j_r_max=16.0, j_t_max=12.0)
+WH_UNLOADED = Limits(v_max=2.25, a_r_max=4.0, a_t_max=2.0, j_r_max=16.0, j_t_max=16.0)
+WH_LOADED = Limits(v_max=1.0, a_r_max=2.0, a_t_max=1.0, j_r_max=4.0, j_t_max=4.0)
 
-# Paths on which the profile used to overshoot its limits at its own knots
-# (accel ellipse up to 1.058, jerk ellipse up to 1.22).  repro_wh_*.json are
-# legs of the warehouse study, repro_rt_22.json a racetrack-study path; copied
-# from /work/wt/repro/ (the reproducer of the profile-fix task).
+# Paths on which the profile once overshot its limits at its own knots:
+# repro_wh_*.json are legs of the warehouse study, repro_rt_22.json a
+# racetrack-study path.
 REPRO = [
     ("repro_wh_F.json", WH_UNLOADED),
     ("repro_wh_F.json", WH_LOADED),
@@ -40,8 +39,8 @@ REPRO = [
 def _assert_within(traj, lim):
     c = check_trajectory(traj, lim)
     assert c.speed <= 1.0 + 1e-6, c
-    assert c.accel <= 1.005, c
-    assert c.jerk <= 1.005, c
+    assert c.accel <= 1.0025, c
+    assert c.jerk <= 1.0025, c
 
 
 @pytest.mark.parametrize("ds", [0.005, 0.01, 0.02])
@@ -81,8 +80,8 @@ def chains(draw):
 def limit_sets(draw):
     a_t = draw(st.floats(0.5, 2.0))
     ratio = draw(st.sampled_from([2.0, 2.0, 1.0, 1.5]))
-    return Limits(draw(st.floats(1.0, 2.25)), ratio * a_t, a_t,
-                  draw(st.floats(4.0, 16.0)), draw(st.floats(4.0, 16.0)))
+    return Limits(v_max=draw(st.floats(1.0, 2.25)), a_r_max=ratio * a_t, a_t_max=a_t,
+                  j_r_max=draw(st.floats(4.0, 16.0)), j_t_max=draw(st.floats(4.0, 16.0)))
 
 
 @seed(20261213)
@@ -167,20 +166,20 @@ def test_no_zeno_switching_at_v_max(name, v_start, v_end):
 
 def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch):
     """Once a repaired pass is clean, the dents are made shallower where the
-    pass stays clean: on a 90 degree turn in one short Bézier (loaded AGV),
-    whose first pass breaks a limit, faster than the fully dented profile
-    (by 0.68 % when measured, with both stages), and within the limits by
-    the finite-difference check."""
-    from _profile_paths import sharp_path
+    pass stays clean: on a warehouse leg (loaded AGV, 5 mm samples) whose
+    first pass breaks a limit, faster than the fully dented profile (by
+    0.35 % when measured), and within the limits by the finite-difference
+    check."""
     from mintraj.profile import core
 
     lim = WH_LOADED
-    path = sharp_path()
+    path = Path.from_json(DATA / "repro_wh_F.json")
     # the two-step profile alone (the optimisation stage would hide the dents)
-    relaxed = min_time_profile(path, lim, ds=0.01, polish=False)
+    relaxed = min_time_profile(path, lim, ds=0.005, polish=False)
+    assert relaxed.info.repairs > 0 and relaxed.info.relax_passes > 0
     monkeypatch.setattr(core, "_RELAX_PASSES", 0)
     monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    dented = min_time_profile(path, lim, ds=0.01, polish=False)
+    dented = min_time_profile(path, lim, ds=0.005, polish=False)
     assert relaxed.duration < dented.duration * (1.0 - 1e-3), (relaxed.duration, dented.duration)
     _assert_within(relaxed, lim)
 

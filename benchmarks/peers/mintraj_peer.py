@@ -125,13 +125,15 @@ def prepare_full(case: Case, lim: BenchLimits, verify: bool = True) -> Prepared:
 
 
 def prepare_travel_time(case: Case, lim: BenchLimits) -> Prepared:
-    """mintraj.profile.travel_time: the same profile, duration only (what optimisers call)."""
+    """mintraj.profile.travel_time with polish=None: the same profile as
+    min_time_profile's default, duration only (optimisers call it with its
+    own default, polish=False: the two-step profile)."""
     fn = travel_time_function()
     mlim = limits(lim)
     path = case.sampled
 
     def run() -> Outcome:
-        return Outcome(float(fn(path, mlim)), None, jerk_limited=True)
+        return Outcome(float(fn(path, mlim, polish=None)), None, jerk_limited=True)
 
     return Prepared(run, f"mintraj {version()} travel_time",
                     "same problem as min_time_profile, returns only the duration")
@@ -145,13 +147,9 @@ def prepare_step1(case: Case, lim: BenchLimits) -> Prepared:
     path = case.sampled
 
     def run() -> Outcome:
-        res = fn(path, mlim)
-        if hasattr(res, "duration"):  # a Trajectory
-            v = np.interp(case.s, np.asarray(res.s), np.asarray(res.v))
-            return Outcome(float(res.duration), v, jerk_limited=False)
-        s_out, v_out, duration = res  # (s, v, duration) at the samples
-        v = np.interp(case.s, np.asarray(s_out), np.asarray(v_out))
-        return Outcome(float(duration), v, jerk_limited=False)
+        res = fn(path, mlim)  # an AccelLimitedSpeed: s, v at the samples, duration
+        v = np.interp(case.s, np.asarray(res.s), np.asarray(res.v))
+        return Outcome(float(res.duration), v, jerk_limited=False)
 
     return Prepared(run, f"mintraj {version()} {fn.__name__} (step 1)",
                     f"exact limits: v_max, acceleration ellipse; jerk limits set to "

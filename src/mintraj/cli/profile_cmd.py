@@ -43,7 +43,8 @@ def _end_speed(value: str):
 @click.option("--polish", type=click.Choice(["auto", "on", "off"]), default="auto",
               show_default=True,
               help="The optimisation stage after the paper's two-step algorithm: where "
-                   "the radial jerk reaches 80 % of its limit (auto), always, or never.")
+                   "the radial-jerk limit costs the two-step profile more than 0.2 % of "
+                   "its time (auto), always, or never.")
 @click.option("--joint-tolerance", type=float, default=None,
               help="Accept joints of the path file that mismatch by up to this much in "
                    "position (m), heading (rad) and curvature (1/m, relative to max(1, |kappa|)); "
@@ -124,10 +125,7 @@ def _profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, 
             "samples": samples,
             "length_m": traj.length,
             "feasible": problem is None,
-            "max_speed_ratio": check.speed,
-            "max_accel_ellipse": check.accel,
-            "max_jerk_ellipse": check.jerk,
-            "check_dt_s": check.dt,
+            **check.as_dict(),
             "limits": limits.as_dict(),
             "v_start": v_start,
             "v_end": end,

@@ -13,8 +13,9 @@ them one search of their own, on the same problem description
 2. Nelder-Mead (scipy) with an initial simplex of one step along each axis.
 
 The parameters are unconstrained (a problem maps them into its feasible
-shapes itself, e.g. by sigmoids).  The objective is the duration of the
-two-step speed profile (``polish=False``), plus `penalty` seconds per unit
+shapes itself, e.g. by sigmoids).  The objective is the verified travel
+time of the two-step speed profile (:func:`mintraj.travel_time` with
+``polish=False``), plus `penalty` seconds per unit
 of the worst negative slack, so that a shape that comes too close to an
 obstacle is graded and the simplex walks back.  A shape that cannot be
 built or timed (a MintrajError) scores FAILED and is counted.  Values are
@@ -126,7 +127,7 @@ def shape_search(
     MintrajError
         If `max_evaluations` is negative or there is no starting point.
     """
-    from ..profile import min_time_profile
+    from ..profile import travel_time
 
     if max_evaluations < 0:
         raise MintrajError(f"max_evaluations must be >= 0, got {max_evaluations!r}")
@@ -141,9 +142,8 @@ def shape_search(
         try:
             path = problem.build(x)
             slack = np.asarray(problem.slacks(path, x), dtype=float) if problem.slacks else np.zeros(0)
-            t = min_time_profile(path, problem.limits, v_start=problem.v_start, a_start=problem.a_start,
-                                 v_end=problem.v_end, a_end=problem.a_end, ds=problem.ds,
-                                 polish=False).duration
+            t = travel_time(path, problem.limits, v_start=problem.v_start, a_start=problem.a_start,
+                            v_end=problem.v_end, a_end=problem.a_end, ds=problem.ds, polish=False)
             n_eval += 1
         except MintrajError:
             # a shape the construction or the profile refuses is skipped and counted
