@@ -267,3 +267,61 @@ def test_bad_lam_and_order():
         curve.curve(1.5)
     with pytest.raises(GeometryError, match="order must be 0, 1, 2 or 3, got 4"):
         curve.curve(0.5, order=4)
+
+
+def _slowest_by_numpy(points: np.ndarray) -> float:
+    """min |dr/dlam|^2 on [0, 1]: numpy.polynomial's roots of its derivative
+    (the hodograph from de Casteljau's control points, no package code),
+    refined by a dense grid so that a missed root would show."""
+    hodo = 5.0 * np.diff(points, axis=0)
+    to_power = np.array([[math.comb(4, i) * math.comb(4 - i, k - i) * (-1) ** (k - i)
+                          if k >= i else 0.0 for i in range(5)] for k in range(5)])
+    c = to_power @ hodo
+    sp = np.polynomial.Polynomial(c[:, 0]) ** 2 + np.polynomial.Polynomial(c[:, 1]) ** 2
+    roots = sp.deriv().roots()
+    lam = np.concatenate([[0.0, 1.0], np.linspace(0.0, 1.0, 20001),
+                          roots.real[(abs(roots.imag) < 1e-9) & (roots.real > 0) & (roots.real < 1)]])
+    return float(sp(lam).min())
+
+
+@given(construction)
+@example(NEAR_CUSP)
+def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
+    from mintraj.geometry import _kernels as gk
+
+    curve = build(params)[0]
+    pts = curve.control_points
+    value, lam = gk.slowest_speed_squared(np.ascontiguousarray(curve._coef))
+    expected = _slowest_by_numpy(pts)
+    # the compiled minimum is a true value of the curve, and no grid point is
+    # lower; to the power basis' rounding, far below the refusal threshold
+    # (1e-10 of the squared length: this is 1e-12)
+    tol = dict(rel=1e-6, abs=1e-12 * curve.length ** 2)
+    assert math.hypot(*_hodo(pts, lam)) ** 2 == pytest.approx(value, **tol)
+    assert value == pytest.approx(expected, **tol)
+
+
+def test_straight_evenly_spaced_curve_has_constant_speed_and_is_kept():
+    from mintraj.geometry import _kernels as gk
+
+    pts = np.column_stack([np.linspace(0.0, 5.0, 6), np.zeros(6)])
+    value, lam = gk.slowest_speed_squared(np.ascontiguousarray(QuinticBezier(pts)._coef))
+    assert value == pytest.approx(25.0)
+
+
+def test_fold_back_is_refused_with_where():
+    # P0 == P5 with a folded polygon: |dr/dlam| vanishes at lam = 0.5 by symmetry
+    pts = np.array([[0, 0], [1, 0], [2, 0], [2, 0], [1, 0], [0, 0]], dtype=float)
+    with pytest.raises(GeometryError, match=r"falls to .* at lam = 0\.5 "):
+        QuinticBezier(pts)
+
+
+@given(construction)
+@example(NEAR_CUSP)
+def test_speed_lower_bound_is_below_the_minimum(params):
+    from mintraj.geometry import _kernels as gk
+
+    curve = build(params)[0]
+    pts = np.ascontiguousarray(curve.control_points)
+    bound = gk.speed_squared_lower_bound(pts)
+    assert bound <= _slowest_by_numpy(pts) + 1e-12 * curve.length ** 2

@@ -166,3 +166,88 @@ def frenet(coef, lam):
         ) / (sp2 * sp2 * sp)
         dkappa[q] = dk_dlam / sp
     return x, y, heading, kappa, dkappa
+
+
+@njit(cache=True)
+def speed_squared_critical(coef):
+    """Where |dr/dlam|^2 may have its extrema over lam in [0, 1], and its
+    values there: (lam, value) arrays, the ends 0 and 1 first, then the real
+    roots in (0, 1) of its derivative (|imaginary part| < 1e-9 counts as real).
+
+    |dr/dlam|^2 is a polynomial of degree 8, so every local minimum of the
+    parametric speed (a near-cusp is one) is among these points.
+    """
+    d = np.empty((5, 2))
+    for i in range(5):
+        d[i, 0] = coef[i + 1, 0] * (i + 1)
+        d[i, 1] = coef[i + 1, 1] * (i + 1)
+    sp = np.zeros(9)
+    for i in range(5):
+        for j in range(5):
+            sp[i + j] += d[i, 0] * d[j, 0] + d[i, 1] * d[j, 1]
+    # derivative, highest power first (np.roots' order)
+    dsp = np.empty(8, dtype=np.complex128)
+    for i in range(8):
+        dsp[7 - i] = sp[i + 1] * (i + 1)
+    at_one = 0.0
+    for i in range(9):
+        at_one += sp[i]
+    lam = np.empty(9)
+    val = np.empty(9)
+    lam[0], val[0] = 0.0, sp[0]
+    lam[1], val[1] = 1.0, at_one
+    n = 2
+    nonzero = False
+    for i in range(8):
+        if dsp[i] != 0.0:
+            nonzero = True
+    if nonzero:
+        for r in np.roots(dsp):
+            if abs(r.imag) < 1e-9 and r.real > 0.0 and r.real < 1.0:
+                x = r.real
+                v = 0.0
+                for i in range(8, -1, -1):
+                    v = v * x + sp[i]
+                lam[n], val[n] = x, v
+                n += 1
+    return lam[:n], val[:n]
+
+
+@njit(cache=True)
+def slowest_speed_squared(coef):
+    """Smallest |dr/dlam|^2 over lam in [0, 1], and where: (value, lam)
+    (the first of the smallest of :func:`speed_squared_critical`)."""
+    lam, val = speed_squared_critical(coef)
+    k = 0
+    for i in range(1, lam.shape[0]):
+        if val[i] < val[k]:
+            k = i
+    return val[k], lam[k]
+
+
+@njit(cache=True)
+def speed_squared_lower_bound(points):
+    """A lower bound of |dr/dlam|^2 over lam in [0, 1] for control points
+    P0..P5: the smallest Bernstein coefficient of |dr/dlam|^2 (degree 8; the
+    polynomial lies in the convex hull of its coefficients).
+
+    The hodograph is ``sum_i B_{i,4} Q_i`` with ``Q_i = 5 (P_{i+1} - P_i)``,
+    so |dr/dlam|^2 has the coefficients
+    ``c_k = sum_{i+j=k} C(4,i) C(4,j) / C(8,k) Q_i . Q_j``.
+    """
+    q = np.empty((5, 2))
+    for i in range(5):
+        q[i, 0] = 5.0 * (points[i + 1, 0] - points[i, 0])
+        q[i, 1] = 5.0 * (points[i + 1, 1] - points[i, 1])
+    binom4 = (1.0, 4.0, 6.0, 4.0, 1.0)
+    binom8 = (1.0, 8.0, 28.0, 56.0, 70.0, 56.0, 28.0, 8.0, 1.0)
+    lowest = np.inf
+    for k in range(9):
+        c = 0.0
+        for i in range(max(0, k - 4), min(4, k) + 1):
+            j = k - i
+            c += binom4[i] * binom4[j] * (q[i, 0] * q[j, 0] + q[i, 1] * q[j, 1])
+        c /= binom8[k]
+        if c < lowest:
+            lowest = c
+    return lowest

@@ -24,6 +24,10 @@ def as_finite_scalar(value, name: str, error: type[Exception], positive: bool = 
 
 def as_point(value, name: str, error: type[Exception]) -> np.ndarray:
     """`value` as a finite float array of shape (2,), or `error` naming `name`."""
+    if type(value) is np.ndarray and value.shape == (2,) and value.dtype == np.float64:
+        # the common case, without the general conversion's cost
+        if math.isfinite(value[0]) and math.isfinite(value[1]):
+            return value.copy()
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):

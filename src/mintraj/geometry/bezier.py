@@ -65,7 +65,7 @@ class QuinticBezier:
     Newton's method on that integral.
     """
 
-    __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length")
+    __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length", "_uniform")
 
     def __init__(self, control_points: ArrayLike) -> None:
         try:
@@ -84,13 +84,14 @@ class QuinticBezier:
             raise GeometryError(
                 f"control point P{bad[0]} has a non-finite coordinate: {pts[bad[0]].tolist()}"
             )
-        if np.ptp(pts, axis=0).max() == 0.0:
+        if (pts == pts[0]).all():
             raise GeometryError(
                 f"all six control points coincide at {pts[0].tolist()}: the curve has zero length"
             )
         self._points = pts
         self._points.setflags(write=False)
         self._coef = np.ascontiguousarray(_TO_POWER @ pts)
+        self._uniform: dict = {}
         self._build_length_table()
         self._refuse_cusp()
 
@@ -100,21 +101,21 @@ class QuinticBezier:
         There the curvature is unbounded (a cusp: the control polygon folds
         back, or P0 == P5 with short handles), so no motion with bounded
         acceleration follows it.  |dr/dlam|^2 is a polynomial of degree 8;
-        its minimum over [0, 1] is at an end or a root of its derivative.
+        its minimum over [0, 1] is at an end or a root of its derivative
+        (found where its Bernstein coefficients do not already bound it
+        away from the threshold).
         """
-        dx = np.polynomial.Polynomial(self._coef[:, 0]).deriv()
-        dy = np.polynomial.Polynomial(self._coef[:, 1]).deriv()
-        speed2 = dx * dx + dy * dy
-        roots = speed2.deriv().roots()
-        lam = np.concatenate([[0.0, 1.0], roots.real[(np.abs(roots.imag) < 1e-9)
-                                                     & (roots.real > 0.0) & (roots.real < 1.0)]])
-        values = speed2(lam)
-        k = int(np.argmin(values))
-        slowest = math.sqrt(max(float(values[k]), 0.0))
+        floor = (_CUSP_SPEED * self._length) ** 2
+        # most curves are far from a cusp: a lower bound of |dr/dlam|^2 says so
+        # without the roots (its relative rounding is far below the margin)
+        if _k.speed_squared_lower_bound(self._points) > 2.0 * floor:
+            return
+        value, lam = _k.slowest_speed_squared(self._coef)
+        slowest = math.sqrt(max(float(value), 0.0))
         if slowest <= _CUSP_SPEED * self._length:
             raise GeometryError(
                 f"the curve's parametric speed |dr/dlam| falls to {slowest:.3g} m at "
-                f"lam = {float(lam[k]):.6g} (its length is {self._length:.6g} m): a cusp or a "
+                f"lam = {float(lam):.6g} (its length is {self._length:.6g} m): a cusp or a "
                 f"fold-back of the control polygon, whose curvature is unbounded; control "
                 f"points {self._points.tolist()}"
             )
@@ -224,7 +225,7 @@ class QuinticBezier:
                 )
             mid = 0.5 * (p2 + p4)
             p3 = mid - (float(n1 @ mid) - c1) * n1
-        return cls(np.vstack([p0, p1, p2, p3, p4, p5]))
+        return cls(np.array([p0, p1, p2, p3, p4, p5]))
 
     # ------------------------------------------------------------------ queries
     @property
@@ -289,6 +290,34 @@ class QuinticBezier:
         """
         lam = self.lam_at(s)
         return _k.frenet(self._coef, lam)
+
+    def speed_critical_parameters(self) -> np.ndarray:
+        """Curve parameters where the parametric speed |dr/dlam| has its
+        extrema: 0, 1 and the real roots in (0, 1) of d|dr/dlam|^2/dlam.
+
+        Every local minimum of the parametric speed is among them; a
+        near-cusp (a curvature spike far narrower than any sampling) is one.
+        """
+        return _k.speed_squared_critical(self._coef)[0].copy()
+
+    def uniform_samples(self, n: int):
+        """Local arc lengths of `n` equal steps over the curve (m) and
+        :meth:`evaluate` there, as read-only arrays.
+
+        The curve is immutable, so the last two step counts asked for are
+        remembered: an optimiser that times many paths sharing this curve
+        (at one step) evaluates it once.
+        """
+        got = self._uniform.get(n)
+        if got is None:
+            local = np.linspace(0.0, self._length, n + 1)
+            got = (local, self.evaluate(local))
+            for arr in (got[0], *got[1]):
+                arr.setflags(write=False)
+            if len(self._uniform) >= 2:
+                self._uniform.pop(next(iter(self._uniform)))
+            self._uniform[n] = got
+        return got
 
     @staticmethod
     def _check_lam(lam: ArrayLike) -> np.ndarray:

@@ -344,8 +344,11 @@ class Path:
         self._check_sample_count(ds, sum(counts) + 1)
         locals_, values_ = [], []
         for seg, n in zip(self._segments, counts):
-            local = np.linspace(0.0, seg.length, n + 1)
-            values = seg.evaluate(local)
+            if isinstance(seg, Line):
+                local = np.linspace(0.0, seg.length, n + 1)
+                values = seg.evaluate(local)
+            else:
+                local, values = seg.uniform_samples(n)
             if refine and not isinstance(seg, Line):
                 local, values = _refine_where_hermite_misses(
                     seg, local, values, kappa_tol, dkappa_tol, len(locals_),
