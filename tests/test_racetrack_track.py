@@ -291,11 +291,43 @@ def test_curvature_slacks_match_the_bezier_curvature():
     sl = CorridorSlacks(seg, 0.0, kappa_max=2.0)
     m = sl.n_points[0]
     lam = np.linspace(0.0, 1.0, m)
+    dense = np.union1d(np.linspace(0.0, 1.0, 200001), lam)
+    width = m // sl.kappa_chunks
     for d in (0.3, 1.0, 3.0):  # the largest d bends the curve sharply near its ends
         bz = QuinticBezier.from_construction(g0.point, g0.heading, d, 0.0,
                                              g1.point, g1.heading + 0.3, d, 0.5)
         k = np.abs(bz.curvature(lam))
-        want = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
+        sampled = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
         got = sl(0, [bz])[sl.chunks:]
-        np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9)
+        # never more lenient than the samples, never stricter than the curve
+        # over each chunk's stretch (up to the next chunk's first sample)
+        assert np.all(got <= sampled + 1e-12)
+        kd = np.abs(bz.curvature(dense))
+        for c in range(sl.kappa_chunks):
+            a, b = lam[c * width], lam[min((c + 1) * width, m - 1)]
+            inside = (dense >= a) & (dense <= b)
+            assert got[c] >= 0.1 * (1.0 - kd[inside].max() / 2.0) - 1e-9
+        if d < 3.0:  # smooth: the samples see the whole curvature
+            np.testing.assert_allclose(got, sampled, rtol=1e-7, atol=1e-9)
     assert sl.per_segment == sl.chunks + sl.kappa_chunks
+
+
+def test_curvature_slacks_see_a_near_cusp_between_their_samples():
+    """A segment of the gbr lap that the window search once kept: its parametric
+    speed dips to 1e-3 of its mean near lam = 0.992, where the curvature
+    spikes to ~1e6 1/m between two slack points (whose curvature looks fine)."""
+    from mintraj.geometry import QuinticBezier
+    from mintraj.scenarios.racetrack.corridor import CorridorSlacks
+
+    bz = QuinticBezier([[24.42228097434888, 3.501959941381917],
+                        [24.563422769205086, 3.535039156094965],
+                        [24.634638811950488, 3.5488260690838436],
+                        [28.661879874946695, 4.492685199965492],
+                        [26.57419900362651, 2.5064864163239213],
+                        [26.640546249349445, 2.5694364329815738]])
+    seg = segment_track(packaged_track("gbr"))
+    sl = CorridorSlacks(seg, 0.0, spacing=0.04, kappa_max=3.1)
+    m = sl.n_points[5]
+    k = np.abs(bz.curvature(np.linspace(0.0, 1.0, m)))
+    assert k.max() < 3.1  # the samples miss it
+    assert sl(5, [bz])[sl.chunks:].min() < -1e3

@@ -3,18 +3,24 @@
 The optimiser asks, many thousands of times, how far the points of a few
 Bezier segments are from the track edges.  Only the part of the corridor
 around the window is searched: its two boundaries between the window's gates
-(padded), closed into one polygon for the inside test.
+(padded), closed into one polygon for the inside test, indexed by a grid
+(:mod:`mintraj.scenarios.racetrack.edgegrid`).  A finite-difference gradient
+changes one or two segments of a window at a time, so each segment's slacks
+are remembered by its control points.
 """
 
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 
 import numpy as np
-from numba import njit
 
+from .edgegrid import EdgeGrid
 from .segmentation import Segmentation
-from .track import _points_in_polygon, _polyline_distance
+
+#: Segments whose slacks are remembered (least recently used dropped first).
+_MEMO_SIZE = 4096
 
 __all__ = ["CorridorSlacks", "bernstein_matrix"]
 
@@ -25,18 +31,6 @@ def bernstein_matrix(n: int, degree: int = 5) -> np.ndarray:
     k = np.arange(degree + 1)[None, :]
     coef = np.array([math.comb(degree, i) for i in range(degree + 1)])[None, :]
     return coef * lam**k * (1.0 - lam) ** (degree - k)
-
-
-@njit(cache=True)
-def _clearance(points, right, left, polygon):
-    dr = _polyline_distance(points, right, False)
-    dl = _polyline_distance(points, left, False)
-    ins = _points_in_polygon(points, polygon)
-    out = np.empty(points.shape[0])
-    for k in range(points.shape[0]):
-        d = min(dr[k], dl[k])
-        out[k] = d if ins[k] else -d
-    return out
 
 
 class CorridorSlacks:
@@ -61,7 +55,10 @@ class CorridorSlacks:
         kappa_max)`` at the same sample points (so of the clearances' scale):
         they keep the search away from near-cusps, whose curvature spike the
         profile's coarse search sampling can miss, so that they would look fast
-        during the search and be slow when the final path is timed densely.
+        during the search and be slow (or refused) when the final path is
+        timed densely.  The curvature is also taken at every local minimum of
+        the parametric speed, where a spike narrower than the sample spacing
+        sits.
     kappa_chunks : int
         Curvature slacks per segment (when `kappa_max` is given).
     """
@@ -89,6 +86,7 @@ class CorridorSlacks:
             self.n_points.append(m)
         self._basis: dict[int, np.ndarray] = {}
         self._windows: dict[tuple[int, int], tuple] = {}
+        self._memo: OrderedDict = OrderedDict()
 
     @property
     def per_segment(self) -> int:
@@ -100,13 +98,22 @@ class CorridorSlacks:
             self._basis[(m, degree)] = bernstein_matrix(m, degree)
         return self._basis[(m, degree)]
 
-    def _kappa_slacks(self, m: int, cp: np.ndarray) -> np.ndarray:
+    def _kappa_slacks(self, m: int, cp: np.ndarray, segment) -> np.ndarray:
         d1 = self._basis_for(m, 4) @ (5.0 * np.diff(cp, axis=0))
         d2 = self._basis_for(m, 3) @ (20.0 * np.diff(cp, n=2, axis=0))
         cross = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
         speed3 = np.maximum(np.hypot(d1[:, 0], d1[:, 1]) ** 3, 1e-300)
         kap = cross / speed3
-        return (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
+        out = (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
+        # A near-cusp's spike can fall between the sample points; it sits at a
+        # local minimum of the parametric speed, so the curvature there counts
+        # too (in the chunk of the sample before it).
+        lam = segment.speed_critical_parameters()
+        spike = np.abs(np.asarray(segment.curvature(lam), dtype=float))
+        chunk = np.minimum(np.floor(lam * (m - 1)).astype(np.int64) // (m // self.kappa_chunks),
+                           self.kappa_chunks - 1)
+        np.minimum.at(out, chunk, 0.1 * (1.0 - spike / self.kappa_max))
+        return out
 
     def _local(self, i0: int, h: int):
         key = (i0, h)
@@ -142,7 +149,7 @@ class CorridorSlacks:
                 q[-1] += 1e-4 * (q[-1] - q[-2]) / max(np.hypot(*(q[-1] - q[-2])), 1e-12)
                 ext.append(q)
             poly = np.ascontiguousarray(np.vstack([ext[0], ext[1][::-1]]))
-            self._windows[key] = (right, left, poly)
+            self._windows[key] = (right, left, poly, EdgeGrid(right, left, poly))
         return self._windows[key]
 
     def points(self, i0: int, segments) -> list[np.ndarray]:
@@ -155,20 +162,38 @@ class CorridorSlacks:
 
     def clearance(self, i0: int, segments) -> np.ndarray:
         """Signed clearance of all sample points of the segments, m."""
-        right, left, poly = self._local(i0, len(segments))
+        grid = self._local(i0, len(segments))[3]
         pts = np.ascontiguousarray(np.vstack(self.points(i0, segments)))
-        return _clearance(pts, right, left, poly)
+        return grid.clearance(pts)
+
+    def _segment_slacks(self, i0: int, h: int, w: int, segment) -> tuple[np.ndarray, np.ndarray]:
+        """Chunk minima of the clearance (m) and curvature slacks of segment
+        i0 + w of the window (i0, h), remembered: the searches' finite
+        differences evaluate each segment many times unchanged."""
+        cp = np.ascontiguousarray(segment.control_points)
+        key = (i0, h, w, cp.tobytes())
+        got = self._memo.get(key)
+        if got is not None:
+            self._memo.move_to_end(key)
+            return got
+        m = self.n_points[i0 + w]
+        grid = self._local(i0, h)[3]
+        c = grid.clearance(np.ascontiguousarray(self._basis_for(m) @ cp))
+        got = (c.reshape(self.chunks, -1).min(axis=1),
+               self._kappa_slacks(m, cp, segment) if self.kappa_chunks else np.zeros(0))
+        self._memo[key] = got
+        if len(self._memo) > _MEMO_SIZE:
+            self._memo.popitem(last=False)
+        return got
 
     def __call__(self, i0: int, segments, extra: float = 0.0) -> np.ndarray:
-        right, left, poly = self._local(i0, len(segments))
         out = []
+        h = len(segments)
         for w, sg in enumerate(segments):
-            m = self.n_points[i0 + w]
-            pts = np.ascontiguousarray(self._basis_for(m) @ sg.control_points)
-            c = _clearance(pts, right, left, poly) - (self.margin + extra)
-            out.append(c.reshape(self.chunks, -1).min(axis=1))
-            if self.kappa_chunks:
-                out.append(self._kappa_slacks(m, sg.control_points))
+            chunk_min, kappa = self._segment_slacks(i0, h, w, sg)
+            # min(c) - margin is min(c - margin) exactly (rounding is monotonic)
+            out.append(chunk_min - (self.margin + extra))
+            out.append(kappa)
         return np.concatenate(out)
 
     def verify(self, i: int, segment, spacing: float = 0.004) -> float:
@@ -188,5 +213,5 @@ class CorridorSlacks:
         m = max(50, int(math.ceil(top / spacing)) + 1)
         lam = np.linspace(0.0, 1.0, m)
         pts = np.ascontiguousarray(segment.curve(lam))
-        right, left, poly = self._local(i, 1)
-        return float(_clearance(pts, right, left, poly).min() - self.user_margin)
+        grid = self._local(i, 1)[3]
+        return float(grid.clearance(pts).min() - self.user_margin)

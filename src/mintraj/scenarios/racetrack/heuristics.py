@@ -77,7 +77,8 @@ class Heuristic:
         """Whether the guess (`nxt`, `d1`, `d5`) from `joint` gives a usable segment i.
 
         Usable: it can be constructed, is no longer than ``length_ratio``
-        times its chord, and its |curvature| stays within ``curve_kappa_max``.
+        times its chord, and its |curvature| stays within ``curve_kappa_max``
+        (at 201 parameters and at every local minimum of the parametric speed).
         """
         from ...geometry import QuinticBezier
         from ...errors import MintrajError
@@ -91,7 +92,10 @@ class Heuristic:
             bz = QuinticBezier.from_construction(p0, joint.heading(ga), d1, joint.kappa,
                                                  p5, nxt.heading(gb), d5, nxt.kappa)
             length = float(bz.length)
-            kap = np.asarray(bz.curvature(_LAM), dtype=float)
+            # the curvature at the local minima of the parametric speed too,
+            # where a near-cusp's spike sits between any fixed samples
+            kap = np.asarray(bz.curvature(np.concatenate([_LAM, bz.speed_critical_parameters()])),
+                             dtype=float)
         except (MintrajError, FloatingPointError, ZeroDivisionError):
             return False
         if not (math.isfinite(length) and np.all(np.isfinite(kap))):
