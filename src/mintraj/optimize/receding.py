@@ -135,6 +135,44 @@ def _lookahead_segment(gates: Sequence[Gate], guess: Guess, i: int, joint: Joint
     return build_chain(gates[i:i + 2], [joint, nxt], [g1], [g5])[0]
 
 
+class _SegmentMemo:
+    """The segments a window's search has built, by their parameters.
+
+    A finite-difference gradient perturbs one parameter at a time, which
+    changes one or two of a window's segments (and its look-ahead only when
+    the window's last joint moves); the others are the same curves as at
+    the base point.  Building each curve once per window also lets the
+    curves' own caches (their uniform samples, their corridor slacks) be
+    shared by every evaluation that contains them.
+    """
+
+    def __init__(self, gates: Sequence[Gate], guess: Guess):
+        self.gates = gates
+        self.guess = guess
+        self.built: dict[tuple, object] = {}
+
+    def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float):
+        key = (i, a, b, float(d1), float(d5))
+        seg = self.built.get(key)
+        if seg is None:
+            seg = build_chain(self.gates[i:i + 2], [a, b], [d1], [d5])[0]
+            self.built[key] = seg
+        return seg
+
+    def chain(self, i0: int, joints: Sequence[Joint], d1: Sequence[float],
+              d5: Sequence[float]) -> list:
+        return [self.segment(i0 + w, joints[w], joints[w + 1], d1[w], d5[w])
+                for w in range(len(joints) - 1)]
+
+    def lookahead(self, i: int, joint: Joint):
+        key = ("lookahead", i, joint)
+        seg = self.built.get(key)
+        if seg is None:
+            seg = _lookahead_segment(self.gates, self.guess, i, joint)
+            self.built[key] = seg
+        return seg
+
+
 def _chord(gates: Sequence[Gate], i: int) -> float:
     return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
 
@@ -304,15 +342,17 @@ def optimize_chain(
                     js.append(heur[w][0])
             return js, a1, a5
 
+        memo = _SegmentMemo(gates, guess)
+
         def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
-                  lo=lo, hi=hi):
+                  lo=lo, hi=hi, memo=memo):
             prefix = kept[pre_from:k]
 
             def build(x):
                 js, a1, a5 = unpack(x)
-                segs = list(prefix) + build_chain(gates[k:k + h + 1], js, a1, a5)
+                segs = list(prefix) + memo.chain(k, js, a1, a5)
                 if lookahead and k + h < n:
-                    segs.append(_lookahead_segment(gates, guess, k + h, js[-1]))
+                    segs.append(memo.lookahead(k + h, js[-1]))
                 return Path(segs, check=False)
 
             look = lookahead and k + h < n
@@ -355,7 +395,7 @@ def optimize_chain(
             extra = 0.0
             for _attempt in range(3):
                 js, a1, a5 = unpack(res.x)
-                worst = float(verify(k, build_chain(gates[k:k + 2], js[:2], a1[:1], a5[:1])[0]))
+                worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0])))
                 if worst >= 0.0:
                     break
                 extra += -worst + 2e-3
@@ -366,7 +406,7 @@ def optimize_chain(
         js, a1, a5 = unpack(res.x)
         joints.append(js[1])
         d1[k], d5[k] = a1[0], a5[0]
-        seg_k = build_chain(gates[k:k + 2], js[:2], a1[:1], a5[:1])[0]
+        seg_k = memo.segment(k, js[0], js[1], a1[0], a5[0])
         kept.append(seg_k)
         for w, i in enumerate(idx[1:], start=1):
             warm[i] = res.x[w * per:(w + 1) * per].copy()
