@@ -330,19 +330,54 @@ def run_racetrack(
     from ...geometry import Path
     from ...verify import check_trajectory
 
+    t0 = time.perf_counter()
     start = _start_mode(track, start)
+    seg, steps, slacks, chain = _search_chain(
+        track, limits, n_seg=n_seg, n_free=n_free, margin=margin, segmentation=segmentation,
+        ds_opt=ds_opt, max_iter=max_iter, ftol=ftol, prefix_segments=prefix_segments,
+        lookahead=lookahead, progress=progress, search_repairs=search_repairs,
+        initial=initial, start=start)
+    ds_final = steps.final if ds_final is None else ds_final
+    path = Path(chain.segments, check=True)
+    traj, final_settings = _final_profile(path, limits, start, v_end, ds_final, track.closed)
+    times = segment_end_times(path, traj)
+    min_clear = dense_clearance(slacks, path.segments, steps.check)
+    report = check_trajectory(traj, limits)
+    return RacetrackResult(
+        track=track,
+        segmentation=seg,
+        chain=chain,
+        path=path,
+        trajectory=traj,
+        segment_times_s=times,
+        n_seg=n_seg,
+        n_free=n_free,
+        margin=margin,
+        min_clearance=min_clear,
+        check=report,
+        runtime_s=time.perf_counter() - t0,
+        limits=limits,
+        extra={"final_profile": final_settings},
+    )
+
+
+def _search_chain(track: Track, limits: Limits, *, n_seg: int, n_free: int, margin: float,
+                  segmentation: Segmentation | None, ds_opt: float | None, max_iter: int,
+                  ftol: float, prefix_segments: int, lookahead: bool,
+                  progress: Callable[[int, int, float], None] | None,
+                  search_repairs: int | None, initial: "ChainResult | None", start: str):
+    """The receding-horizon search of :func:`run_racetrack` (arguments as
+    there; `start` already resolved): (segmentation, steps, slacks, chain)."""
     if n_free not in (2, 5):
         raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
     if not (isinstance(n_seg, int) and n_seg >= 1):
         raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
     if not (margin >= 0.0 and math.isfinite(margin)):
         raise MintrajError(f"margin must be finite and >= 0, got {margin!r}")
-    t0 = time.perf_counter()
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
     steps = motion_steps(limits, bounds.kappa_max)
     ds_opt = steps.search if ds_opt is None else ds_opt
-    ds_final = steps.final if ds_final is None else ds_final
     heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
     slacks = corridor_slacks(seg, margin, bounds, steps)
     chain = optimize_chain(
@@ -366,27 +401,7 @@ def run_racetrack(
         initial=None if initial is None else (initial.joints, initial.d1, initial.d5),
         end=Joint(0.0, 0.0, 0.0) if start == "flying" else None,
     )
-    path = Path(chain.segments, check=True)
-    traj, final_settings = _final_profile(path, limits, start, v_end, ds_final, track.closed)
-    times = segment_end_times(path, traj)
-    min_clear = dense_clearance(slacks, path.segments, steps.check)
-    report = check_trajectory(traj, limits)
-    return RacetrackResult(
-        track=track,
-        segmentation=seg,
-        chain=chain,
-        path=path,
-        trajectory=traj,
-        segment_times_s=times,
-        n_seg=n_seg,
-        n_free=n_free,
-        margin=margin,
-        min_clearance=min_clear,
-        check=report,
-        runtime_s=time.perf_counter() - t0,
-        limits=limits,
-        extra={"final_profile": final_settings},
-    )
+    return seg, steps, slacks, chain
 
 
 def corridor_slacks(seg: Segmentation, margin: float, bounds: ChainBounds,
@@ -502,18 +517,40 @@ def run_continued(
 ) -> RacetrackResult:
     """:func:`run_racetrack` with continuation: the runs with N_seg = 1, 2,
     ..., `n_seg` (same `n_free`) in turn, each started from the previous
-    one's result (see :func:`run_table`); returns the last, with the summed
-    run time.  Keyword arguments go to :func:`run_racetrack` (15 SLSQP
-    iterations and ftol 1e-4 s a window unless given)."""
+    one's chain (see :func:`run_table`); returns the last, whose run time
+    includes the searches before it.  Only the last chain is timed and
+    checked as a result: the others are starting points (the same chains
+    as :func:`run_table`'s rows).  Keyword arguments go to
+    :func:`run_racetrack` (15 SLSQP iterations and ftol 1e-4 s a window
+    unless given)."""
     if not (isinstance(n_seg, int) and n_seg >= 1):
         raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
     kwargs.setdefault("max_iter", 15)
     kwargs.setdefault("ftol", 1e-4)
-    results = run_table(track, limits, runs=[(k, n_free) for k in range(1, n_seg + 1)],
-                        progress=progress, **kwargs)
-    last = results[-1]
-    last.runtime_s = float(sum(r.runtime_s for r in results))
-    return last
+    t0 = time.perf_counter()
+    seg = kwargs.pop("segmentation", None)
+    kwargs["segmentation"] = segment_track(track) if seg is None else seg
+    kwargs["start"] = _start_mode(track, kwargs.get("start"))
+    # the search's own arguments, with run_racetrack's defaults
+    search = dict(margin=0.0, ds_opt=None, prefix_segments=2, lookahead=True,
+                  search_repairs=0, initial=None)
+    search.update((k, kwargs[k]) for k in list(search) + ["max_iter", "ftol", "segmentation",
+                                                          "start"] if k in kwargs)
+    for k in range(1, n_seg + 1):
+        cb = None
+        if progress is not None:
+            def cb(finished, total, best, k=k):
+                timed = (f"window time {best:.3f} s" if math.isfinite(best)
+                         else "the window's profile failed")
+                progress(f"N_seg={k} N_free={n_free}: segment {finished}/{total}, {timed}")
+        if k < n_seg:
+            search["initial"] = _search_chain(track, limits, n_seg=k, n_free=n_free,
+                                              progress=cb, **search)[3]
+        else:
+            kwargs["initial"] = search["initial"]
+            res = run_racetrack(track, limits, n_seg=k, n_free=n_free, progress=cb, **kwargs)
+    res.runtime_s = time.perf_counter() - t0
+    return res
 
 
 def table_rows(results: list[RacetrackResult]) -> tuple[list[str], list[list[str]]]:
