@@ -236,10 +236,10 @@ def refine_chain(
         when the path cannot be timed.
     slacks : callable
         ``slacks(i, segment) -> array`` (>= 0 when acceptable) of segment i,
-        of a length that does not depend on the segment.  When the start's
-        worst slack is below 0 (a start that keeps its corridor by a dense
-        check, not by the slacks' safety), that value is the bound instead,
-        so that the start counts as feasible.
+        of a length that does not depend on the segment.  Where a slack of
+        the start is below 0 (a start that keeps its corridor by a dense
+        check, not by the slacks' safety), that value is the slack's bound
+        instead, so that the start counts as feasible.
     closed : bool
         The chain is a lap: its last joint is its first, one shared state
         that is optimised too (a flying lap).  Otherwise the first joint
@@ -324,8 +324,9 @@ def refine_chain(
     cache: dict[bytes, tuple[float, np.ndarray | None, np.ndarray]] = {}
     failures: dict[str, int] = {}
     best = {"t": math.inf, "x": None}
-    # Feasible: every slack >= floor (0, or the start's worst when that is
-    # below 0: a start that keeps its corridor only by the dense check)
+    # Feasible: every slack >= its floor (0, or the start's value where that
+    # is below 0: a start that keeps its corridor only by the dense check);
+    # one floor for all would let a clearance sink to the worst curvature slack
     floor = {"v": 0.0}
     counter = {"n": 0}
     n_sl = None
@@ -351,7 +352,8 @@ def refine_chain(
         if n_sl is None:
             n_sl = sl.size
         total = float(per.sum()) if per is not None else math.inf
-        if per is not None and float(sl.min()) >= floor["v"] - ACCEPT_TOLERANCE and total < best["t"]:
+        if (per is not None and bool(np.all(sl >= floor["v"] - ACCEPT_TOLERANCE))
+                and total < best["t"]):
             best["t"], best["x"] = total, xv.copy()
         cache[key] = (total, per, sl)
         return cache[key]
@@ -360,7 +362,7 @@ def refine_chain(
     t_start, per0, sl0 = evaluate(x_start)
     if per0 is None:
         raise InfeasibleProfileError("the refinement's start cannot be timed")
-    floor["v"] = min(0.0, float(sl0.min()))
+    floor["v"] = np.minimum(0.0, sl0)
     if best["x"] is None:
         best["t"], best["x"] = t_start, x_start.copy()
     per_seg = sl0.size // n
