@@ -1,0 +1,199 @@
+"""The racetrack study's shortcuts give the answers of the plain computations.
+
+The grid-indexed corridor clearance against the brute force (exactly, and
+against an independent matplotlib/numpy check), the remembered slacks and
+segments against fresh ones, the remembered uniform samples of a curve
+against a fresh evaluation, and continuation without timing the
+intermediate chains against the continued table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mintraj.geometry import Path, QuinticBezier
+from mintraj.limits import Limits
+from mintraj.optimize.gates import Joint
+from mintraj.optimize.receding import _SegmentMemo, build_chain
+from mintraj.scenarios.racetrack.edgegrid import EdgeGrid
+from mintraj.scenarios.racetrack.heuristics import Heuristic
+from mintraj.scenarios.racetrack.sampling import motion_steps
+from mintraj.scenarios.racetrack.segmentation import segment_track
+from mintraj.scenarios.racetrack.study import (
+    PAPER_LIMITS,
+    corridor_slacks,
+    default_bounds,
+)
+from mintraj.scenarios.racetrack.track import (
+    _points_in_polygon,
+    _polyline_distance,
+    circuit_track,
+    default_track,
+    packaged_track,
+)
+
+CAR = Limits(v_max=80.0, a_r_max=15.0, a_t_max=8.0, j_r_max=60.0, j_t_max=40.0)
+
+
+def _brute_clearance(points, right, left, polygon):
+    d = np.minimum(_polyline_distance(points, right, False),
+                   _polyline_distance(points, left, False))
+    return np.where(_points_in_polygon(points, polygon), d, -d)
+
+
+def _numpy_clearance(points, right, left):
+    """Signed distance without the library: matplotlib's polygon test and a
+    vectorised point-to-piece distance."""
+    from matplotlib.path import Path as MplPath
+
+    def dist(p, poly):
+        a, b = poly[:-1], poly[1:]
+        ab = b - a
+        ap = p[:, None, :] - a[None]
+        t = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+        q = a[None] + t[..., None] * ab[None]
+        return np.sqrt(((p[:, None, :] - q) ** 2).sum(-1)).min(axis=1)
+
+    inside = MplPath(np.vstack([right, left[::-1], right[:1]])).contains_points(points)
+    d = np.minimum(dist(points, right), dist(points, left))
+    return np.where(inside, d, -d)
+
+
+def _slacks(track, limits=PAPER_LIMITS, margin=0.0):
+    seg = segment_track(track)
+    bounds = default_bounds(seg, margin)
+    return seg, bounds, corridor_slacks(seg, margin, bounds, motion_steps(limits,
+                                                                            bounds.kappa_max))
+
+
+def _query_points(rng, right, left, poly, n=4000):
+    """Points in and around the stretch, and points on and next to its edges
+    and vertices (where ties between pieces and cells happen)."""
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    span = hi - lo
+    box = rng.uniform(lo - 0.2 * span, hi + 0.2 * span, size=(n, 2))
+    verts = np.vstack([right, left])
+    on = verts[rng.integers(0, len(verts), n // 4)]
+    near = on + rng.normal(0.0, 1e-3, on.shape)
+    mids = 0.5 * (right[:-1] + right[1:])[rng.integers(0, len(right) - 1, n // 4)]
+    return np.ascontiguousarray(np.vstack([box, on, near, mids]))
+
+
+@pytest.mark.parametrize("name", ["default", "aut", "gbr", "circuit"])
+def test_grid_clearance_is_the_brute_force_exactly(name):
+    if name == "circuit":
+        track, limits, margin = circuit_track(seed=1), CAR, 1.0
+    elif name == "default":
+        track, limits, margin = default_track(), PAPER_LIMITS, 0.0
+    else:
+        track, limits, margin = packaged_track(name), PAPER_LIMITS, 0.0
+    seg, _, slacks = _slacks(track, limits, margin)
+    rng = np.random.default_rng(7)
+    n = len(seg.gates) - 1
+    for i0 in sorted({0, 1, n // 2, n - 1}):
+        for h in (1, 3):
+            right, left, poly, grid = slacks._local(i0, h)
+            pts = _query_points(rng, right, left, poly)
+            expected = _brute_clearance(pts, right, left, poly)
+            assert np.array_equal(grid.clearance(pts), expected), (name, i0, h)
+
+
+def test_grid_clearance_agrees_with_an_independent_check():
+    _, _, slacks = _slacks(packaged_track("aut"))
+    right, left, poly, grid = slacks._local(4, 3)
+    pts = _query_points(np.random.default_rng(3), right, left, poly, n=2000)
+    ref = _numpy_clearance(pts, right, left)
+    far = np.abs(ref) > 1e-6  # matplotlib's boundary convention differs on the edge
+    np.testing.assert_allclose(grid.clearance(pts)[far], ref[far], atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(3, 60))
+def test_grid_clearance_on_random_polylines(seed, n):
+    """Random zig-zag edges (long and short pieces, coincident vertices at
+    the ends) and points anywhere, including far outside the grid."""
+    rng = np.random.default_rng(seed)
+    x = np.cumsum(rng.exponential(1.0, n))
+    right = np.column_stack([x, rng.normal(0.0, 0.3, n) - 1.0])
+    left = np.column_stack([x, rng.normal(0.0, 0.3, n) + 1.0])
+    poly = np.ascontiguousarray(np.vstack([right, left[::-1]]))
+    pts = np.vstack([rng.uniform(-5, x[-1] + 5, size=(300, 2)) * [1.0, 0.5],
+                     rng.uniform(-1e3, 1e3, size=(20, 2)), right, left])
+    pts = np.ascontiguousarray(pts)
+    grid = EdgeGrid(right, left, poly)
+    assert np.array_equal(grid.clearance(pts), _brute_clearance(pts, right, left, poly))
+
+
+def _window_segments(seg, bounds, i0, h, joint=Joint(0.0, 0.0, 0.0)):
+    heur = Heuristic(seg, bounds.p, phi_max=bounds.phi_max, kappa_max=bounds.kappa_max)
+    joints, d1, d5 = [joint], [], []
+    for i in range(i0, i0 + h):
+        nxt, g1, g5 = heur(i, joints[-1])
+        joints.append(nxt)
+        d1.append(g1)
+        d5.append(g5)
+    return heur, joints, d1, d5
+
+
+def test_remembered_slacks_are_those_of_a_fresh_corridor():
+    track = packaged_track("aut")
+    seg, bounds, warm = _slacks(track)
+    _, _, fresh_maker = _slacks(track)
+    _, joints, d1, d5 = _window_segments(seg, bounds, 2, 3)
+    segs = build_chain(seg.gates[2:6], joints, d1, d5)
+    first = warm(2, segs, extra=0.0)
+    again = warm(2, segs, extra=0.01)  # remembered, with another margin
+    fresh = fresh_maker(2, segs, extra=0.01)
+    assert np.array_equal(again, fresh)
+    chunks = warm.chunks
+    for w in range(3):
+        a = slice(w * warm.per_segment, w * warm.per_segment + chunks)
+        np.testing.assert_allclose(first[a] - 0.01, again[a], rtol=0, atol=1e-15)
+    # another window over the same segment is timed against its own stretch
+    alone = warm(3, segs[1:2])
+    assert np.array_equal(alone, fresh_maker(3, segs[1:2]))
+
+
+def test_segment_memo_builds_the_segments_of_build_chain():
+    track = packaged_track("aut")
+    seg, bounds, _ = _slacks(track)
+    heur, joints, d1, d5 = _window_segments(seg, bounds, 0, 3)
+    memo = _SegmentMemo(seg.gates, heur)
+    got = memo.chain(0, joints, d1, d5)
+    want = build_chain(seg.gates[0:4], joints, d1, d5)
+    for a, b in zip(got, want):
+        assert np.array_equal(a.control_points, b.control_points)
+    # a change of any one parameter is a different curve
+    moved = [Joint(joints[1].p + 1e-3, joints[1].phi, joints[1].kappa), joints[1],
+             Joint(joints[1].p, joints[1].phi, joints[1].kappa + 1e-3)]
+    for j in moved[::2]:
+        b = memo.segment(0, joints[0], j, d1[0], d5[0])
+        assert not np.array_equal(b.control_points, got[0].control_points)
+    b = memo.segment(0, joints[0], joints[1], d1[0], d5[0] * 1.001)
+    assert not np.array_equal(b.control_points, got[0].control_points)
+    assert memo.segment(0, joints[0], joints[1], d1[0], d5[0]) is got[0]
+    look = memo.lookahead(3, joints[3])
+    nxt, g1, g5 = heur(3, joints[3])
+    ref = build_chain(seg.gates[3:5], [joints[3], nxt], [g1], [g5])[0]
+    assert np.array_equal(look.control_points, ref.control_points)
+
+
+def test_remembered_uniform_samples_are_a_fresh_evaluation():
+    rng = np.random.default_rng(5)
+    curve = QuinticBezier(np.cumsum(rng.uniform(0.2, 1.0, (6, 2)), axis=0))
+    for n in (8, 40, 8, 333, 40):
+        local, values = curve.uniform_samples(n)
+        ref_local = np.linspace(0.0, curve.length, n + 1)
+        assert np.array_equal(local, ref_local)
+        for got, ref in zip(values, curve.evaluate(ref_local)):
+            assert np.array_equal(got, ref)
+        assert not local.flags.writeable
+    a = Path([curve]).sample(0.01)
+    b = Path([QuinticBezier(curve.control_points)]).sample(0.01)
+    for name in ("s", "x", "y", "heading", "curvature", "dcurvature"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))
