@@ -419,14 +419,32 @@ def optimize_chain(
             # stage belongs to the final profile only
             traj = min_time_profile(best_path, limits, v_start=prob.v_start, a_start=prob.a_start,
                                     v_end=None, a_end=None, ds=ds, polish=False)
+            from_segment = prefix_from
+        except MintrajError:
+            # A state inside one verified profile is not always a start the
+            # verified profile accepts (its repairs may lower the speed limit
+            # closer ahead than the state can brake for).  Kept as it is, the
+            # entry state would stay where it is for every later window (whose
+            # paths all hold the same stretch), with ever longer prefixes and
+            # no window result verified; so the state at the next cut comes
+            # from the kept path timed from rest instead.
+            traj = None
+            try:
+                traj = min_time_profile(Path(kept[:prefix_from] + list(best_path.segments),
+                                             check=False), limits, v_start=0.0, a_start=0.0,
+                                        v_end=None, a_end=None, ds=ds, polish=False)
+            except MintrajError:
+                pass
+            from_segment = 0
+        if traj is not None:
             best_total = float(traj.duration)
             new_from = max(0, k + 1 - prefix_segments)
-            if new_from > prefix_from:
-                s_cut = float(np.sum([sg.length for sg in kept[prefix_from:new_from]]))
+            if new_from > prefix_from or from_segment < prefix_from:
+                s_cut = float(np.sum([sg.length for sg in kept[from_segment:new_from]]))
                 v_cut = float(np.interp(s_cut, traj.s, traj.v))
                 a_cut = float(np.interp(s_cut, traj.s, traj.a_t))
                 state_v, state_a, prefix_from = v_cut, a_cut, new_from
-        except MintrajError:
+        else:
             # keep the previous entry state (the next window falls back if
             # needed); the progress report must not repeat an old window's time
             best_total = math.nan
