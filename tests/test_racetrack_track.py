@@ -291,24 +291,22 @@ def test_curvature_slacks_match_the_bezier_curvature():
     sl = CorridorSlacks(seg, 0.0, kappa_max=2.0)
     m = sl.n_points[0]
     lam = np.linspace(0.0, 1.0, m)
-    dense = np.union1d(np.linspace(0.0, 1.0, 200001), lam)
-    width = m // sl.kappa_chunks
     for d in (0.3, 1.0, 3.0):  # the largest d bends the curve sharply near its ends
         bz = QuinticBezier.from_construction(g0.point, g0.heading, d, 0.0,
                                              g1.point, g1.heading + 0.3, d, 0.5)
         k = np.abs(bz.curvature(lam))
-        sampled = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
+        want = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
         got = sl(0, [bz])[sl.chunks:]
-        # never more lenient than the samples, never stricter than the curve
-        # over each chunk's stretch (up to the next chunk's first sample)
-        assert np.all(got <= sampled + 1e-12)
-        kd = np.abs(bz.curvature(dense))
-        for c in range(sl.kappa_chunks):
-            a, b = lam[c * width], lam[min((c + 1) * width, m - 1)]
-            inside = (dense >= a) & (dense <= b)
-            assert got[c] >= 0.1 * (1.0 - kd[inside].max() / 2.0) - 1e-9
-        if d < 3.0:  # smooth: the samples see the whole curvature
-            np.testing.assert_allclose(got, sampled, rtol=1e-7, atol=1e-9)
+        if d < 3.0:
+            np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9)
+        else:
+            # a spike of |kappa| 253 1/m (more than NEAR_CUSP = 100 times the
+            # bound) in the first chunk, whose samples see 135 of it: a near-cusp
+            dense = np.linspace(0.0, lam[m // sl.kappa_chunks], 100001)
+            peak = np.abs(bz.curvature(dense)).max()
+            assert peak > 100 * 2.0 and k[: m // sl.kappa_chunks].max() < 0.6 * peak
+            assert got[0] == pytest.approx(0.1 * (1.0 - peak / 2.0), rel=1e-4)
+            np.testing.assert_allclose(got[1:], want[1:], rtol=1e-7, atol=1e-9)
     assert sl.per_segment == sl.chunks + sl.kappa_chunks
 
 
@@ -330,4 +328,7 @@ def test_curvature_slacks_see_a_near_cusp_between_their_samples():
     m = sl.n_points[5]
     k = np.abs(bz.curvature(np.linspace(0.0, 1.0, m)))
     assert k.max() < 3.1  # the samples miss it
-    assert sl(5, [bz])[sl.chunks:].min() < -1e3
+    dense = np.abs(bz.curvature(np.linspace(0.99, 0.994, 400001))).max()
+    got = sl(5, [bz])[sl.chunks:]
+    assert got.min() == pytest.approx(0.1 * (1.0 - dense / 3.1), rel=1e-3)
+    assert got.min() < -1e3

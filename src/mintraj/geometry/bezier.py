@@ -105,14 +105,13 @@ class QuinticBezier:
         (found where its Bernstein coefficients do not already bound it
         away from the threshold).
         """
-        floor = (_CUSP_SPEED * self._length) ** 2
-        # most curves are far from a cusp: a lower bound of |dr/dlam|^2 says so
+        floor = _CUSP_SPEED * self._length
+        # most curves are far from a cusp: a lower bound of |dr/dlam| says so
         # without the roots (its relative rounding is far below the margin)
-        if _k.speed_squared_lower_bound(self._points) > 2.0 * floor:
+        if self.parametric_speed_lower_bound() > 2.0 * floor:
             return
-        value, lam = _k.slowest_speed_squared(self._coef)
-        slowest = math.sqrt(max(float(value), 0.0))
-        if slowest <= _CUSP_SPEED * self._length:
+        slowest, lam = self.slowest_parametric_speed()
+        if slowest <= floor:
             raise GeometryError(
                 f"the curve's parametric speed |dr/dlam| falls to {slowest:.3g} m at "
                 f"lam = {float(lam):.6g} (its length is {self._length:.6g} m): a cusp or a "
@@ -290,6 +289,16 @@ class QuinticBezier:
         """
         lam = self.lam_at(s)
         return _k.frenet(self._coef, lam)
+
+    def parametric_speed_lower_bound(self) -> float:
+        """A lower bound of |dr/dlam| over the curve, m (from the Bernstein
+        coefficients of |dr/dlam|^2; cheap, and often close)."""
+        return math.sqrt(max(float(_k.speed_squared_lower_bound(self._points)), 0.0))
+
+    def slowest_parametric_speed(self) -> tuple[float, float]:
+        """The smallest |dr/dlam| over the curve (m) and the parameter where it is."""
+        value, lam = _k.slowest_speed_squared(self._coef)
+        return math.sqrt(max(float(value), 0.0)), float(lam)
 
     def speed_critical_parameters(self) -> np.ndarray:
         """Curve parameters where the parametric speed |dr/dlam| has its

@@ -33,6 +33,12 @@ def bernstein_matrix(n: int, degree: int = 5) -> np.ndarray:
     return coef * lam**k * (1.0 - lam) ** (degree - k)
 
 
+#: A curvature spike beyond this multiple of the curvature bound, at a local
+#: minimum of the parametric speed, marks a near-cusp (gbr: 8e5 times the
+#: bound, between two samples whose curvature was within it).
+NEAR_CUSP = 100.0
+
+
 class CorridorSlacks:
     """``slacks(i0, segments)``: chunked clearance minus margin of window segments.
 
@@ -55,10 +61,13 @@ class CorridorSlacks:
         kappa_max)`` at the same sample points (so of the clearances' scale):
         they keep the search away from near-cusps, whose curvature spike the
         profile's coarse search sampling can miss, so that they would look fast
-        during the search and be slow (or refused) when the final path is
-        timed densely.  The curvature is also taken at every local minimum of
-        the parametric speed, where a spike narrower than the sample spacing
-        sits.
+        during the search and be slow when the final path is timed densely.
+        A near-cusp's spike can also be narrower than the sample spacing; it
+        sits at a local minimum of the parametric speed |dr/dlam|, and where
+        the curvature there exceeds NEAR_CUSP times `kappa_max` it enters
+        its chunk's slack too (far below zero: such a curve is as unusable as
+        one the construction refuses).  Ordinary curves, sharp turns
+        included, keep the slacks of their samples.
     kappa_chunks : int
         Curvature slacks per segment (when `kappa_max` is given).
     """
@@ -105,14 +114,14 @@ class CorridorSlacks:
         speed3 = np.maximum(np.hypot(d1[:, 0], d1[:, 1]) ** 3, 1e-300)
         kap = cross / speed3
         out = (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
-        # A near-cusp's spike can fall between the sample points; it sits at a
-        # local minimum of the parametric speed, so the curvature there counts
-        # too (in the chunk of the sample before it).
         lam = segment.speed_critical_parameters()
         spike = np.abs(np.asarray(segment.curvature(lam), dtype=float))
-        chunk = np.minimum(np.floor(lam * (m - 1)).astype(np.int64) // (m // self.kappa_chunks),
-                           self.kappa_chunks - 1)
-        np.minimum.at(out, chunk, 0.1 * (1.0 - spike / self.kappa_max))
+        cusp = spike > NEAR_CUSP * self.kappa_max
+        if cusp.any():
+            # in the chunk of the sample before the spike
+            chunk = np.minimum(np.floor(lam[cusp] * (m - 1)).astype(np.int64)
+                               // (m // self.kappa_chunks), self.kappa_chunks - 1)
+            np.minimum.at(out, chunk, 0.1 * (1.0 - spike[cusp] / self.kappa_max))
         return out
 
     def _local(self, i0: int, h: int):
