@@ -114,6 +114,13 @@ class CorridorSlacks:
         speed3 = np.maximum(np.hypot(d1[:, 0], d1[:, 1]) ** 3, 1e-300)
         kap = cross / speed3
         out = (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
+        # |kappa| <= |r''| / |r'|^2 everywhere, with |r''| at most the largest of
+        # its Bezier coefficients 20 (P_{i+2} - 2 P_{i+1} + P_i): most curves
+        # are shown to have no spike that large without the roots
+        slowest = segment.parametric_speed_lower_bound()
+        bend = 20.0 * float(np.hypot(*np.diff(cp, n=2, axis=0).T).max())
+        if slowest > 0.0 and bend <= NEAR_CUSP * self.kappa_max * slowest * slowest:
+            return out
         lam = segment.speed_critical_parameters()
         spike = np.abs(np.asarray(segment.curvature(lam), dtype=float))
         cusp = spike > NEAR_CUSP * self.kappa_max
