@@ -297,5 +297,38 @@ def test_curvature_slacks_match_the_bezier_curvature():
         k = np.abs(bz.curvature(lam))
         want = (0.1 * (1.0 - k / 2.0)).reshape(sl.kappa_chunks, -1).min(axis=1)
         got = sl(0, [bz])[sl.chunks:]
-        np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9)
+        if d < 3.0:
+            np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9)
+        else:
+            # a spike of |kappa| 253 1/m (more than NEAR_CUSP = 100 times the
+            # bound) in the first chunk, whose samples see 135 of it: a near-cusp
+            dense = np.linspace(0.0, lam[m // sl.kappa_chunks], 100001)
+            peak = np.abs(bz.curvature(dense)).max()
+            assert peak > 100 * 2.0 and k[: m // sl.kappa_chunks].max() < 0.6 * peak
+            assert got[0] == pytest.approx(0.1 * (1.0 - peak / 2.0), rel=1e-4)
+            np.testing.assert_allclose(got[1:], want[1:], rtol=1e-7, atol=1e-9)
     assert sl.per_segment == sl.chunks + sl.kappa_chunks
+
+
+def test_curvature_slacks_see_a_near_cusp_between_their_samples():
+    """A segment of the gbr lap that the window search once kept: its parametric
+    speed dips to 1e-3 of its mean near lam = 0.992, where the curvature
+    spikes to ~1e6 1/m between two slack points (whose curvature looks fine)."""
+    from mintraj.geometry import QuinticBezier
+    from mintraj.scenarios.racetrack.corridor import CorridorSlacks
+
+    bz = QuinticBezier([[24.42228097434888, 3.501959941381917],
+                        [24.563422769205086, 3.535039156094965],
+                        [24.634638811950488, 3.5488260690838436],
+                        [28.661879874946695, 4.492685199965492],
+                        [26.57419900362651, 2.5064864163239213],
+                        [26.640546249349445, 2.5694364329815738]])
+    seg = segment_track(packaged_track("gbr"))
+    sl = CorridorSlacks(seg, 0.0, spacing=0.04, kappa_max=3.1)
+    m = sl.n_points[5]
+    k = np.abs(bz.curvature(np.linspace(0.0, 1.0, m)))
+    assert k.max() < 3.1  # the samples miss it
+    dense = np.abs(bz.curvature(np.linspace(0.99, 0.994, 400001))).max()
+    got = sl(5, [bz])[sl.chunks:]
+    assert got.min() == pytest.approx(0.1 * (1.0 - dense / 3.1), rel=1e-3)
+    assert got.min() < -1e3
