@@ -1,15 +1,19 @@
 """Speed of the racetrack study (issue 4), run by hand, not in CI.
 
     PYTHONPATH=src python benchmarks/bench_racetrack.py [--aut] [--gbr] [--circuit] [--table]
-        [--refine] [--no-breakdown] [--dump DIR]
+        [--continued] [--refine] [--no-breakdown] [--dump DIR]
 
 Targets on a 2-core machine: the six runs of Table 1 on the default track
 <= 60 s together; a flying lap of aut with N_seg=3, N_free=5 (one run from
 the heuristic, as before) <= 15 s, of gbr <= 30 s, and of the Monza-sized
 synthetic circuit (``circuit_track(seed=1)``: 5.8 km, 12 m wide, car-like
 limits v 80 m/s, a_r 15, a_t 8 m/s^2, j_r 60, j_t 40 m/s^3, margin 1 m)
-<= 120 s.  ``--refine`` also times ``refine_racetrack`` on each lap.  Numba
-compilation is warmed up first and not counted.
+<= 120 s.  ``--continued`` times the laps as ``mintraj racetrack`` runs them
+(N_seg = 1, 2, 3 in turn, each from the previous chain: ``run_continued``)
+instead of one run from the heuristic.  ``--refine`` also times
+``refine_racetrack`` on each lap.  Numba compilation is warmed up first and
+not counted; the process's CPU time is printed beside the wall time (the
+machine is shared: wall time grows with the other users' load).
 
 For each run it prints the wall time and where it went: the search
 objective's speed profiles (mintraj.profile.search, calls and total time),
@@ -26,10 +30,11 @@ import argparse
 import time
 
 import mintraj.profile as _profile
+import mintraj.profile.polish as _polish
 import mintraj.profile.search as _search
 from mintraj.scenarios.racetrack import corridor as _corridor
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
-from mintraj.scenarios.racetrack.study import run_racetrack, run_table, table_rows
+from mintraj.scenarios.racetrack.study import run_continued, run_racetrack, run_table, table_rows
 from mintraj.scenarios.racetrack.track import default_track, packaged_track
 
 
@@ -52,17 +57,18 @@ class _Timer:
         self.calls, self.seconds = 0, 0.0
 
 
-PROFILE, SEARCH, SLACKS = _Timer(), _Timer(), _Timer()
+PROFILE, SEARCH, SLACKS, POLISH = _Timer(), _Timer(), _Timer(), _Timer()
 
 
 def _instrument() -> None:
     _profile.min_time_profile = PROFILE.wrap(_profile.min_time_profile)
     _search.search_travel_time = SEARCH.wrap(_search.search_travel_time)
     _corridor.CorridorSlacks.__call__ = SLACKS.wrap(_corridor.CorridorSlacks.__call__)
+    _polish.polish_knots = POLISH.wrap(_polish.polish_knots)
 
 
 def _reset() -> None:
-    for t in (PROFILE, SEARCH, SLACKS):
+    for t in (PROFILE, SEARCH, SLACKS, POLISH):
         t.reset()
 
 
@@ -74,7 +80,8 @@ def _breakdown(wall: float) -> str:
 
     return (f"search profiles {SEARCH.calls} calls {SEARCH.seconds:.1f} s ({per(SEARCH):.2f} ms "
             f"each), verified profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s "
-            f"({per(PROFILE):.2f} ms each), slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, "
+            f"({per(PROFILE):.2f} ms each; of it the optimisation stage {POLISH.calls} calls "
+            f"{POLISH.seconds:.1f} s), slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, "
             f"rest {rest:.1f} s")
 
 
@@ -131,6 +138,8 @@ def main() -> None:
     ap.add_argument("--aut", action="store_true")
     ap.add_argument("--gbr", action="store_true")
     ap.add_argument("--circuit", action="store_true")
+    ap.add_argument("--continued", action="store_true",
+                    help="time the laps with continuation, as the command does")
     ap.add_argument("--refine", action="store_true")
     ap.add_argument("--no-breakdown", action="store_true")
     ap.add_argument("--dump", metavar="DIR", default=None,
@@ -176,15 +185,18 @@ def main() -> None:
         track = make()
         kw = dict(kw)
         limits = kw.pop("limits", None)
-        t0 = time.perf_counter()
-        res = run_racetrack(track, *([limits] if limits else []), n_seg=3, n_free=5, **kw)
-        wall = time.perf_counter() - t0
+        run = run_continued if args.continued else run_racetrack
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = run(track, *([limits] if limits else []), n_seg=3, n_free=5, **kw)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         s = res.summary()
-        print(f"{name} lap ({s['start']}, {track.length:.0f} m): {len(res.segment_times_s)} "
-              f"segments, total {res.total_time_s:.3f} s, clearance {res.min_clearance:.3f} m, "
-              f"{s['evaluations']} evaluations, limits_ok {s['limits_ok']}, final step "
-              f"{s['final_profile']['ds_m']:.4g} m, {wall:.1f} s (target <= {target} s); load "
-              f"average {_load()}")
+        how = "continued" if args.continued else "one run"
+        print(f"{name} lap ({s['start']}, {track.length:.0f} m, {how}): "
+              f"{len(res.segment_times_s)} segments, total {res.total_time_s:.3f} s, clearance "
+              f"{res.min_clearance:.3f} m, {s['evaluations']} evaluations (last run), limits_ok "
+              f"{s['limits_ok']}, inside {res.inside}, final step "
+              f"{s['final_profile']['ds_m']:.4g} m, {wall:.1f} s wall, {cpu:.1f} s CPU (target "
+              f"<= {target} s); load average {_load()}")
         _dump(res, args.dump, f"{name}_nseg3_nfree5")
         if not args.no_breakdown:
             print("  " + _breakdown(wall))
