@@ -197,3 +197,36 @@ def test_remembered_uniform_samples_are_a_fresh_evaluation():
     b = Path([QuinticBezier(curve.control_points)]).sample(0.01)
     for name in ("s", "x", "y", "heading", "curvature", "dcurvature"):
         assert np.array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_a_refused_entry_state_is_replaced_and_the_prefix_moves_on(monkeypatch):
+    """When the verified profile refuses a window's entry state (simulated:
+    every verified profile that does not start from rest fails), the state
+    at the next cut comes from the kept path timed from rest, so each window
+    still holds at most `prefix_segments` kept segments before it."""
+    import mintraj.profile as profile
+    import mintraj.optimize.receding as receding
+    from mintraj.errors import InfeasibleProfileError
+    from mintraj.scenarios.racetrack.study import run_racetrack
+
+    real = profile.min_time_profile
+
+    def refusing(path, limits, **kw):
+        if kw.get("v_start", 0.0) != 0.0:
+            raise InfeasibleProfileError("refused (test)")
+        return real(path, limits, **kw)
+
+    monkeypatch.setattr(profile, "min_time_profile", refusing)
+    windows = []
+    real_minimize = receding.minimize_travel_time
+
+    def recording(problem, x0, bounds, **kw):
+        windows.append(len(problem.build(np.clip(x0, *np.array(bounds).T)).segments))
+        return real_minimize(problem, x0, bounds, **kw)
+
+    monkeypatch.setattr(receding, "minimize_travel_time", recording)
+    tr = default_track()
+    run_racetrack(tr, n_seg=1, n_free=2, max_iter=2, v_end=None)
+    assert len(windows) >= len(segment_track(tr).gates) - 1 == 6
+    # prefix (<= 2 kept segments) + the window's segment + the look-ahead
+    assert max(windows) <= 2 + 1 + 1, windows
