@@ -9,7 +9,6 @@ intermediate chains against the continued table.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

@@ -25,7 +25,6 @@ optimised too.
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Callable
 
