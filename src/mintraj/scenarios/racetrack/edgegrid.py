@@ -28,6 +28,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .track import piece_distance2
+
 __all__ = ["EdgeGrid"]
 
 # Relative widening of each piece's bounding box when it is binned, so that
@@ -98,24 +100,6 @@ def _bin_rows(ay, by, y0, h, ny):
 
 
 @njit(cache=True)
-def _piece_distance2(px, py, ax, ay, bx, by):
-    # the arithmetic of track._polyline_distance
-    dx = bx - ax
-    dy = by - ay
-    l2 = dx * dx + dy * dy
-    t = 0.0
-    if l2 > 0.0:
-        t = ((px - ax) * dx + (py - ay) * dy) / l2
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-    ex = ax + t * dx - px
-    ey = ay + t * dy - py
-    return ex * ex + ey * ey
-
-
-@njit(cache=True)
 def _distances(points, ax, ay, bx, by, start, items, x0, y0, h, nx, ny):
     n = points.shape[0]
     out = np.empty(n)
@@ -139,7 +123,7 @@ def _distances(points, ax, ay, bx, by, start, items, x0, y0, h, nx, ny):
                     c = i * ny + j
                     for q in range(start[c], start[c + 1]):
                         e = items[q]
-                        d = _piece_distance2(px, py, ax[e], ay[e], bx[e], by[e])
+                        d = piece_distance2(px, py, ax[e], ay[e], bx[e], by[e])
                         if d < best:
                             best = d
             # distance from the point to the cells not yet searched

@@ -158,6 +158,26 @@ def _first_overlap(c, reach_w, s, length, closed, wmax):
 
 
 @njit(cache=True)
+def piece_distance2(px, py, ax, ay, bx, by):
+    """Squared distance (m^2) from the point (px, py) to the segment from
+    (ax, ay) to (bx, by) (the brute-force corridor distance and its grid
+    index, :mod:`.edgegrid`, share it so that they agree to the bit)."""
+    dx = bx - ax
+    dy = by - ay
+    l2 = dx * dx + dy * dy
+    t = 0.0
+    if l2 > 0.0:
+        t = ((px - ax) * dx + (py - ay) * dy) / l2
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+    ex = ax + t * dx - px
+    ey = ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True)
 def _polyline_distance(points, poly, closed):
     n = poly.shape[0]
     m = n if closed else n - 1
@@ -171,19 +191,7 @@ def _polyline_distance(points, poly, closed):
             ay = poly[i, 1]
             bx = poly[(i + 1) % n, 0]
             by = poly[(i + 1) % n, 1]
-            dx = bx - ax
-            dy = by - ay
-            l2 = dx * dx + dy * dy
-            t = 0.0
-            if l2 > 0.0:
-                t = ((px - ax) * dx + (py - ay) * dy) / l2
-                if t < 0.0:
-                    t = 0.0
-                elif t > 1.0:
-                    t = 1.0
-            ex = ax + t * dx - px
-            ey = ay + t * dy - py
-            d = ex * ex + ey * ey
+            d = piece_distance2(px, py, ax, ay, bx, by)
             if d < best:
                 best = d
         out[k] = math.sqrt(best)
