@@ -36,6 +36,8 @@ from mintraj.scenarios.racetrack.track import (
     packaged_track,
 )
 
+from test_racetrack_track import _independent_clearance
+
 CAR = Limits(v_max=80.0, a_r_max=15.0, a_t_max=8.0, j_r_max=60.0, j_t_max=40.0)
 
 
@@ -43,24 +45,6 @@ def _brute_clearance(points, right, left, polygon):
     d = np.minimum(_polyline_distance(points, right, False),
                    _polyline_distance(points, left, False))
     return np.where(_points_in_polygon(points, polygon), d, -d)
-
-
-def _numpy_clearance(points, right, left):
-    """Signed distance without the library: matplotlib's polygon test and a
-    vectorised point-to-piece distance."""
-    from matplotlib.path import Path as MplPath
-
-    def dist(p, poly):
-        a, b = poly[:-1], poly[1:]
-        ab = b - a
-        ap = p[:, None, :] - a[None]
-        t = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
-        q = a[None] + t[..., None] * ab[None]
-        return np.sqrt(((p[:, None, :] - q) ** 2).sum(-1)).min(axis=1)
-
-    inside = MplPath(np.vstack([right, left[::-1], right[:1]])).contains_points(points)
-    d = np.minimum(dist(points, right), dist(points, left))
-    return np.where(inside, d, -d)
 
 
 def _slacks(track, limits=PAPER_LIMITS, margin=0.0):
@@ -106,7 +90,7 @@ def test_grid_clearance_agrees_with_an_independent_check():
     _, _, slacks = _slacks(packaged_track("aut"))
     right, left, poly, grid = slacks._local(4, 3)
     pts = _query_points(np.random.default_rng(3), right, left, poly, n=2000)
-    ref = _numpy_clearance(pts, right, left)
+    ref = _independent_clearance(pts, right, left)
     far = np.abs(ref) > 1e-6  # matplotlib's boundary convention differs on the edge
     np.testing.assert_allclose(grid.clearance(pts)[far], ref[far], atol=1e-12)
 
