@@ -198,7 +198,7 @@ def chains(draw):
 def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
     """Limits over four decades, paths from 5 cm to 20 m, free and fixed
     ends: a result is proven and passes the finite-difference check; a
-    refusal is an InfeasibleProfileError (the known false refusals are
+    refusal is an InfeasibleProfileError (refusals over the population are
     counted by benchmarks/bench_random_profiles.py)."""
     try:
         traj = min_time_profile(path, lim, v_end=None if free_end else 0.0)
@@ -218,29 +218,47 @@ def test_the_margins_add_up_to_the_published_guarantee():
     assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED
 
 
-# ------------------------------------------------------ known false refusals
-_FALSE_REFUSALS = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
+# ------------------------------------------------ formerly refused problems
+# Feasible rest-to-rest problems of the random "decades" population
+# (benchmarks/bench_random_profiles.py --seed 1) that the profile refused; the
+# NLP's optimum is stored with each (nlp_s).  The greedy pass braked into a
+# stall: its braking manoeuvre was committed to a threshold taken for a state
+# on the envelope, and the cones of such passes lowered the envelope to zero.
+_FORMERLY_REFUSED = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
+# Of those, the ones still more than 1 % slower than the NLP's optimum (the
+# greedy brakes deeper into the speed minima of these jerk-bound paths than
+# the optimum, and the optimisation stage does not recover all of it).
+_STILL_SLOW = {"decades_seed1_path90", "decades_seed1_path116", "decades_seed1_path138",
+               "decades_seed1_path161", "decades_seed1_path192"}
 
 
-@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="known false refusal: the greedy pass (or the end cone, the pass "
-                          "run backwards from the end state) brakes into a stall; "
-                          "method='nlp' solves it (nlp_s)")
-def test_known_false_refusals(case_file):
-    """Feasible rest-to-rest problems (the NLP's optimum is stored with each)
-    that the fast profile still refuses.  Strict: once one is solved, the
-    xfail must go and the result is checked here."""
+def _formerly_refused(case_file):
     case = json.loads(case_file.read_text())
     lim = Limits(**case["limits"])
-    traj = min_time_profile(Path.from_dict(case["path"]), lim)
+    return case, lim, min_time_profile(Path.from_dict(case["path"]), lim)
+
+
+@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
+def test_formerly_refused_problems_are_solved(case_file):
+    case, lim, traj = _formerly_refused(case_file)
     _assert_proven_and_checked(traj, lim)
+    # never faster than the optimum by more than the NLP's own discretisation
+    assert traj.duration >= case["nlp_s"] * 0.99
+
+
+@pytest.mark.parametrize("case_file", [
+    pytest.param(f, marks=pytest.mark.xfail(
+        strict=True, reason="more than 1 % slower than the NLP's optimum (see _STILL_SLOW)"))
+    if f.stem in _STILL_SLOW else f
+    for f in _FORMERLY_REFUSED], ids=lambda f: f.stem)
+def test_formerly_refused_problems_are_within_1_percent_of_the_nlp(case_file):
+    case, lim, traj = _formerly_refused(case_file)
     assert traj.duration <= case["nlp_s"] * 1.01
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case_file", _FALSE_REFUSALS, ids=lambda f: f.stem)
-def test_the_nlp_solves_the_known_false_refusals(case_file):
+@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
+def test_the_nlp_solves_the_formerly_refused_problems(case_file):
     pytest.importorskip("casadi")
     case = json.loads(case_file.read_text())
     nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")

@@ -671,6 +671,16 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
     cap = ot.shape[0]
+    # The sample where the committed manoeuvre came closest to the envelope
+    # (its binding point).  The switch to braking was timed for that point;
+    # braking on past it is not needed to stay under the envelope (the
+    # threshold it brakes to is taken for a state on the envelope, and can
+    # lie far below what a state under it needs, even below what it can
+    # reach before the speed is zero), so the commit ends there and the
+    # greedy decides again from it.
+    b_m = -1
+    b_gap = math.inf
+    b_s, b_v, b_a, b_t, b_i = s, v, a, t, i
     for _ in range(100000):
         k, dk = _curvature_at(S, kappa, dkappa, i, s)
         in_cone = nc > 0 and s >= cone_s0
@@ -689,6 +699,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             ve = _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12
             if v > ve:
                 return 1, s, v, a, t, i, m, v - ve
+            if commit and b_m >= 0 and b_gap < ve - v:
+                return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
             return 0, s, v, a, t, i, m, v - ve
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
@@ -704,6 +716,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             # on the deceleration ceiling: stay on it
             tau = time_for_distance(v, a, 0.0, d)
             if tau < 0.0:
+                if commit and b_m >= 0:
+                    return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
                 return 4, s, v, a, t, i, m, -1e3
             u = 0.0
             for _it in range(2):
@@ -717,6 +731,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     u = uhi
                 tau = time_for_distance(v, a, u, d)
                 if tau < 0.0:
+                    if commit and b_m >= 0:
+                        return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
                     return 4, s, v, a, t, i, m, -1e3
             _, v1, a1 = _advance(v, a, u, tau)
             lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
@@ -746,6 +762,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 tau = _stop_time(v, a, u)
                 stall = True
                 if tau <= 0.0:
+                    if commit and b_m >= 0:
+                        return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
                     return 4, s, v, a, t, i, m, -1e3
         reached = not stall
         # events inside the piece: the threshold (continuous in s: bisect in
@@ -797,6 +815,8 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau,
                                                         False, ulo, uhi, d, lim)
         if stall:
+            if commit and b_m >= 0:
+                return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
             return 4, s, v, a, t, i, m, -1e3
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
@@ -828,6 +848,9 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
             ve = math.sqrt(wE[i]) * (1.0 + tol) + 1e-12
             if v > ve:
                 return 1, s, v, a, t, i, m, v - ve
+            if commit and ve - v < b_gap:
+                b_gap = ve - v
+                b_m, b_s, b_v, b_a, b_t, b_i = m, s, v, a, t, i
     return 1, s, v, a, t, i, m, 1.0
 
 
@@ -1429,7 +1452,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
             st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
                                                 lim_env, n - 1 - c, math.sqrt(U[c]),
                                                 -floor0[c], True)
-            if st == OK or st == ERR_STALL:
+            if st == OK:
                 for q in range(n):
                     x = vs[n - 1 - q]
                     if x < math.inf and x * x < wE[q]:
@@ -1451,14 +1474,14 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
             wr[q] = wE[n - 1 - q]
         st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
                                             lim_env, n - 1 - c, vc, 0.0, True)
-        if st == OK or st == ERR_STALL:
+        if st == OK:
             for q in range(n):
                 x = vs[n - 1 - q]
                 if x < math.inf and x * x < wE[q]:
                     wE[q] = x * x
         st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, wE, empty, empty, empty, empty,
                                             0, lim_env, c, vc, 0.0, True)
-        if st == OK or st == ERR_STALL:
+        if st == OK:
             for q in range(n):
                 x = vs[q]
                 if x < math.inf and x * x < wE[q]:

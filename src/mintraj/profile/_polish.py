@@ -1135,7 +1135,16 @@ def consistent_knots(X, N, n_end):
                 h[N - 1] -= step
             else:
                 u[N - q] -= step
-        d = np.linalg.solve(J[:nq, :nq], r[:nq])
+        # a singular Jacobian: the last pieces cannot move the end state,
+        # so no consistent knots exist for this solution (it is not used)
+        Jq = J[:nq, :nq]
+        colnorms = 1.0
+        for q in range(nq):
+            colnorms *= max(np.abs(Jq[:, q]).max(), 1e-300)
+        if not abs(np.linalg.det(Jq)) > 1e-12 * colnorms:
+            corr = np.inf
+            break
+        d = np.linalg.solve(Jq, r[:nq])
         for q in range(nq):
             corr = max(corr, abs(d[q]))
             if q == 0:
