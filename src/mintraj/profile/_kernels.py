@@ -44,6 +44,17 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.types import boolean as B
+from numba.types import float64 as F
+from numba.types import int64 as I
+
+# Every kernel has an explicit signature (F float, I integer, B flag, V 1-D
+# float array), so it is compiled once, at import (or loaded from numba's
+# cache).  Without one, numba types a constant argument of a call between
+# kernels (nc=0, commit=True, stop=False, ...) as a literal and compiles the
+# callee, and everything it calls, once more for every such constant.
+# A kernel must therefore be defined after the kernels it calls.
+V = F[::1]
 
 # Status codes shared with the Python wrapper.
 OK = 0
@@ -81,7 +92,7 @@ _CONE_SHARP = 0.25
 _KINK_TOL = 1e-6
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, I, F), cache=True, error_model="numpy")
 def _interp(S, X, i, s):
     h = S[i + 1] - S[i]
     if h <= 0.0:
@@ -94,7 +105,7 @@ def _interp(S, X, i, s):
     return X[i] + f * (X[i + 1] - X[i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, I, F), cache=True, error_model="numpy")
 def _curvature_at(S, kappa, dkappa, i, s):
     """Curvature and dkappa/ds between samples i and i + 1.
 
@@ -126,7 +137,7 @@ def _curvature_at(S, kappa, dkappa, i, s):
     return k, dk
 
 
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F, F, F, F), cache=True, error_model="numpy")
 def accel_bounds(v, k, dk, a_t, a_r, j_r):
     """Interval [lo, hi] of tangential acceleration allowed at speed v.
 
@@ -155,7 +166,7 @@ def accel_bounds(v, k, dk, a_t, a_r, j_r):
     return lo, hi
 
 
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F, F, F, F), cache=True, error_model="numpy")
 def input_bounds(v, a, k, dk, j_r, j_t):
     """Interval [lo, hi] of u = d2v/dt2 allowed by the jerk ellipse."""
     v3 = v * v * v
@@ -174,7 +185,7 @@ def input_bounds(v, a, k, dk, j_r, j_t):
 _LC_JR = 0.95
 
 
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F, F, F, F), cache=True, error_model="numpy")
 def _window_gap(v, k, dk, a_t, a_r, jr):
     """> 0 when no tangential acceleration keeps |j_R| <= jr at speed v:
     v^3 |dk| - jr - 3 v |k| A(v), A the acceleration-ellipse bound."""
@@ -183,7 +194,7 @@ def _window_gap(v, k, dk, a_t, a_r, jr):
     return v * v * v * dk - jr - 3.0 * v * k * A
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, F, F, F, F), cache=True, error_model="numpy")
 def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
     """Speed limit from v_max, the radial acceleration and the radial jerk.
 
@@ -229,7 +240,7 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, F, F, F, F, F), cache=True, error_model="numpy")
 def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
 
@@ -274,7 +285,7 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
     return w
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V), cache=True, error_model="numpy")
 def step1_knots(S, w, out_t, out_v, out_a):
     """Time knots of a step-1 profile (constant acceleration per interval)."""
     n = S.shape[0]
@@ -296,13 +307,13 @@ def step1_knots(S, w, out_t, out_v, out_a):
 
 
 # --------------------------------------------------------------- kinematics
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F, F), cache=True, error_model="numpy")
 def _advance(v, a, u, tau):
     ds = tau * (v + tau * (0.5 * a + tau * u / 6.0))
     return ds, v + tau * (a + 0.5 * u * tau), a + u * tau
 
 
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F), cache=True, error_model="numpy")
 def _stop_time(v, a, u):
     """Smallest tau > 0 with v + a tau + u tau^2 / 2 = 0, or -1."""
     if u == 0.0:
@@ -324,37 +335,7 @@ def _stop_time(v, a, u):
     return best
 
 
-@njit(cache=True, error_model="numpy")
-def time_for_distance(v, a, u, d):
-    """Time to cover distance d from (v, a) under constant u, or -1 if the
-    speed reaches zero first."""
-    if d <= 0.0:
-        return 0.0
-    # Fast path: Newton from the constant-acceleration estimate; the robust
-    # bracketed search below handles what it cannot prove.
-    disc = v * v + 2.0 * a * d
-    if disc > 0.0 and v > 0.0:
-        x = 2.0 * d / (v + math.sqrt(disc))
-        for _it in range(12):
-            dd, vv, _ = _advance(v, a, u, x)
-            f = dd - d
-            if abs(f) <= 1e-14 * d:
-                if u >= 0.0 and a >= 0.0:
-                    return x
-                ts = _stop_time(v, a, u)
-                if ts < 0.0 or ts >= x:
-                    return x
-                break
-            if vv <= 0.0:
-                break
-            xn = x - f / vv
-            if xn <= 0.0:
-                break
-            x = xn
-    return _time_for_distance_robust(v, a, u, d)
-
-
-@njit(cache=True, error_model="numpy")
+@njit((F, F, F, F), cache=True, error_model="numpy")
 def _time_for_distance_robust(v, a, u, d):
     ts = _stop_time(v, a, u)
     if ts > 0.0:
@@ -395,8 +376,38 @@ def _time_for_distance_robust(v, a, u, d):
     return x
 
 
+@njit((F, F, F, F), cache=True, error_model="numpy")
+def time_for_distance(v, a, u, d):
+    """Time to cover distance d from (v, a) under constant u, or -1 if the
+    speed reaches zero first."""
+    if d <= 0.0:
+        return 0.0
+    # Fast path: Newton from the constant-acceleration estimate; the robust
+    # bracketed search below handles what it cannot prove.
+    disc = v * v + 2.0 * a * d
+    if disc > 0.0 and v > 0.0:
+        x = 2.0 * d / (v + math.sqrt(disc))
+        for _it in range(12):
+            dd, vv, _ = _advance(v, a, u, x)
+            f = dd - d
+            if abs(f) <= 1e-14 * d:
+                if u >= 0.0 and a >= 0.0:
+                    return x
+                ts = _stop_time(v, a, u)
+                if ts < 0.0 or ts >= x:
+                    return x
+                break
+            if vv <= 0.0:
+                break
+            xn = x - f / vv
+            if xn <= 0.0:
+                break
+            x = xn
+    return _time_for_distance_robust(v, a, u, d)
+
+
 # ----------------------------------------------------------------- envelope
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, F, F, F, F), cache=True, error_model="numpy")
 def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     """At every sample: the largest acceleration from which a state on the
     envelope can still bend down fast enough to stay under it later
@@ -440,7 +451,7 @@ def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     return aF
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, F, F, F, F), cache=True, error_model="numpy")
 def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     """At every sample: the least acceleration from which a state on the
     envelope can still rise above the deceleration floor ahead in time
@@ -472,15 +483,7 @@ def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     return aL
 
 
-@njit(cache=True, error_model="numpy")
-def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
-    if nc > 0 and s >= cone_s0:
-        _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
-        return acn
-    return _interp(S, aF, i, s)
-
-
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, I, F), cache=True, error_model="numpy")
 def _cone_state(cs, ct, cv, ca, nc, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
     if s <= cs[0]:
@@ -508,12 +511,20 @@ def _cone_state(cs, ct, cv, ca, nc, s):
     return ct[lo] + tau, v, a
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, I, F, I, F), cache=True, error_model="numpy")
+def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
+    if nc > 0 and s >= cone_s0:
+        _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+        return acn
+    return _interp(S, aF, i, s)
+
+
+@njit((V, V, I, F), cache=True, error_model="numpy")
 def _env_v(S, wE, i, s):
     return math.sqrt(max(_interp(S, wE, i, s), 0.0))
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
 def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
     (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
@@ -545,7 +556,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     return th
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
 def _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t):
     """Input bounds of the jerk ellipse where the piece (u for tau from
     (s, v, a) in interval i) ends: at its end, or where it first meets an
@@ -568,7 +579,7 @@ def _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t):
     return input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, B, F, F, F, V), cache=True, error_model="numpy")
 def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d, lim):
     """Bring a piece's input within the jerk ellipse at the piece's end.
 
@@ -626,7 +637,7 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
     return u, tau, reached
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
 def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
     below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
@@ -657,7 +668,8 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 
 
 # ------------------------------------------------------------------ braking
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, B, V, V, V, V, I),
+      cache=True, error_model="numpy")
 def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
            lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
@@ -831,7 +843,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     return 1, s, v, a, t, i, m, 1.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
 def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
           dummy):
     """Whether the braking test passes, and the samples its manoeuvre spans."""
@@ -841,7 +853,7 @@ def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t
     return st != 1, i_end - i
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
 def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
             dummy):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
@@ -852,8 +864,54 @@ def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a,
     return mg if mg <= 0.0 else 0.0
 
 
+@njit((V, V, V, I, I, I, V), cache=True, error_model="numpy")
+def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
+    q = m - 1
+    for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
+        while q > 0 and os_[q] > S[idx] + 1e-12:
+            q -= 1
+        if abs(os_[q] - S[idx]) <= 1e-12 * (1.0 + S[idx]):
+            vs[idx] = ov[q]
+
+
+@njit((V, V, V, V, I, F, F, F, F, F, V, V, V, V, I, I, I), cache=True, error_model="numpy")
+def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
+    """Append the cone's knots after the point (s, tc) reached at time t."""
+    cap = ot.shape[0]
+    # first cone knot strictly after s
+    lo = 0
+    hi = nc - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if cs[mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    first = hi if cs[lo] <= s else lo
+    if m > 0 and os_[m - 1] < s:
+        if m >= cap:
+            return ERR_CAPACITY, m, i
+        ot[m] = t
+        os_[m] = s
+        ov[m] = v
+        oa[m] = a
+        m += 1
+    shift = t - tc
+    for q in range(first, nc):
+        if ct[q] + shift <= ot[m - 1] + 1e-13:
+            continue
+        if m >= cap:
+            return ERR_CAPACITY, m, i
+        ot[m] = ct[q] + shift
+        os_[m] = cs[q]
+        ov[m] = cv[q]
+        oa[m] = ca[q]
+        m += 1
+    return OK, m, n - 1
+
+
 # ------------------------------------------------------------------- greedy
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, V, V, V, I, V, I, F, F, B, V, V, V, V, V), cache=True, error_model="numpy")
 def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
            i0, v0, a0, stop_on_envelope, ot, os_, ov, oa, vs):
     """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
@@ -1294,59 +1352,13 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
     return OK, m, n - 1
 
 
-@njit(cache=True, error_model="numpy")
-def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
-    q = m - 1
-    for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
-        while q > 0 and os_[q] > S[idx] + 1e-12:
-            q -= 1
-        if abs(os_[q] - S[idx]) <= 1e-12 * (1.0 + S[idx]):
-            vs[idx] = ov[q]
-
-
-@njit(cache=True, error_model="numpy")
-def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
-    """Append the cone's knots after the point (s, tc) reached at time t."""
-    cap = ot.shape[0]
-    # first cone knot strictly after s
-    lo = 0
-    hi = nc - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if cs[mid] <= s:
-            lo = mid
-        else:
-            hi = mid
-    first = hi if cs[lo] <= s else lo
-    if m > 0 and os_[m - 1] < s:
-        if m >= cap:
-            return ERR_CAPACITY, m, i
-        ot[m] = t
-        os_[m] = s
-        ov[m] = v
-        oa[m] = a
-        m += 1
-    shift = t - tc
-    for q in range(first, nc):
-        if ct[q] + shift <= ot[m - 1] + 1e-13:
-            continue
-        if m >= cap:
-            return ERR_CAPACITY, m, i
-        ot[m] = ct[q] + shift
-        os_[m] = cs[q]
-        ov[m] = cv[q]
-        oa[m] = ca[q]
-        m += 1
-    return OK, m, n - 1
-
-
 # ------------------------------------------------------------------- driver
 ERR_V_START = 6  # v_start cannot be braked for the curvature/end ahead (step 1)
 ERR_V_END = 7  # v_end cannot be reached (step 1)
 ERR_END_CONE = 8  # the end state cannot be reached backwards
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, V, V, V, I, V, I, F, F, B), cache=True, error_model="numpy")
 def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop):
     n = S.shape[0]
     aF = follow_threshold(S, kappa, dkappa, wE, lim[0], lim[1], lim[2], lim[3])
@@ -1365,7 +1377,7 @@ def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop)
         return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
 
 
-@njit(cache=True, error_model="numpy")
+@njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy")
 def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                   has_end, v_end, has_a_end, a_end):
     """The whole jerk-limited profile (steps 1 and 2) in one compiled call.
