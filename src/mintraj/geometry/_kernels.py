@@ -213,10 +213,14 @@ def speed_squared_critical(coef):
     return lam[:n], val[:n]
 
 
-@njit(cache=True)
 def slowest_speed_squared(coef):
     """Smallest |dr/dlam|^2 over lam in [0, 1], and where: (value, lam)
-    (the first of the smallest of :func:`speed_squared_critical`)."""
+    (the first of the smallest of :func:`speed_squared_critical`).
+
+    Plain Python on purpose: compiled, it would link in, optimise and
+    compile again the polynomial root finder of speed_squared_critical
+    (numba's np.roots and its LAPACK eigenvalue call, the largest geometry
+    kernel of a first run) for a loop over at most nine values."""
     lam, val = speed_squared_critical(coef)
     k = 0
     for i in range(1, lam.shape[0]):
