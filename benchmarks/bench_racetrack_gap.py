@@ -74,7 +74,7 @@ def main() -> None:
     ap.add_argument("--spacing", type=float, default=None,
                     help="free-form control point spacing, m (default: half the mean width)")
     args = ap.parse_args()
-    from peers.freeform_lap import min_curvature_line, offsets_of, optimise_freeform
+    from peers.freeform_lap import min_curvature_line, offsets_of, optimize_freeform
 
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("| track | limits | paper mode | refined | min-curvature (TPH) | free-form | "
@@ -107,7 +107,7 @@ def main() -> None:
                     mc_txt = f"failed: {type(exc).__name__}: {exc}"
             best = None
             for label, w0 in starts:
-                p, info = optimise_freeform(track, limits, margin=0.0, spacing=spacing,
+                p, info = optimize_freeform(track, limits, margin=0.0, spacing=spacing,
                                             ds=0.03, w0=w0, max_iter=args.freeform_iter)
                 t_ff, ok, clear = _timed(track, p, limits)
                 if ok and clear >= 0.0 and (best is None or t_ff < best[0]):

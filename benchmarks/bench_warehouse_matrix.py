@@ -87,7 +87,7 @@ def main() -> None:
         n = s["legs"]
         print(f"workers {w}: {n} legs in {wall:.1f} s (turns {s['run_time_s']['turns']:.1f} s, "
               f"matrix {s['run_time_s']['matrix']:.1f} s): {s['legs_per_second_per_worker']:.2f} legs/s per "
-              f"worker; {s['distinct_turn_geometries']} turn geometries, {s['turn_optimisations']} turns, "
+              f"worker; {s['distinct_turn_geometries']} turn geometries, {s['turn_optimizations']} turns, "
               f"{s['turn_searches']} searched; {s['routes']['routes_timed']} routes timed, a longer route won "
               f"{s['routes']['legs_won_by_a_longer_route']} legs (at most {s['routes']['largest_gain_s']:.3f} s)")
         work = s["work_s"]

@@ -81,7 +81,7 @@ def test_boundary_values_beyond_the_limits_are_infeasible_everywhere():
             call(path, PAPER, v_end=-0.1)
 
 
-def test_the_optimisers_problem_holds_the_validated_values():
+def test_the_optimizers_problem_holds_the_validated_values():
     prob = TravelTimeProblem(build=lambda x: LINE, limits=PAPER, v_start=np.float64(0.5),
                              v_end=1, a_end=None)
     assert (prob.v_start, prob.a_start, prob.v_end, prob.a_end) == (0.5, 0.0, 1.0, None)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from mintraj.errors import LayoutError
-from mintraj.scenarios.warehouse.corner import corner_curves, optimise_corner
+from mintraj.scenarios.warehouse.corner import corner_curves, optimize_corner
 from mintraj.scenarios.warehouse.floor import (
     default_floor, floor_from_mapping, floor_from_movingai, load_floor,
 )
@@ -166,12 +166,12 @@ def test_corner_curves_are_c2_to_both_lanes_and_mirror_images():
     assert corner_curves(2.0, (math.sqrt(2) - 1) * 2.0, 0.4, 0.3)[2] == pytest.approx(0.5)
 
 
-def test_optimised_turn_keeps_the_margin_and_beats_its_seed_grid():
+def test_optimized_turn_keeps_the_margin_and_beats_its_seed_grid():
     g = build_lane_graph(load_floor(DATA / "tiny.toml"))
     geo = g.geometries[0]
     lim = g.plan.loaded
-    coarse = optimise_corner(geo, lim, grid=2, max_evaluations=0)
-    fine = optimise_corner(geo, lim, grid=2, max_evaluations=60)
+    coarse = optimize_corner(geo, lim, grid=2, max_evaluations=0)
+    fine = optimize_corner(geo, lim, grid=2, max_evaluations=60)
     assert fine.leg_time <= coarse.leg_time
     assert fine.e <= geo.room
     obstacles = np.array(geo.obstacles).reshape(-1, 4)
@@ -198,10 +198,10 @@ def test_a_turn_is_adopted_exactly_where_its_search_would_end_the_same():
     src, other = graph.geometries[0], graph.geometries[1]
     assert src != other and src.room == other.room
     kw = dict(grid=1, max_evaluations=20)
-    turn = optimise_corner(src, lim, index=0, **kw)
+    turn = optimize_corner(src, lim, index=0, **kw)
     adopted = adopt_corner(turn, src, other, 1)
     # the oracle: the search run in the other geometry
-    assert adopted is not None and _without_seconds(adopted) == _without_seconds(optimise_corner(other, lim, index=1, **kw))
+    assert adopted is not None and _without_seconds(adopted) == _without_seconds(optimize_corner(other, lim, index=1, **kw))
     # a rack in the inner corner that some candidate comes too close to: the
     # search would see it, so the turn is not adopted
     c = turn.g / math.sqrt(2.0) + 0.3                 # 0.42 m from the turn's joint

@@ -70,8 +70,8 @@ def test_every_leg_is_verified_within_the_limits(runs, tiny):
     s = res.summary()
     assert s["check"]["legs_checked"] == len(res.legs)
     assert s["distinct_turn_geometries"] == len(res.graph.geometries) < s["turn_sites"]
-    assert s["turn_optimisations"] == 2 * len(res.graph.geometries)
-    assert 2 <= s["turn_searches"] <= s["turn_optimisations"]
+    assert s["turn_optimizations"] == 2 * len(res.graph.geometries)
+    assert 2 <= s["turn_searches"] <= s["turn_optimizations"]
     assert "checked 24 legs" in res.check_line()
 
 

@@ -114,7 +114,7 @@ def test_table3_structure_and_mu(study):
             assert r.mu_percent == pytest.approx(100 * (r.travel_time_s - ref) / ref)
 
 
-def test_optimised_turns_beat_the_other_load_on_the_symmetric_pair(study):
+def test_optimized_turns_beat_the_other_load_on_the_symmetric_pair(study):
     lay = study.layout
     st = lay.study
     tF, tN = study.turns["F"], study.turns["N"]

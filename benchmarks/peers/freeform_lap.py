@@ -113,7 +113,7 @@ def time_lap(path: Path, limits, *, closed: bool, ds: float) -> float:
     return float(lap.duration)
 
 
-def optimise_freeform(track, limits, *, margin: float, spacing: float, ds: float,
+def optimize_freeform(track, limits, *, margin: float, spacing: float, ds: float,
                       w0: np.ndarray | None = None, max_iter: int = 25,
                       eps: float = 1e-3) -> tuple[Path, dict]:
     """Optimise the free-form lap (see the module notes); returns its path and a report."""

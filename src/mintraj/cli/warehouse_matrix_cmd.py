@@ -90,7 +90,7 @@ def matrix(layout_file, map_file, cell, stations_file, half_width, clearance, lo
     s = result.summary()
     click.echo(f"{s['layout']}: {s['stations']} stations, {s['legs']} legs, {s['junctions']} junctions, "
                f"{s['turn_sites']} turn sites, {s['distinct_turn_geometries']} distinct turn geometries "
-               f"({s['turn_optimisations']} turns optimised)")
+               f"({s['turn_optimizations']} turns optimised)")
     for load, t in s["times"].items():
         click.echo(f"{load}: mean {t['mean_time_s']:.2f} s, worst {t['worst_time_s']:.2f} s "
                    f"({t['worst_leg'][0]} -> {t['worst_leg'][1]})")

@@ -48,7 +48,7 @@ from ...optimize.travel_time import TravelTimeProblem
 from .floor import obstacle_clearance
 from .lanegraph import TurnGeometry
 
-__all__ = ["CornerTurn", "corner_curves", "optimise_corner", "adopt_corner", "acceleration_distance"]
+__all__ = ["CornerTurn", "corner_curves", "optimize_corner", "adopt_corner", "acceleration_distance"]
 
 _SQRT2 = math.sqrt(2.0)
 # The joint's distance from the junction as a multiple of the circular arc's
@@ -159,7 +159,7 @@ def _leg(room: float, approach: float, curves) -> Path:
     return Path([Line((-room - approach, 0.0), start), c1, c2, Line(end, (0.0, room + approach))])
 
 
-def optimise_corner(
+def optimize_corner(
     geometry: TurnGeometry,
     limits: Limits,
     *,
@@ -244,7 +244,7 @@ def optimise_corner(
     )
 
 
-def _penalised(slack: float) -> float:
+def _penalized(slack: float) -> float:
     # what the search's objective adds for this slack (shape_search's penalty)
     return -slack if slack < 0.0 else 0.0
 
@@ -253,7 +253,7 @@ def adopt_corner(turn: CornerTurn, source: TurnGeometry, geometry: TurnGeometry,
     """`turn` (optimised for `source`) for `geometry`, if the search would have found it there.
 
     Both under the same limits.
-    The search (:func:`optimise_corner`) sees the obstacles only through the
+    The search (:func:`optimize_corner`) sees the obstacles only through the
     penalty of each candidate it measures.  If every candidate of `turn`'s
     search gets the same penalty among `geometry`'s obstacles (typically
     none: racks that never come near the curves), the search in `geometry`
@@ -274,7 +274,7 @@ def adopt_corner(turn: CornerTurn, source: TurnGeometry, geometry: TurnGeometry,
     obstacles = np.array(geometry.obstacles, dtype=float).reshape(-1, 4)
     for pts, slack in turn.candidates:
         mine = float(obstacle_clearance(obstacles, pts).min()) - (geometry.margin + 1e-4)
-        if _penalised(mine) != _penalised(slack):
+        if _penalized(mine) != _penalized(slack):
             return None
     c1, c2, _ = corner_curves(turn.e, turn.g, turn.d1, turn.d5)
     clearance = float(obstacle_clearance(obstacles, Path([c1, c2]).sample(0.005).points).min())

@@ -1,7 +1,7 @@
 """The travel-time matrix of a floor: every ordered pair of stations, per load, on Dask.
 
 1. The lane graph (:mod:`.lanegraph`) and its distinct turn geometries; each
-   geometry is optimised once per load (:func:`~.corner.optimise_corner`),
+   geometry is optimised once per load (:func:`~.corner.optimize_corner`),
    one Dask task each.
 2. The turn cache (the optimised curves of every turn site) and the routing
    graphs are put on the workers once (``Client.scatter(..., broadcast=True)``).
@@ -47,7 +47,7 @@ import numpy as np
 from ...errors import MintrajError
 from ...geometry import Line, Path, QuinticBezier
 from ...limits import Limits
-from .corner import CornerTurn, adopt_corner, optimise_corner
+from .corner import CornerTurn, adopt_corner, optimize_corner
 from .floor import CLEARANCE_TOL, FloorPlan, obstacle_clearance
 from .lanegraph import HEADINGS, LaneGraph, TurnSite, build_lane_graph, pieces_path
 
@@ -121,7 +121,7 @@ class MatrixOptions:
         Arc-length step of the clearance check on curves, m (the distance
         of a straight line to a rack is exact).
     grid, max_evaluations, turn_ds
-        The turn optimisation (:func:`~.corner.optimise_corner`).
+        The turn optimisation (:func:`~.corner.optimize_corner`).
     chunk : int or None
         Legs per task (None: about eight tasks per worker, at most 50 legs).
     """
@@ -264,7 +264,7 @@ class MatrixResult:
             "legs": len(legs),
             "turn_sites": len(self.graph.turns),
             "distinct_turn_geometries": len(self.graph.geometries),
-            "turn_optimisations": len(self.turns),
+            "turn_optimizations": len(self.turns),
             "turn_searches": self.turn_searches,
             "times": by_load,
             "routes": {
@@ -358,11 +358,11 @@ def straight_line_time(length: float, limits: Limits) -> float:
 
 
 def _turn_task(geometry, limits: Limits, index: int, load: str, options: MatrixOptions) -> CornerTurn:
-    return optimise_corner(geometry, limits, index=index, load=load, grid=options.grid,
+    return optimize_corner(geometry, limits, index=index, load=load, grid=options.grid,
                            max_evaluations=options.max_evaluations, ds=options.turn_ds)
 
 
-def _optimise_turns(runner: "_Runner", graph: LaneGraph, jobs: list[tuple]) -> tuple[dict, int]:
+def _optimize_turns(runner: "_Runner", graph: LaneGraph, jobs: list[tuple]) -> tuple[dict, int]:
     """Every turn of `jobs` (one per geometry and load), and how many were searched.
 
     The first geometry of each room (and load) is searched; the others of
@@ -879,7 +879,7 @@ def compute_matrix(
         seconds = {"setup": time.perf_counter() - t_start}
         t0 = time.perf_counter()
         say(f"optimising {len(jobs)} turns (each geometry once per load) on {runner.name}")
-        turns, searched = _optimise_turns(runner, graph, jobs)
+        turns, searched = _optimize_turns(runner, graph, jobs)
         seconds["turns"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         plan = _make_plan(graph, turns, loads, options)

@@ -73,7 +73,7 @@ def turns_json(result: MatrixResult) -> dict:
                  "left to +y (a right turn is the mirror image)",
         "turn_sites": len(graph.turns),
         "distinct_geometries": len(graph.geometries),
-        "optimised_turns": len(result.turns),
+        "optimized_turns": len(result.turns),
         "geometries": geometries,
     }
 

@@ -35,7 +35,7 @@ def layout_json(layout: Layout, result: StudyResult | None = None) -> dict:
                 **opt.shape.as_dict(),
                 # The curvature the arc rule gave when joint_curvature is None.
                 "joint_curvature_used": abs(turn_curves(layout.leg(*opt.leg), opt.shape)[2]),
-                "optimised_on": list(opt.leg),
+                "optimized_on": list(opt.leg),
                 "leg_time_s": opt.leg_time,
                 "clearance_m": opt.clearance,
                 "free_joint_curvature": opt.free_joint_curvature,

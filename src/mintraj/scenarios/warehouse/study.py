@@ -43,7 +43,7 @@ __all__ = [
     "StudyResult",
     "CASES",
     "leg_trajectory",
-    "optimise_turn",
+    "optimize_turn",
     "run_study",
     "table3_markdown",
     "table3_csv_rows",
@@ -91,7 +91,7 @@ def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limi
 
 @dataclass(frozen=True)
 class TurnOptimum:
-    """Result of :func:`optimise_turn`.
+    """Result of :func:`optimize_turn`.
 
     Attributes
     ----------
@@ -166,7 +166,7 @@ class _ShapeMap:
         return np.array(z)
 
 
-def optimise_turn(
+def optimize_turn(
     layout: Layout,
     limits: Limits,
     start: str,
@@ -350,7 +350,7 @@ def run_study(
         Arc-length step of the final legs (Table 3, the CSV files), m: finer,
         since these are the reported and verified trajectories.
     max_evaluations, grid, free_joint_curvature
-        Passed to :func:`optimise_turn` for both turns.
+        Passed to :func:`optimize_turn` for both turns.
     progress : callable, optional
         Called with a one-line message at each stage.
 
@@ -370,7 +370,7 @@ def run_study(
         ("N", layout.unloaded, (st.symmetric_dop, st.pup)),
     ):
         say(f"optimising path {name} on {leg[0]} -> {leg[1]} ({'loaded' if name == 'F' else 'unloaded'})")
-        opt = optimise_turn(
+        opt = optimize_turn(
             layout, limits, *leg, name=name, free_joint_curvature=free_joint_curvature,
             max_evaluations=max_evaluations, grid=grid, ds=ds,
         )
@@ -391,7 +391,7 @@ def run_study(
         t_other = float(leg_trajectory(layout, plan, turns[other].shape, limits, ds).duration)
         if t_other < opt.leg_time:
             say(f"  path {other} is faster than {name} on {opt.leg[0]} -> {opt.leg[1]}: re-optimising {name} from it")
-            opt = optimise_turn(
+            opt = optimize_turn(
                 layout, limits, *opt.leg, name=name, free_joint_curvature=free_joint_curvature,
                 max_evaluations=max_evaluations, grid=1, ds=ds, seeds=(turns[other].shape,),
             )

@@ -28,7 +28,7 @@ of the circle through both line ends and the joint, ``2 e / (e^2 + h^2)`` with
 ``e = joint_offset`` and ``h`` half the distance between the aisle lines.  The
 arc rule makes a semicircle when ``e = h`` and keeps the optimisation at the
 paper's three parameters; freeing ``kappa_j`` as a fourth one is an option of
-:func:`mintraj.scenarios.warehouse.study.optimise_turn`.
+:func:`mintraj.scenarios.warehouse.study.optimize_turn`.
 """
 
 from __future__ import annotations
