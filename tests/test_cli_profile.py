@@ -87,7 +87,7 @@ def test_polish_choice(tmp_path):
     [
         (["--polish", "always"], "'always' is not one of 'auto', 'on', 'off'"),
         (["--v-start", "5"], "v_start = 5.0 m/s is above v_max"),
-        (["--v-max", "-1"], "v_max must be finite and > 0"),
+        (["--v-max", "-1"], "limit v_max must be > 0, got -1.0"),
         (["--v-end", "fast"], "expected a speed in m/s or 'free'"),
         (["--dt", "0"], "--dt must be > 0"),
     ],

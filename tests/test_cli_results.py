@@ -225,12 +225,13 @@ def test_v_end_up_to_v_max_is_not_refused_by_the_command_line(demo_file):
     assert res.exit_code == 2 and "v_max" in res.output
 
 
-def test_geometry_errors_are_mintraj_errors():
-    from mintraj import GeometryError
+def test_geometry_argument_errors_are_mintraj_errors():
+    from mintraj import ArgumentError, MintrajError
 
-    with pytest.raises(GeometryError, match="control points must be numbers"):
+    assert issubclass(ArgumentError, MintrajError)
+    with pytest.raises(ArgumentError, match="control points of a quintic Bézier curve must be numbers"):
         QuinticBezier([["a", "b"]] * 6)
-    with pytest.raises(GeometryError, match=r"write Path\(\[segment\]\)"):
+    with pytest.raises(ArgumentError, match=r"write Path\(\[segment\]\)"):
         Path(Line((0, 0), (1, 0)))
-    with pytest.raises(GeometryError, match="sequence of segments"):
+    with pytest.raises(ArgumentError, match="sequence of segments"):
         Path(3)

@@ -15,7 +15,7 @@ from hypothesis import assume, example, given
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from mintraj import GeometryError, QuinticBezier, dkappa0_for_zero_radial_jerk
+from mintraj import ArgumentError, GeometryError, QuinticBezier, dkappa0_for_zero_radial_jerk
 
 
 def de_casteljau(points: np.ndarray, lam: float) -> np.ndarray:
@@ -231,33 +231,38 @@ def test_coincident_lines_choose_the_documented_point():
 
 
 @pytest.mark.parametrize(
-    "kwargs, message",
+    "kwargs, error, message",
     [
-        ({"d1": 0.0}, r"d1 must be > 0, got 0\.0"),
-        ({"d5": -1.0}, r"d5 must be > 0, got -1\.0"),
-        ({"kappa0": float("nan")}, r"kappa0 must be finite, got nan"),
-        ({"phi5": float("inf")}, r"phi5 must be finite, got inf"),
-        ({"p0": (0, 0, 0)}, r"p0 must be a point \[x, y\] of shape \(2,\), got shape \(3,\)"),
-        ({"p5": "x"}, r"p5 must be a point"),
+        ({"d1": 0.0}, GeometryError, r"d1 must be > 0, got 0\.0"),
+        ({"d5": -1.0}, GeometryError, r"d5 must be > 0, got -1\.0"),
+        ({"kappa0": float("nan")}, ArgumentError, r"kappa0 must be finite, got nan"),
+        ({"phi5": float("inf")}, ArgumentError, r"phi5 must be finite, got inf"),
+        ({"phi1": "0.5"}, ArgumentError, r"phi1 must be a number, got '0\.5'"),
+        ({"d1": True}, ArgumentError, r"d1 must be a number, got True"),
+        ({"p0": (0, 0, 0)}, ArgumentError, r"p0 must be a point \[x, y\], got an array of shape \(3,\)"),
+        ({"p5": "x"}, ArgumentError, r"p5 must be a point \[x, y\], got 'x'"),
+        ({"p5": ["1", "2"]}, ArgumentError, r"p5 must be a point \[x, y\], got \['1', '2'\]"),
     ],
 )
-def test_construction_rejects_bad_values(kwargs, message):
+def test_construction_rejects_bad_values(kwargs, error, message):
     args = dict(p0=(0, 0), phi1=0.0, d1=1.0, kappa0=0.0, p5=(3, 3), phi5=1.5, d5=1.0, kappa5=0.0)
     args.update(kwargs)
-    with pytest.raises(GeometryError, match=message):
+    with pytest.raises(error, match=message):
         QuinticBezier.from_construction(**args)
 
 
 @pytest.mark.parametrize(
-    "points, message",
+    "points, error, message",
     [
-        (np.zeros((5, 2)), r"needs 6 control points of shape \(6, 2\), got an array of shape \(5, 2\)"),
-        (np.array([[0, 0]] * 5 + [[np.nan, 1]]), r"control point P5 has a non-finite coordinate"),
-        (np.ones((6, 2)), r"all six control points coincide"),
+        (np.zeros((5, 2)), ArgumentError,
+         r"control points of a quintic Bézier curve must be numbers of shape \(6, 2\), got an array of shape \(5, 2\)"),
+        (np.array([[0, 0]] * 5 + [[np.nan, 1]]), ArgumentError, r"must be finite, got nan at index \(5, 0\)"),
+        ([["a", "b"]] * 6, ArgumentError, r"must be numbers of shape \(6, 2\), got \[\['a', 'b'\]"),
+        (np.ones((6, 2)), GeometryError, r"all six control points coincide"),
     ],
 )
-def test_bad_control_points(points, message):
-    with pytest.raises(GeometryError, match=message):
+def test_bad_control_points(points, error, message):
+    with pytest.raises(error, match=message):
         QuinticBezier(points)
 
 
@@ -265,7 +270,11 @@ def test_bad_lam_and_order():
     curve = QuinticBezier(np.random.default_rng(1).random((6, 2)))
     with pytest.raises(GeometryError, match=r"lam must lie in \[0, 1\], got 1\.5"):
         curve.curve(1.5)
-    with pytest.raises(GeometryError, match="order must be 0, 1, 2 or 3, got 4"):
+    with pytest.raises(ArgumentError, match=r"curve parameter lam must be finite, got nan at index 1"):
+        curve.curvature([0.5, float("nan")])
+    with pytest.raises(ArgumentError, match=r"curve parameter lam must be a number or a 1-D array"):
+        curve.curvature(np.zeros((2, 2)))
+    with pytest.raises(ArgumentError, match="order must be 0, 1, 2 or 3, got 4"):
         curve.curve(0.5, order=4)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import math
 from pathlib import Path as FsPath
 
@@ -12,7 +13,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from mintraj import ContinuityError, GeometryError, Line, Path, PathFileError, QuinticBezier, demo_path
+from mintraj import (ArgumentError, ContinuityError, GeometryError, Line, Path, PathFileError, QuinticBezier,
+                     demo_path)
 
 DATA = FsPath(__file__).parent / "data"
 
@@ -151,7 +153,7 @@ def test_line_ds_samples_lines_coarser_but_never_curves():
     # curve samples are the same points
     x, y, *_ = path.evaluate(coarse.s)
     np.testing.assert_allclose(coarse.x, x, atol=1e-9)
-    with pytest.raises(GeometryError, match=r"line_ds must be a number >= ds = 0\.005 m, got 0\.001"):
+    with pytest.raises(ArgumentError, match=r"line_ds must be a number >= ds = 0\.005 m, got 0\.001"):
         path.sample(0.005, line_ds=0.001)
 
 
@@ -187,15 +189,23 @@ def test_joint_errors_name_the_joint_and_values():
 def test_path_rejects_empty_and_bad_segments():
     with pytest.raises(GeometryError, match="at least one segment, got none"):
         Path([])
-    with pytest.raises(GeometryError, match="segment 0 must be a Line or a QuinticBezier, got tuple"):
+    with pytest.raises(ArgumentError, match="segment 0 must be a Line or a QuinticBezier, got tuple"):
         Path([(0, 1)])
+    with pytest.raises(ArgumentError, match=r"line start must be a point \[x, y\], got None"):
+        Line(None, (1, 1))
+    with pytest.raises(ArgumentError, match="position_tol must be a number, got '1e-3'"):
+        Path([Line((0, 0), (1, 0))], position_tol="1e-3")
+    with pytest.raises(ArgumentError, match=r"heading_tol must be >= 0, got -1"):
+        Path([Line((0, 0), (1, 0))], heading_tol=-1)
     with pytest.raises(GeometryError, match=r"distinct end points, got start = end = \[1\.0, 1\.0\]"):
         Line((1, 1), (1, 1))
 
 
-@pytest.mark.parametrize("ds", [0.0, -1.0, float("nan"), float("inf"), "a"])
-def test_sample_rejects_bad_steps(ds):
-    with pytest.raises(GeometryError, match="sampling step ds must be"):
+@pytest.mark.parametrize("ds, message", [(0.0, "> 0, got 0.0"), (-1.0, "> 0, got -1.0"),
+                                         (float("nan"), "finite, got nan"),
+                                         (float("inf"), "finite, got inf"), ("a", "a number, got 'a'")])
+def test_sample_rejects_bad_steps(ds, message):
+    with pytest.raises(ArgumentError, match=re.escape(f"sampling step ds must be {message}")):
         demo_path().sample(ds)
 
 
@@ -203,6 +213,10 @@ def test_evaluate_rejects_arc_length_outside_path():
     path = demo_path()
     with pytest.raises(GeometryError, match=r"arc length 20\.0 m is outside the path"):
         path.evaluate([1.0, 20.0])
+    with pytest.raises(ArgumentError, match=r"arc length s must be finite, got nan at index 0"):
+        path.evaluate(float("nan"))
+    with pytest.raises(ArgumentError, match=r"arc length s must be a number or a 1-D array of numbers, got \['a'\]"):
+        path.evaluate(["a"])
 
 
 def test_json_round_trip_is_exact(tmp_path):
@@ -224,17 +238,17 @@ def test_json_round_trip_is_exact(tmp_path):
         ({"segments": []}, r'"segments" must be a non-empty list'),
         ({"segments": [{"type": "arc"}]}, r'segment 0 field "type" must be "line" or "bezier", got \'arc\''),
         ({"segments": [{"type": "line", "start": [0, 0]}]}, r'segment 0 \(line\) has no field "end"'),
-        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, "a"]}]}, r'segment 0 \(line\) field "end" must be numbers'),
-        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, 2, 3]}]}, r'segment 0 \(line\) field "end" must have shape \(2,\)'),
+        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, "a"]}]}, r'segment 0 \(line\) field "end" must be a point \[x, y\], got \[1, \'a\'\]'),
+        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, 2, 3]}]}, r'segment 0 \(line\) field "end" must be a point \[x, y\], got an array of shape \(3,\)'),
         ({"segments": [{"type": "line", "start": [0, 0], "end": [0, 0]}]}, r"segment 0: a line needs two distinct end points"),
-        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, 0]}, {"type": "bezier", "control_points": [[1, 0]] * 5}]}, r'segment 1 \(bezier\) field "control_points" must have shape \(6, 2\)'),
+        ({"segments": [{"type": "line", "start": [0, 0], "end": [1, 0]}, {"type": "bezier", "control_points": [[1, 0]] * 5}]}, r'segment 1 \(bezier\) field "control_points" must be numbers of shape \(6, 2\), got an array of shape \(5, 2\)'),
         ({"segments": [{"type": "bezier"}]}, r'segment 0 \(bezier\) has no field "control_points"'),
         ({"segments": [{"type": "line", "start": [0, 0], "end": [1e400, 0]}]}, r'segment 0 \(line\) field "end" must be finite'),
     ],
 )
 def test_bad_path_files(tmp_path, doc, message):
     f = tmp_path / "bad.json"
-    f.write_text(json.dumps(doc) if "1e400" not in json.dumps(doc) else json.dumps(doc))
+    f.write_text(json.dumps(doc))
     with pytest.raises(PathFileError, match=message):
         Path.from_json(f)
 

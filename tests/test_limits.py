@@ -37,7 +37,7 @@ def test_from_toml_top_level_and_table(tmp_path):
     [
         ("v_max = 1\n", r"missing limit key\(s\) a_r_max, a_t_max, j_r_max, j_t_max"),
         ("v_max = 1\na_r_max = 2\na_t_max = 1\nj_r_max = 4\nj_t_max = 4\nvmax = 3\n", r"unknown limit key\(s\) vmax"),
-        ("v_max = -1\na_r_max = 2\na_t_max = 1\nj_r_max = 4\nj_t_max = 4\n", r"limit v_max must be finite and > 0, got -1\.0"),
+        ("v_max = -1\na_r_max = 2\na_t_max = 1\nj_r_max = 4\nj_t_max = 4\n", r"limit v_max must be > 0, got -1\.0"),
         ("v_max = = 1", "is not valid TOML"),
     ],
 )
@@ -60,7 +60,7 @@ def test_missing_file_and_table(tmp_path):
 def test_replace_validates():
     lim = Limits(**PAPER)
     assert lim.replace(v_max=2.0).v_max == 2.0
-    with pytest.raises(LimitsError, match="limit v_max must be finite and > 0"):
+    with pytest.raises(LimitsError, match="limit v_max must be > 0, got 0.0"):
         lim.replace(v_max=0)
     with pytest.raises(LimitsError, match="unknown limit 'speed'"):
         lim.replace(speed=1)

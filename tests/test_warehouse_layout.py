@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mintraj.errors import ContinuityError, LayoutError, MintrajError
+from mintraj.errors import ArgumentError, ContinuityError, GeometryError, LayoutError, MintrajError
 from mintraj.geometry import Path
 from mintraj.scenarios.warehouse import (
     LOADED_LIMITS,
@@ -162,7 +162,7 @@ def test_empty_rack_rectangle():
 def test_bad_limit_override_names_the_value():
     def m(doc):
         doc["limits"]["unloaded"]["j_t_max"] = -16
-    _bad(m, r"\[limits\.unloaded\]: limit j_t_max must be finite and > 0, got -16")
+    _bad(m, r"\[limits\.unloaded\]: limit j_t_max must be > 0, got -16")
 
 
 def test_unknown_study_station():
@@ -279,5 +279,9 @@ def test_west_turn_is_the_point_reflection_of_the_east_turn():
 
 
 def test_bad_turn_shape():
-    with pytest.raises(MintrajError, match=r"turn d5 must be finite and > 0, got -1"):
+    with pytest.raises(GeometryError, match=r"turn d5 must be > 0, got -1"):
         TurnShape(1.0, -1, 1.0)
+    with pytest.raises(ArgumentError, match=r"turn joint_offset must be a number, got '1'"):
+        TurnShape(1.0, 1.0, "1")
+    with pytest.raises(ArgumentError, match=r"turn joint_curvature must be finite, got nan"):
+        TurnShape(1.0, 1.0, 1.0, float("nan"))

@@ -4,6 +4,24 @@ Every error a user can cause by bad input is a :class:`MintrajError` (a
 ``ValueError``), whose message names the offending value.  The command line
 turns these into one sentence on stderr and exit status 2.  A result that
 breaks a limit is a :class:`LimitViolationError` instead (exit status 1).
+
+Which input error a bad value raises:
+
+- :class:`ArgumentError`, for an argument of a call that has the wrong type
+  or shape (a string for a number, a list for a Path, a point of three
+  coordinates), is not finite, or is a setting of the computation outside
+  its documented set or range (a sampling step <= 0, ``n_seg = 0``,
+  ``start="rolling"``, ``workers=0``);
+- the class of the domain, for a well-formed value of one of its quantities
+  that the domain refuses: :class:`GeometryError` (``d1 <= 0``, coinciding
+  points, a cusp, an arc length off the path), :class:`LimitsError`,
+  :class:`InfeasibleProfileError` (a boundary speed above v_max),
+  :class:`TrackError`, :class:`LayoutError`;
+- the class of the file (:class:`PathFileError`, :class:`LimitsError`,
+  :class:`TrackError`, :class:`LayoutError`), for anything wrong in a file
+  read, its types included: the user fixes the file, not a call.
+
+The checks themselves live in :mod:`mintraj.validation`.
 """
 
 from __future__ import annotations

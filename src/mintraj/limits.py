@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
-import numbers
 from dataclasses import dataclass, fields
 from os import PathLike
 from typing import Any, Mapping
 
 from .errors import LimitsError
 from .io import read_toml
+from .validation import as_positive
 
 __all__ = ["Limits", "PAPER_RACETRACK_LIMITS"]
 
@@ -49,14 +48,7 @@ class Limits:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise LimitsError(f"limit {f.name} must be a number, got {value!r}")
-            value = float(value)
-            if not math.isfinite(value) or value <= 0.0:
-                raise LimitsError(
-                    f"limit {f.name} must be finite and > 0, got {value!r}"
-                )
+            value = as_positive(getattr(self, f.name), f"limit {f.name}", LimitsError)
             object.__setattr__(self, f.name, value)
 
     @classmethod

@@ -7,9 +7,9 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import GeometryError
+from ..errors import ArgumentError, GeometryError
 from . import _kernels as _k
-from ._validate import as_finite_scalar, as_point
+from ..validation import as_array, as_finite, as_point, as_positive, as_samples
 
 __all__ = ["QuinticBezier", "dkappa0_for_zero_radial_jerk"]
 
@@ -51,9 +51,10 @@ class QuinticBezier:
 
     Raises
     ------
+    ArgumentError
+        If the array is not finite numbers of shape (6, 2).
     GeometryError
-        If the array is not (6, 2), holds non-finite values, all points
-        coincide (a curve of zero length), or the parametric speed
+        If all points coincide (a curve of zero length), or the parametric speed
         |dr/dlam| falls to 1e-5 of the length somewhere (a cusp or nearly).
 
     Notes
@@ -68,22 +69,7 @@ class QuinticBezier:
     __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length", "_uniform")
 
     def __init__(self, control_points: ArrayLike) -> None:
-        try:
-            pts = np.array(control_points, dtype=float, copy=True)
-        except (TypeError, ValueError):
-            raise GeometryError(
-                f"control points must be numbers of shape (6, 2), got {control_points!r}"
-            ) from None
-        if pts.shape != (6, 2):
-            raise GeometryError(
-                f"a quintic Bézier curve needs 6 control points of shape (6, 2), "
-                f"got an array of shape {pts.shape}"
-            )
-        if not np.all(np.isfinite(pts)):
-            bad = np.argwhere(~np.isfinite(pts))[0]
-            raise GeometryError(
-                f"control point P{bad[0]} has a non-finite coordinate: {pts[bad[0]].tolist()}"
-            )
+        pts = as_array(control_points, "the control points of a quintic Bézier curve", (6, 2))
         if (pts == pts[0]).all():
             raise GeometryError(
                 f"all six control points coincide at {pts[0].tolist()}: the curve has zero length"
@@ -170,8 +156,10 @@ class QuinticBezier:
 
         Raises
         ------
+        ArgumentError
+            If a value is not a finite number (a point not two of them).
         GeometryError
-            If a value is not finite, ``d1`` or ``d5`` is not positive, or
+            If ``d1`` or ``d5`` is not positive, or
             the two lines that locate P3 are parallel but distinct (phi1 and
             phi5 equal or opposite), which leaves P3 undefined.
 
@@ -184,15 +172,15 @@ class QuinticBezier:
         (eq. 17); it is their intersection.  When the two lines coincide,
         P3 is the point of that line closest to the midpoint of P2 and P4.
         """
-        p0 = as_point(p0, "p0", GeometryError)
-        p5 = as_point(p5, "p5", GeometryError)
-        phi1 = as_finite_scalar(phi1, "phi1", GeometryError)
-        phi5 = as_finite_scalar(phi5, "phi5", GeometryError)
-        kappa0 = as_finite_scalar(kappa0, "kappa0", GeometryError)
-        kappa5 = as_finite_scalar(kappa5, "kappa5", GeometryError)
-        dkappa0 = as_finite_scalar(dkappa0, "dkappa0", GeometryError)
-        d1 = as_finite_scalar(d1, "d1", GeometryError, positive=True)
-        d5 = as_finite_scalar(d5, "d5", GeometryError, positive=True)
+        p0 = as_point(p0, "p0")
+        p5 = as_point(p5, "p5")
+        phi1 = as_finite(phi1, "phi1")
+        phi5 = as_finite(phi5, "phi5")
+        kappa0 = as_finite(kappa0, "kappa0")
+        kappa5 = as_finite(kappa5, "kappa5")
+        dkappa0 = as_finite(dkappa0, "dkappa0")
+        d1 = as_positive(d1, "d1", range_error=GeometryError)
+        d5 = as_positive(d5, "d5", range_error=GeometryError)
 
         t1 = np.array([math.cos(phi1), math.sin(phi1)])
         n1 = np.array([-t1[1], t1[0]])
@@ -252,8 +240,8 @@ class QuinticBezier:
         numpy.ndarray
             Shape (2,) for scalar `lam`, (N, 2) for an array; m / unit^order.
         """
-        if order not in (0, 1, 2, 3):
-            raise GeometryError(f"derivative order must be 0, 1, 2 or 3, got {order!r}")
+        if isinstance(order, bool) or order not in (0, 1, 2, 3):
+            raise ArgumentError(f"derivative order must be 0, 1, 2 or 3, got {order!r}")
         lam_arr = self._check_lam(lam)
         coef = self._coef
         for _ in range(order):
@@ -330,11 +318,9 @@ class QuinticBezier:
 
     @staticmethod
     def _check_lam(lam: ArrayLike) -> np.ndarray:
-        arr = np.atleast_1d(np.asarray(lam, dtype=float))
-        if arr.ndim != 1:
-            raise GeometryError(f"lam must be a scalar or a 1-D array, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)) or arr.min() < 0.0 or arr.max() > 1.0:
-            bad = float(arr[~(np.isfinite(arr) & (arr >= 0.0) & (arr <= 1.0))][0])
+        arr = as_samples(lam, "curve parameter lam")
+        if arr.min() < 0.0 or arr.max() > 1.0:
+            bad = float(arr[(arr < 0.0) | (arr > 1.0)][0])
             raise GeometryError(f"curve parameter lam must lie in [0, 1], got {bad!r}")
         return np.ascontiguousarray(arr)
 
@@ -397,8 +383,8 @@ def dkappa0_for_zero_radial_jerk(kappa0: float, d1: float, v: float, a_t: float)
     float
         ``dkappa/dlam`` at lam = 0, 1/m.
     """
-    kappa0 = as_finite_scalar(kappa0, "kappa0", GeometryError)
-    d1 = as_finite_scalar(d1, "d1", GeometryError, positive=True)
-    v = as_finite_scalar(v, "v", GeometryError, positive=True)
-    a_t = as_finite_scalar(a_t, "a_t", GeometryError)
+    kappa0 = as_finite(kappa0, "kappa0")
+    d1 = as_positive(d1, "d1", range_error=GeometryError)
+    v = as_positive(v, "v", range_error=GeometryError)
+    a_t = as_finite(a_t, "a_t")
     return -15.0 * d1 * a_t * kappa0 / (v * v)

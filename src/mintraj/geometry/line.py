@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import GeometryError
-from ._validate import as_point
+from ..validation import as_point
 
 __all__ = ["Line"]
 
@@ -20,13 +20,20 @@ class Line:
     ----------
     start, end : array_like, shape (2,)
         End points, m.  They must differ.
+
+    Raises
+    ------
+    ArgumentError
+        If an end point is not two finite numbers.
+    GeometryError
+        If the end points coincide.
     """
 
     __slots__ = ("_start", "_end", "_length", "_heading")
 
     def __init__(self, start: ArrayLike, end: ArrayLike) -> None:
-        self._start = as_point(start, "line start", GeometryError)
-        self._end = as_point(end, "line end", GeometryError)
+        self._start = as_point(start, "line start")
+        self._end = as_point(end, "line end")
         d = self._end - self._start
         self._length = float(math.hypot(d[0], d[1]))
         if self._length == 0.0:

@@ -11,8 +11,9 @@ from typing import Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import ContinuityError, GeometryError
+from ..errors import ArgumentError, ContinuityError, GeometryError
 from ..io import atomic_write
+from ..validation import as_finite, as_positive, as_samples
 from .bezier import QuinticBezier
 from .line import Line
 
@@ -193,8 +194,11 @@ class Path:
 
     Raises
     ------
+    ArgumentError
+        If `segments` is not a sequence of Line and QuinticBezier, or a
+        tolerance is not a finite number >= 0.
     GeometryError
-        If there is no segment or an item is not a segment.
+        If there is no segment.
     ContinuityError
         If a joint is discontinuous; the message names the joint, both
         values and the tolerance.
@@ -210,23 +214,27 @@ class Path:
         curvature_tol: float = CURVATURE_TOL,
     ) -> None:
         if isinstance(segments, (Line, QuinticBezier)):
-            raise GeometryError(
+            raise ArgumentError(
                 f"a path takes a sequence of segments, got one {type(segments).__name__}: "
                 f"write Path([segment])"
             )
         try:
             segs = list(segments)
         except TypeError:
-            raise GeometryError(
+            raise ArgumentError(
                 f"a path takes a sequence of segments, got {type(segments).__name__}"
             ) from None
         if not segs:
             raise GeometryError("a path needs at least one segment, got none")
         for i, seg in enumerate(segs):
             if not isinstance(seg, (Line, QuinticBezier)):
-                raise GeometryError(
+                raise ArgumentError(
                     f"segment {i} must be a Line or a QuinticBezier, got {type(seg).__name__}"
                 )
+        for name, tol in (("position_tol", position_tol), ("heading_tol", heading_tol),
+                          ("curvature_tol", curvature_tol)):
+            if as_finite(tol, name) < 0.0:
+                raise ArgumentError(f"{name} must be >= 0, got {tol!r}")
         self._segments = tuple(segs)
         if check:
             for i in range(len(segs) - 1):
@@ -263,12 +271,10 @@ class Path:
         x, y, heading, curvature, dcurvature : numpy.ndarray
             m, m, rad, 1/m, 1/m^2; each of the shape of ``atleast_1d(s)``.
         """
-        s_arr = np.atleast_1d(np.asarray(s, dtype=float))
-        if s_arr.ndim != 1:
-            raise GeometryError(f"arc lengths must be a scalar or 1-D array, got shape {s_arr.shape}")
+        s_arr = as_samples(s, "arc length s")
         tol = 1e-9 * max(1.0, self.length)
-        if not np.all(np.isfinite(s_arr)) or s_arr.min() < -tol or s_arr.max() > self.length + tol:
-            bad = float(s_arr[~(np.isfinite(s_arr) & (s_arr >= -tol) & (s_arr <= self.length + tol))][0])
+        if s_arr.min() < -tol or s_arr.max() > self.length + tol:
+            bad = float(s_arr[(s_arr < -tol) | (s_arr > self.length + tol)][0])
             raise GeometryError(
                 f"arc length {bad!r} m is outside the path [0, {self.length!r}] m"
             )
@@ -319,24 +325,21 @@ class Path:
 
         Raises
         ------
+        ArgumentError
+            A step that is not a finite number > 0 (`line_ds` >= `ds`).
         GeometryError
-            A bad step, too many samples, or a curve whose curvature still
-            misses after 20 halvings (a cusp or nearly).
+            Too many samples, or a curve whose curvature still misses after
+            20 halvings (a cusp or nearly).
         """
 
-        if isinstance(ds, bool) or not isinstance(ds, (int, float, np.floating, np.integer)):
-            raise GeometryError(f"sampling step ds must be a number, got {ds!r}")
-        ds = float(ds)
-        if not math.isfinite(ds) or ds <= 0.0:
-            raise GeometryError(f"sampling step ds must be finite and > 0, got {ds!r} m")
+        ds = as_positive(ds, "sampling step ds")
         # a curve gets at least _MIN_CURVE_STEPS steps: the midpoint test of
         # the refinement needs a few intervals to see a curvature peak
         counts = [max(1 if isinstance(seg, Line) else _MIN_CURVE_STEPS,
                       math.ceil(seg.length / ds - 1e-9)) for seg in self._segments]
         if line_ds is not None:
-            if (isinstance(line_ds, bool) or not isinstance(line_ds, (int, float, np.floating))
-                    or not math.isfinite(line_ds) or line_ds < ds):
-                raise GeometryError(f"line_ds must be a number >= ds = {ds!r} m, got {line_ds!r}")
+            if as_finite(line_ds, "line_ds") < ds:
+                raise ArgumentError(f"line_ds must be a number >= ds = {ds!r} m, got {line_ds!r}")
             counts = [min(c, max(50, math.ceil(seg.length / line_ds - 1e-9)))
                       if isinstance(seg, Line) else c
                       for c, seg in zip(counts, self._segments)]

@@ -5,9 +5,8 @@ from __future__ import annotations
 import json
 from os import PathLike
 
-import numpy as np
-
 from ..errors import GeometryError, PathFileError
+from ..validation import as_array
 from .bezier import QuinticBezier
 from .line import Line
 
@@ -21,18 +20,6 @@ def read_document(file: str | PathLike[str]):
         raise PathFileError(f"cannot read path file {str(file)!r}: {exc.strerror}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise PathFileError(f"path file {str(file)!r} is not valid JSON: {exc}") from None
-
-
-def _coords(value, shape, where: str) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PathFileError(f"{where} must be numbers of shape {shape}, got {value!r}") from None
-    if arr.shape != shape:
-        raise PathFileError(f"{where} must have shape {shape}, got {arr.shape}: {value!r}")
-    if not np.all(np.isfinite(arr)):
-        raise PathFileError(f"{where} must be finite, got {value!r}")
-    return arr
 
 
 def segments_from_document(doc) -> list:
@@ -52,15 +39,14 @@ def segments_from_document(doc) -> list:
                 for key in ("start", "end"):
                     if key not in item:
                         raise PathFileError(f'segment {i} (line) has no field "{key}"')
-                start = _coords(item["start"], (2,), f'segment {i} (line) field "start"')
-                end = _coords(item["end"], (2,), f'segment {i} (line) field "end"')
+                start = as_array(item["start"], f'segment {i} (line) field "start"', (2,), PathFileError)
+                end = as_array(item["end"], f'segment {i} (line) field "end"', (2,), PathFileError)
                 segments.append(Line(start, end))
             elif kind == "bezier":
                 if "control_points" not in item:
                     raise PathFileError(f'segment {i} (bezier) has no field "control_points"')
-                pts = _coords(
-                    item["control_points"], (6, 2), f'segment {i} (bezier) field "control_points"'
-                )
+                pts = as_array(item["control_points"], f'segment {i} (bezier) field "control_points"',
+                               (6, 2), PathFileError)
                 segments.append(QuinticBezier(pts))
             else:
                 raise PathFileError(

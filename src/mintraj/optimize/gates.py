@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GeometryError
+from ..validation import as_finite, as_point
 
 __all__ = ["Gate", "Joint", "wrap_angle"]
 
@@ -51,10 +52,10 @@ class Gate:
     curvature: float = 0.0
 
     def __post_init__(self) -> None:
-        pt = np.asarray(self.point, dtype=np.float64).reshape(2)
-        if not np.all(np.isfinite(pt)) or not math.isfinite(self.heading):
-            raise GeometryError(f"gate point {pt!r} / heading {self.heading!r} must be finite")
-        if not (self.w_right >= 0.0 and self.w_left >= 0.0):
+        pt = as_point(self.point, "gate point")
+        as_finite(self.heading, "gate heading")
+        if not (as_finite(self.w_right, "gate w_right") >= 0.0
+                and as_finite(self.w_left, "gate w_left") >= 0.0):
             raise GeometryError(
                 f"gate widths must be >= 0, got right {self.w_right!r}, left {self.w_left!r}"
             )

@@ -20,7 +20,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..errors import GeometryError, MintrajError
+from ..errors import ArgumentError, GeometryError, MintrajError
+from ..validation import as_count
 from ..limits import Limits
 from .gates import Gate, Joint
 from .travel_time import TravelTimeProblem, minimize_travel_time
@@ -268,12 +269,11 @@ def optimize_chain(
     from ..geometry import Path
 
     if n_free not in (2, 5):
-        raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
-    if not (isinstance(n_seg, int) and n_seg >= 1):
-        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+        raise ArgumentError(f"n_free must be 2 or 5, got {n_free!r}")
+    as_count(n_seg, "n_seg")
     n = len(gates) - 1
     if n < 1:
-        raise MintrajError(f"need at least two gates, got {len(gates)}")
+        raise ArgumentError(f"need at least two gates, got {len(gates)}")
     per = 2 if n_free == 2 else 5
     ksc = max(bounds.kappa_max, 1e-9)
 

@@ -272,7 +272,7 @@ def refine_chain(
     n = chain.n_segments
     if closed and not np.allclose(chain.joints[0, [0, 1, 3]], chain.joints[-1, [0, 1, 3]],
                                   atol=1e-9):
-        raise MintrajError("a closed chain must end in the state it starts from")
+        raise GeometryError("a closed chain must end in the state it starts from")
     j_ref = chain.joints.copy()
     chords = np.maximum(np.hypot(*np.diff(j_ref[:, :2], axis=0).T), 1e-9)
     # Owner o holds the shape of segment o and the state of joint o+1.

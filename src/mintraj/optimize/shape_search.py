@@ -32,7 +32,8 @@ from typing import Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from ..errors import MintrajError
+from ..errors import ArgumentError, MintrajError
+from ..validation import as_count
 from .travel_time import TravelTimeProblem
 
 __all__ = ["FAILED", "ShapeSearchResult", "shape_search", "sigmoid", "logit"]
@@ -124,13 +125,12 @@ def shape_search(
 
     Raises
     ------
-    MintrajError
-        If `max_evaluations` is negative or there is no starting point.
+    ArgumentError
+        If `max_evaluations` is not an integer >= 0 or there is no starting point.
     """
     from ..profile import travel_time
 
-    if max_evaluations < 0:
-        raise MintrajError(f"max_evaluations must be >= 0, got {max_evaluations!r}")
+    as_count(max_evaluations, "max_evaluations", minimum=0)
     cache: dict[tuple, float] = {}
     n_eval = n_fail = 0
 
@@ -158,7 +158,7 @@ def shape_search(
     starts = [np.array(x, dtype=float) for x in itertools.product(*axes)]
     starts += [np.array(x, dtype=float) for x in seeds]
     if not starts:
-        raise MintrajError("shape_search needs a grid or a seed to start from")
+        raise ArgumentError("shape_search needs a grid or a seed to start from")
     best_x, best_f = None, math.inf
     for x in starts:
         f = objective(x)

@@ -27,7 +27,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from ..errors import GeometryError, InfeasibleProfileError, MintrajError
+from ..errors import ArgumentError, GeometryError, InfeasibleProfileError, MintrajError
 from ..limits import Limits
 
 __all__ = ["TravelTimeProblem", "TravelTimeResult", "minimize_travel_time"]
@@ -282,7 +282,7 @@ def minimize_travel_time(
     lo = np.array([b[0] for b in bounds], dtype=np.float64)
     hi = np.array([b[1] for b in bounds], dtype=np.float64)
     if np.any(~(lo <= hi)):
-        raise MintrajError(f"bounds must have low <= high, got {list(bounds)!r}")
+        raise ArgumentError(f"bounds must have low <= high, got {list(bounds)!r}")
     x0 = np.clip(np.asarray(x0, dtype=np.float64), lo, hi)
     ev = _Evaluator(problem, penalty_time=math.inf)
     t_start, _ = ev(x0)

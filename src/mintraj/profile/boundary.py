@@ -18,12 +18,12 @@ there; ``a_end=None`` with a given `v_end` frees the acceleration alone.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Any
 
 from ..errors import ArgumentError, InfeasibleProfileError
 from ..limits import Limits
+from ..validation import as_finite
 
 __all__ = ["END_DEFAULT", "BoundaryConditions"]
 
@@ -41,18 +41,6 @@ END_DEFAULT: Any = _EndDefault()
 # given (the kernels leave the rest to the tangential jerk); an end state is
 # checked against the full j_r_max.
 _WINDOW_RADIAL_JERK_SHARE = 0.95
-
-
-def _number(name: str, value: Any, allow_none: bool = False) -> float | None:
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        kinds = "a number or None" if allow_none else "a number"
-        raise ArgumentError(f"{name} must be {kinds}, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ArgumentError(f"{name} must be finite, got {value!r}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -82,18 +70,18 @@ class BoundaryConditions:
     a_end: float | None = END_DEFAULT
 
     def __post_init__(self) -> None:
-        v_end = _number("v_end", self.v_end, allow_none=True)
+        v_end = as_finite(self.v_end, "v_end", allow_none=True)
         a_end = self.a_end
         if a_end is END_DEFAULT:
             a_end = None if v_end is None else 0.0
-        a_end = _number("a_end", a_end, allow_none=True)
+        a_end = as_finite(a_end, "a_end", allow_none=True)
         if v_end is None and a_end is not None:
             raise ArgumentError(
                 f"a_end = {a_end!r} m/s^2 needs a v_end: with v_end=None the end is free in "
                 f"speed and acceleration"
             )
-        object.__setattr__(self, "v_start", _number("v_start", self.v_start))
-        object.__setattr__(self, "a_start", _number("a_start", self.a_start))
+        object.__setattr__(self, "v_start", as_finite(self.v_start, "v_start"))
+        object.__setattr__(self, "a_start", as_finite(self.a_start, "a_start"))
         object.__setattr__(self, "v_end", v_end)
         object.__setattr__(self, "a_end", a_end)
 

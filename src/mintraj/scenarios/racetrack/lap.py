@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import InfeasibleProfileError, MintrajError
+from ...errors import ArgumentError, GeometryError, InfeasibleProfileError, TrackError
 
 __all__ = ["LapTiming", "flying_lap", "lead_in", "lead_out", "time_lap"]
 
@@ -208,7 +208,7 @@ def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0
     from ...profile import min_time_profile
 
     if start not in START_MODES:
-        raise MintrajError(f"start must be 'flying' or 'standing', got {start!r}")
+        raise ArgumentError(f"start must be 'flying' or 'standing', got {start!r}")
     path = Path(list(segments), check=True)
     if start == "standing":
         a_end = None if v_end is None else 0.0
@@ -216,17 +216,17 @@ def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0
                                 a_end=a_end, ds=ds, polish=polish)
         return traj, LapTiming("standing", 0.0, 0.0, v_end, a_end)
     if not closed:
-        raise MintrajError("a flying lap needs a closed track (an open one has no line to cross twice)")
+        raise TrackError("a flying lap needs a closed track (an open one has no line to cross twice)")
     first, last = path.segments[0], path.segments[-1]
     gap = float(np.hypot(*(np.asarray(first.control_points)[0] - np.asarray(last.control_points)[-1])))
     if gap > 1e-9 or not math.isclose(first.start_curvature, last.end_curvature, abs_tol=1e-9):
-        raise MintrajError(
+        raise GeometryError(
             f"a flying lap's path must be C2 across the line (gap {gap:.3g} m, curvature "
             f"{last.end_curvature:.6g} -> {first.start_curvature:.6g} 1/m)")
     t0, t1 = np.asarray(first.curve(0.0, 1)), np.asarray(last.curve(1.0, 1))
     cross = float(t0[0] * t1[1] - t0[1] * t1[0]) / float(np.hypot(*t0) * np.hypot(*t1))
     if abs(cross) > 1e-9 or float(t0 @ t1) <= 0.0:
-        raise MintrajError("a flying lap's path must keep its heading across the line")
+        raise GeometryError("a flying lap's path must keep its heading across the line")
     traj, _, _ = flying_lap(path.segments, limits, ds=ds, polish=polish)
     v0, a0 = float(traj.v[0]), float(traj.a_t[0])
     v1, a1 = float(traj.v[-1]), float(traj.a_t[-1])

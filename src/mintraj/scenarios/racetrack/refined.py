@@ -83,15 +83,14 @@ def refine_racetrack(result, *, split: int = 2, max_iter: int = 40, ftol: float 
         The refined lap; ``extra["refine"]`` holds the paper mode's lap time
         and what the refinement did.
     """
-    from ...errors import MintrajError
+    from ...validation import as_count
     from ...geometry import Path
     from ...profile import min_time_profile
     from ...verify import check_trajectory
     from .study import (RacetrackResult, corridor_slacks, default_bounds, dense_clearance,
                         segment_end_times)
 
-    if not (isinstance(split, int) and split >= 1):
-        raise MintrajError(f"split must be an integer >= 1, got {split!r}")
+    as_count(split, "split")
     t_begin = time.perf_counter()
     track, limits = result.track, result.limits
     start = result.extra["final_profile"]["start"]

@@ -75,7 +75,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from ...errors import MintrajError, TrackError
+from ...errors import ArgumentError, TrackError
 from ...io import atomic_write, make_output_dir
 from ...limits import PAPER_RACETRACK_LIMITS, Limits
 from ...optimize.gates import Gate, Joint
@@ -85,6 +85,7 @@ from .heuristics import Heuristic
 from .lap import START_MODES, time_lap
 from .sampling import Steps, motion_steps
 from .segmentation import Segmentation, segment_track
+from ...validation import as_count, as_finite, require_instance
 from .track import Track
 
 if TYPE_CHECKING:
@@ -298,8 +299,9 @@ def run_racetrack(
     ------
     TrackError
         If the track is too narrow for the margin.
-    MintrajError
-        For invalid n_seg / n_free.
+    ArgumentError
+        If `track` is not a Track, `limits` not a Limits, or n_seg, n_free,
+        margin or start is invalid.
     InfeasibleProfileError
         If the final path cannot be timed from rest to `v_end` (no fallback:
         the result is always the profile that was asked for).
@@ -308,6 +310,8 @@ def run_racetrack(
     from ...verify import check_trajectory
 
     t0 = time.perf_counter()
+    require_instance(track, "track", Track, "a racetrack Track")
+    require_instance(limits, "limits", Limits, "a mintraj.Limits")
     start = _start_mode(track, start)
     seg, steps, slacks, chain = _search_chain(
         track, limits, n_seg=n_seg, n_free=n_free, margin=margin, segmentation=segmentation,
@@ -346,11 +350,10 @@ def _search_chain(track: Track, limits: Limits, *, n_seg: int, n_free: int, marg
     """The receding-horizon search of :func:`run_racetrack` (arguments as
     there; `start` already resolved): (segmentation, steps, slacks, chain)."""
     if n_free not in (2, 5):
-        raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
-    if not (isinstance(n_seg, int) and n_seg >= 1):
-        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
-    if not (margin >= 0.0 and math.isfinite(margin)):
-        raise MintrajError(f"margin must be finite and >= 0, got {margin!r}")
+        raise ArgumentError(f"n_free must be 2 or 5, got {n_free!r}")
+    as_count(n_seg, "n_seg")
+    if as_finite(margin, "margin") < 0.0:
+        raise ArgumentError(f"margin must be >= 0, got {margin!r} m")
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
     steps = motion_steps(limits, bounds.kappa_max)
@@ -409,9 +412,9 @@ def _start_mode(track: Track, start: str | None) -> str:
     if start is None:
         return "flying" if track.closed else "standing"
     if start not in START_MODES:
-        raise MintrajError(f"start must be 'flying' or 'standing', got {start!r}")
+        raise ArgumentError(f"start must be 'flying' or 'standing', got {start!r}")
     if start == "flying" and not track.closed:
-        raise MintrajError(f"track {track.name!r} is open: a flying lap needs a closed track")
+        raise TrackError(f"track {track.name!r} is open: a flying lap needs a closed track")
     return start
 
 
@@ -500,8 +503,7 @@ def run_continued(
     as :func:`run_table`'s rows).  Keyword arguments go to
     :func:`run_racetrack` (15 SLSQP iterations and ftol 1e-4 s a window
     unless given)."""
-    if not (isinstance(n_seg, int) and n_seg >= 1):
-        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+    as_count(n_seg, "n_seg")
     kwargs.setdefault("max_iter", 15)
     kwargs.setdefault("ftol", 1e-4)
     t0 = time.perf_counter()

@@ -47,6 +47,7 @@ from ...optimize.shape_search import logit, shape_search, sigmoid
 from ...optimize.travel_time import TravelTimeProblem
 from .floor import obstacle_clearance
 from .lanegraph import TurnGeometry
+from ...validation import as_count, require_instance
 
 __all__ = ["CornerTurn", "corner_curves", "optimize_corner", "adopt_corner", "acceleration_distance"]
 
@@ -186,13 +187,18 @@ def optimize_corner(
 
     Raises
     ------
+    ArgumentError
+        If `geometry` is not a TurnGeometry, `limits` not a Limits, `grid`
+        not an integer >= 1 or `max_evaluations` not one >= 0.
     LayoutError
         If no turn of the construction keeps the margin to the racks and walls.
     """
     from ...profile import min_time_profile
 
-    if grid < 1 or max_evaluations < 0:
-        raise LayoutError(f"grid must be >= 1 and max_evaluations >= 0, got {grid}, {max_evaluations}")
+    require_instance(geometry, "geometry", TurnGeometry, "a TurnGeometry")
+    require_instance(limits, "limits", Limits, "a mintraj.Limits")
+    as_count(grid, "grid")
+    as_count(max_evaluations, "max_evaluations", minimum=0)
     t0 = time.perf_counter()
     obstacles = np.array(geometry.obstacles, dtype=float).reshape(-1, 4)
     room, margin = geometry.room, geometry.margin

@@ -44,9 +44,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ...errors import MintrajError
+from ...errors import ArgumentError, MintrajError
 from ...geometry import Line, Path, QuinticBezier
 from ...limits import Limits
+from ...validation import as_count, as_positive, require_instance
 from .corner import CornerTurn, adopt_corner, optimize_corner
 from .floor import CLEARANCE_TOL, FloorPlan, obstacle_clearance
 from .lanegraph import HEADINGS, LaneGraph, TurnSite, build_lane_graph, pieces_path
@@ -136,14 +137,13 @@ class MatrixOptions:
     chunk: int | None = None
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.k, int) and self.k >= 1):
-            raise MintrajError(f"k (routes timed per leg) must be an integer >= 1, got {self.k!r}")
-        if self.chunk is not None and not (isinstance(self.chunk, int) and self.chunk >= 1):
-            raise MintrajError(f"chunk must be an integer >= 1, got {self.chunk!r}")
+        as_count(self.k, "k (routes timed per leg)")
+        if self.chunk is not None:
+            as_count(self.chunk, "chunk")
+        as_count(self.grid, "grid")
+        as_count(self.max_evaluations, "max_evaluations", minimum=0)
         for name in ("check_dt", "clearance_ds", "turn_ds"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise MintrajError(f"{name} must be finite and > 0, got {v!r}")
+            as_positive(getattr(self, name), name)
 
 
 @dataclass(frozen=True)
@@ -718,7 +718,7 @@ class _Runner:
             self.name = f"dask {scheduler}"
             return
         if scheduler != "distributed":
-            raise MintrajError(f"scheduler must be 'distributed', 'threads' or 'sync', got {scheduler!r}")
+            raise ArgumentError(f"scheduler must be 'distributed', 'threads' or 'sync', got {scheduler!r}")
         import logging
 
         from dask.distributed import Client, LocalCluster
@@ -727,7 +727,7 @@ class _Runner:
             try:
                 self.client = Client(address, timeout="10s")
             except (OSError, TimeoutError) as exc:
-                raise MintrajError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from None
+                raise ArgumentError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from None
             self.workers = len(self.client.scheduler_info().get("workers", {}))
             self.name = f"dask.distributed scheduler {address}"
         else:
@@ -850,6 +850,9 @@ def compute_matrix(
 
     Raises
     ------
+    ArgumentError
+        If `floor` is not a FloorPlan, `options` not a MatrixOptions, or
+        `loads`, `scheduler` or `workers` is invalid.
     LayoutError
         If the floor's graph or one of its turns is impossible.
     LegVerificationError
@@ -859,11 +862,13 @@ def compute_matrix(
     """
     require_scale()
     say = say or (lambda msg: None)
+    require_instance(floor, "floor", FloorPlan, "a warehouse FloorPlan")
+    require_instance(options, "options", MatrixOptions, "a MatrixOptions")
     loads = tuple(loads)
     if not loads or any(ld not in LOADS for ld in loads) or len(set(loads)) != len(loads):
-        raise MintrajError(f"loads must be a non-empty selection of {', '.join(LOADS)}, got {list(loads)!r}")
-    if workers is not None and not (isinstance(workers, int) and workers >= 1):
-        raise MintrajError(f"workers must be an integer >= 1, got {workers!r}")
+        raise ArgumentError(f"loads must be a non-empty selection of {', '.join(LOADS)}, got {list(loads)!r}")
+    if workers is not None:
+        as_count(workers, "workers")
     t_start = time.perf_counter()
     graph = build_lane_graph(floor)
     jobs = [(geo, floor.limits(load), i, load, options)

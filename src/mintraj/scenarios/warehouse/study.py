@@ -34,6 +34,7 @@ from ...geometry import QuinticBezier
 from ...limits import Limits
 from ...optimize.shape_search import logit, shape_search, sigmoid
 from ...optimize.travel_time import TravelTimeProblem
+from ...validation import as_count, require_instance
 from .layout import Layout, LegPlan
 from .turns import TurnShape, check_leg_clear, leg_path
 
@@ -206,11 +207,16 @@ def optimize_turn(
 
     Raises
     ------
+    ArgumentError
+        If `layout` is not a Layout, `limits` not a Limits, `grid` not an
+        integer >= 1 or `max_evaluations` not one >= 0.
     LayoutError
         If no turn of this kind keeps the margin to every rack and wall.
     """
-    if grid < 1 or max_evaluations < 0:
-        raise LayoutError(f"grid must be >= 1 and max_evaluations >= 0, got {grid}, {max_evaluations}")
+    require_instance(layout, "layout", Layout, "a warehouse Layout")
+    require_instance(limits, "limits", Limits, "a mintraj.Limits")
+    as_count(grid, "grid")
+    as_count(max_evaluations, "max_evaluations", minimum=0)
     t0 = time.perf_counter()
     plan = layout.leg(start, end)
     gap = abs(float((plan.line_out_start - plan.line_in_end) @ np.array([-math.sin(plan.heading_in), math.cos(plan.heading_in)])))
@@ -356,10 +362,14 @@ def run_study(
 
     Raises
     ------
+    ArgumentError
+        If `layout` is not a Layout (or an option of :func:`optimize_turn`
+        is invalid).
     LayoutError
         If the layout has no study, or a turn does not fit on some leg.
     """
     say = progress or (lambda msg: None)
+    require_instance(layout, "layout", Layout, "a warehouse Layout")
     if layout.study is None:
         raise LayoutError(f"layout {layout.name!r} has no [study] table (pup, symmetric_dop, dops)")
     t0 = time.perf_counter()

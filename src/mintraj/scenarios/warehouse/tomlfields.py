@@ -3,22 +3,17 @@ fleet floor alike): one clear LayoutError per bad value."""
 
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping
 
 from ...errors import LayoutError
+from ...validation import as_finite
 
 __all__ = ["check_keys", "number", "table_list"]
 
 
 def number(value: Any, what: str) -> float:
     """`value` as a finite float; `what` names it in the error."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise LayoutError(f"{what} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise LayoutError(f"{what} must be finite, got {value!r}")
-    return v
+    return as_finite(value, what, LayoutError)
 
 
 def table_list(doc: Mapping[str, Any], key: str) -> list[Mapping[str, Any]]:

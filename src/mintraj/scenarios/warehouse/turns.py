@@ -40,6 +40,7 @@ import numpy as np
 
 from ...errors import GeometryError, LayoutError
 from ...geometry import Line, Path, QuinticBezier
+from ...validation import as_positive
 from .layout import CLEARANCE_TOL, Layout, LegPlan
 
 __all__ = ["TurnShape", "arc_rule_curvature", "turn_curves", "leg_path", "leg_clearance", "check_leg_clear"]
@@ -69,12 +70,9 @@ class TurnShape:
 
     def __post_init__(self) -> None:
         for name in ("d1", "d5", "joint_offset"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise GeometryError(f"turn {name} must be finite and > 0, got {v!r}")
-        k = self.joint_curvature
-        if k is not None and not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
-            raise GeometryError(f"turn joint_curvature must be finite and > 0 or None, got {k!r}")
+            as_positive(getattr(self, name), f"turn {name}", range_error=GeometryError)
+        if self.joint_curvature is not None:
+            as_positive(self.joint_curvature, "turn joint_curvature", range_error=GeometryError)
 
     def as_dict(self) -> dict[str, float | None]:
         return {
