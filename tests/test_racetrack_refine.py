@@ -291,15 +291,15 @@ def test_margin_is_clearance_to_the_resolved_edges_at_aut_fold():
     """At aut's sharp corner the inner edge's raw polyline folds over itself;
     the resolved edge cuts the fold at its crossing, and clearance (so the
     margin) is the distance to the resolved edges, which never cross."""
-    from mintraj.scenarios.racetrack.track import _first_self_crossing
+    from mintraj.geometry.polyline import first_self_crossing
 
     tr = packaged_track("aut")
     raw = {"right": tr.right_edge, "left": tr.left_edge}
     res = {"right": tr.right_boundary, "left": tr.left_boundary}
-    folded = [k for k in raw if _first_self_crossing(np.ascontiguousarray(raw[k]), True)[0] >= 0]
+    folded = [k for k in raw if first_self_crossing(np.ascontiguousarray(raw[k]), True)[0] >= 0]
     assert folded, "aut's raw edges are expected to fold"
     for k in folded:
-        assert _first_self_crossing(np.ascontiguousarray(res[k]), True)[0] < 0
+        assert first_self_crossing(np.ascontiguousarray(res[k]), True)[0] < 0
     # near (9.3, -0.94): points of the corridor between the raw fold and the
     # resolved edge are inside, and their clearance is their distance to the
     # resolved edges (a numpy oracle)

@@ -28,9 +28,8 @@ from mintraj.scenarios.racetrack.study import (
     corridor_slacks,
     default_bounds,
 )
+from mintraj.geometry.polyline import points_in_polygon, polyline_distance
 from mintraj.scenarios.racetrack.track import (
-    _points_in_polygon,
-    _polyline_distance,
     circuit_track,
     default_track,
     packaged_track,
@@ -42,9 +41,9 @@ CAR = Limits(v_max=80.0, a_r_max=15.0, a_t_max=8.0, j_r_max=60.0, j_t_max=40.0)
 
 
 def _brute_clearance(points, right, left, polygon):
-    d = np.minimum(_polyline_distance(points, right, False),
-                   _polyline_distance(points, left, False))
-    return np.where(_points_in_polygon(points, polygon), d, -d)
+    d = np.minimum(polyline_distance(points, right, False),
+                   polyline_distance(points, left, False))
+    return np.where(points_in_polygon(points, polygon), d, -d)
 
 
 def _slacks(track, limits=PAPER_LIMITS, margin=0.0):

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mintraj.errors import MintrajError, TrackError
+from mintraj.errors import ArgumentError, MintrajError, TrackError
 from mintraj.optimize.gates import Gate, Joint
 from mintraj.scenarios.racetrack.heuristics import Heuristic
 from mintraj.scenarios.racetrack.segmentation import segment_track
@@ -332,3 +332,43 @@ def test_curvature_slacks_see_a_near_cusp_between_their_samples():
     got = sl(5, [bz])[sl.chunks:]
     assert got.min() == pytest.approx(0.1 * (1.0 - dense / 3.1), rel=1e-3)
     assert got.min() < -1e3
+
+
+def _rows(part, whole):
+    """Indices of the rows of `part` in `whole` (each must be there)."""
+    return [int(np.flatnonzero((whole == row).all(axis=1))[0]) for row in part]
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_boundary_stretch_is_the_run_of_vertices_between_two_arc_lengths(side):
+    tr = packaged_track("aut")  # closed, and its right boundary has loops cut out
+    assert tr.closed
+    whole = tr.right_boundary if side == "right" else tr.left_boundary
+    L = tr.length
+    # the right edge vertex of centerline point i is c_i + w_right n_i: where
+    # no loop was cut, a vertex's position tells its centerline point
+    edge = tr.right_edge if side == "right" else tr.left_edge
+    for s0, s1 in [(10.0, 40.0), (L - 15.0, L + 20.0), (-5.0, 5.0)]:
+        got = tr.boundary_stretch(side, s0, s1)
+        idx = _rows(got, whole)
+        assert np.all(np.diff(idx) % len(whole) == 1)  # one run, in order
+        for row in got:
+            k = np.flatnonzero((edge == row).all(axis=1))
+            if k.size:  # an original edge vertex: its arc length is in the stretch
+                s = tr.s[k[0]]
+                assert s0 <= s <= s1 or s0 <= s + L <= s1 or s0 <= s - L <= s1
+        # and every edge vertex of the stretch is there
+        inside = [i for i in range(tr.n_points)
+                  if any(s0 <= tr.s[i] + k * L <= s1 for k in (-1, 0, 1))]
+        kept = {tuple(r) for r in whole}
+        assert {tuple(edge[i]) for i in inside if tuple(edge[i]) in kept} <= {tuple(r) for r in got}
+    np.testing.assert_array_equal(tr.boundary_stretch(side, 3.0, 3.0 + L), whole)
+
+
+def test_boundary_stretch_of_an_open_track_does_not_wrap():
+    tr = winding_track()
+    assert not tr.closed
+    np.testing.assert_array_equal(tr.boundary_stretch("left", 0.0, tr.length), tr.left_boundary)
+    assert len(tr.boundary_stretch("left", tr.length + 1.0, tr.length + 5.0)) == 0
+    with pytest.raises(ArgumentError, match="side must be 'right' or 'left', got 'up'"):
+        tr.boundary_stretch("up", 0.0, 1.0)

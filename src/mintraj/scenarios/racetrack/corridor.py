@@ -138,25 +138,8 @@ class CorridorSlacks:
             gates = self.seg.gates
             s0 = gates[i0].s - self.pad
             s1 = gates[min(i0 + h, len(gates) - 1)].s + self.pad
-            parts = []
-            for label in ("right", "left"):
-                pts = tr.right_boundary if label == "right" else tr.left_boundary
-                src = tr._cache[f"{label}_src"]
-                ss = tr.s[src]
-                if tr.closed:
-                    L = tr.length
-                    if s1 - s0 >= L:
-                        sel = np.arange(len(pts))
-                    else:
-                        a, b = s0 % L, s1 % L
-                        if a <= b:
-                            sel = np.flatnonzero((ss >= a) & (ss <= b))
-                        else:
-                            sel = np.concatenate([np.flatnonzero(ss >= a), np.flatnonzero(ss <= b)])
-                else:
-                    sel = np.flatnonzero((ss >= s0) & (ss <= s1))
-                parts.append(np.ascontiguousarray(pts[sel]))
-            right, left = parts
+            right = tr.boundary_stretch("right", s0, s1)
+            left = tr.boundary_stretch("left", s0, s1)
             # Points on the end lines of an open track count as inside: push the caps out.
             ext = []
             for part in (right, left):

@@ -16,7 +16,8 @@ uniform grid, and
   the point's y, which are all binned in the point's row of cells.
 
 Each piece's distance and crossing are computed with the same arithmetic
-as the brute-force loops of :mod:`mintraj.scenarios.racetrack.track`, and
+as the brute-force loops of :mod:`mintraj.geometry.polyline` (the same
+kernels), and
 the minimum and the parity are taken over a set of pieces that contains
 every piece that matters, so the results are the brute force's exactly.
 """
@@ -28,7 +29,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .track import piece_distance2
+from ...geometry.polyline import point_segment_distance2, ray_crosses
 
 __all__ = ["EdgeGrid"]
 
@@ -123,7 +124,7 @@ def _distances(points, ax, ay, bx, by, start, items, x0, y0, h, nx, ny):
                     c = i * ny + j
                     for q in range(start[c], start[c + 1]):
                         e = items[q]
-                        d = piece_distance2(px, py, ax[e], ay[e], bx[e], by[e])
+                        d = point_segment_distance2(px, py, ax[e], ay[e], bx[e], by[e])
                         if d < best:
                             best = d
             # distance from the point to the cells not yet searched
@@ -158,15 +159,8 @@ def _inside(points, poly, pa, pb, rstart, ritems, y0, h, ny):
         inside = False
         for q in range(rstart[j], rstart[j + 1]):
             e = ritems[q]
-            # the arithmetic of track._points_in_polygon, piece (i, j) = (pa, pb)
-            xi = poly[pa[e], 0]
-            yi = poly[pa[e], 1]
-            xj = poly[pb[e], 0]
-            yj = poly[pb[e], 1]
-            if (yi > py) != (yj > py):
-                xc = xi + (py - yi) * (xj - xi) / (yj - yi)
-                if px < xc:
-                    inside = not inside
+            if ray_crosses(px, py, poly[pa[e], 0], poly[pa[e], 1], poly[pb[e], 0], poly[pb[e], 1]):
+                inside = not inside
         out[k] = inside
     return out
 

@@ -22,15 +22,15 @@ from typing import IO
 import numpy as np
 from numba import njit
 
-from ...errors import TrackError
+from ...errors import ArgumentError, TrackError
+from ...geometry.polyline import (first_mutual_crossing, first_self_crossing, points_in_polygon,
+                                  polyline_distance, proper_cross)
 from ...io import atomic_write
 
 __all__ = [
     "Track",
     "default_track",
     "load_track",
-    "polyline_distance",
-    "points_in_polygon",
 ]
 
 #: Header line written by :meth:`Track.to_csv` (the TUM racetrack-database header).
@@ -40,54 +40,9 @@ _MIN_POINTS = 4
 
 
 # --------------------------------------------------------------------------
-# numba kernels: polyline geometry used for validation and containment
+# numba kernels of the track's own validation (the polyline geometry they
+# use is mintraj.geometry.polyline)
 # --------------------------------------------------------------------------
-
-
-@njit(cache=True)
-def _orient(ax, ay, bx, by, cx, cy):
-    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-
-
-@njit(cache=True)
-def _proper_cross(p1, p2, q1, q2):
-    # Strict crossing (endpoints touching count as crossing only if collinear
-    # overlap or touching strictly inside): robust enough for track validation.
-    d1 = _orient(q1[0], q1[1], q2[0], q2[1], p1[0], p1[1])
-    d2 = _orient(q1[0], q1[1], q2[0], q2[1], p2[0], p2[1])
-    d3 = _orient(p1[0], p1[1], p2[0], p2[1], q1[0], q1[1])
-    d4 = _orient(p1[0], p1[1], p2[0], p2[1], q2[0], q2[1])
-    return ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and (
-        (d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)
-    )
-
-
-@njit(cache=True)
-def _first_self_crossing(pts, closed):
-    """Return (i, j) of the first pair of non-adjacent crossing edges, or (-1, -1)."""
-    n = pts.shape[0]
-    m = n if closed else n - 1
-    for i in range(m):
-        a1 = pts[i]
-        a2 = pts[(i + 1) % n]
-        for j in range(i + 2, m):
-            if closed and i == 0 and j == m - 1:
-                continue  # adjacent through the closing edge
-            if _proper_cross(a1, a2, pts[j], pts[(j + 1) % n]):
-                return i, j
-    return -1, -1
-
-
-@njit(cache=True)
-def _first_mutual_crossing(a, b, closed):
-    """Return (i, j) of the first edge of `a` crossing an edge of `b`, or (-1, -1)."""
-    n = a.shape[0]
-    m = n if closed else n - 1
-    for i in range(m):
-        for j in range(m):
-            if _proper_cross(a[i], a[(i + 1) % n], b[j], b[(j + 1) % n]):
-                return i, j
-    return -1, -1
 
 
 @njit(cache=True)
@@ -110,7 +65,7 @@ def _remove_local_loops(pts, s, reach):
         jbest = -1
         j = i + 2
         while j < n - 1 and s[j] - s[i + 1] <= reach:
-            if _proper_cross(pts[i], pts[i + 1], pts[j], pts[j + 1]):
+            if proper_cross(pts[i], pts[i + 1], pts[j], pts[j + 1]):
                 jbest = j
             j += 1
         if jbest >= 0:
@@ -155,99 +110,6 @@ def _first_overlap(c, reach_w, s, length, closed, wmax):
             if dx * dx + dy * dy < (reach_w[i] + reach_w[j]) ** 2:
                 return i, j
     return -1, -1
-
-
-@njit(cache=True)
-def piece_distance2(px, py, ax, ay, bx, by):
-    """Squared distance (m^2) from the point (px, py) to the segment from
-    (ax, ay) to (bx, by) (the brute-force corridor distance and its grid
-    index, :mod:`.edgegrid`, share it so that they agree to the bit)."""
-    dx = bx - ax
-    dy = by - ay
-    l2 = dx * dx + dy * dy
-    t = 0.0
-    if l2 > 0.0:
-        t = ((px - ax) * dx + (py - ay) * dy) / l2
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-    ex = ax + t * dx - px
-    ey = ay + t * dy - py
-    return ex * ex + ey * ey
-
-
-@njit(cache=True)
-def _polyline_distance(points, poly, closed):
-    n = poly.shape[0]
-    m = n if closed else n - 1
-    out = np.empty(points.shape[0])
-    for k in range(points.shape[0]):
-        px = points[k, 0]
-        py = points[k, 1]
-        best = np.inf
-        for i in range(m):
-            ax = poly[i, 0]
-            ay = poly[i, 1]
-            bx = poly[(i + 1) % n, 0]
-            by = poly[(i + 1) % n, 1]
-            d = piece_distance2(px, py, ax, ay, bx, by)
-            if d < best:
-                best = d
-        out[k] = math.sqrt(best)
-    return out
-
-
-@njit(cache=True)
-def _points_in_polygon(points, poly):
-    n = poly.shape[0]
-    out = np.zeros(points.shape[0], dtype=np.bool_)
-    for k in range(points.shape[0]):
-        px = points[k, 0]
-        py = points[k, 1]
-        inside = False
-        j = n - 1
-        for i in range(n):
-            xi = poly[i, 0]
-            yi = poly[i, 1]
-            xj = poly[j, 0]
-            yj = poly[j, 1]
-            if (yi > py) != (yj > py):
-                xc = xi + (py - yi) * (xj - xi) / (yj - yi)
-                if px < xc:
-                    inside = not inside
-            j = i
-        out[k] = inside
-    return out
-
-
-def polyline_distance(points: np.ndarray, polyline: np.ndarray, closed: bool = False) -> np.ndarray:
-    """Euclidean distance from each point to a polyline.
-
-    Parameters
-    ----------
-    points : (N, 2) array
-        Query points, m.
-    polyline : (M, 2) array
-        Polyline vertices, m.
-    closed : bool
-        Whether an edge joins the last vertex back to the first.
-
-    Returns
-    -------
-    (N,) array
-        Distance of each point to the nearest point of the polyline, m.
-    """
-    pts = np.ascontiguousarray(np.atleast_2d(points), dtype=np.float64)
-    poly = np.ascontiguousarray(polyline, dtype=np.float64)
-    return _polyline_distance(pts, poly, bool(closed))
-
-
-def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Even-odd test of points against a closed polygon, (N,) bool."""
-    pts = np.ascontiguousarray(np.atleast_2d(points), dtype=np.float64)
-    poly = np.ascontiguousarray(polygon, dtype=np.float64)
-    return _points_in_polygon(pts, poly)
 
 
 # --------------------------------------------------------------------------
@@ -346,7 +208,7 @@ class Track:
     # ---------------------------------------------------------------- edges
     def _check_edges(self) -> None:
         for label, edge in (("right", self.right_boundary), ("left", self.left_boundary)):
-            i, j = _first_self_crossing(np.ascontiguousarray(edge), self.closed)
+            i, j = first_self_crossing(np.ascontiguousarray(edge), self.closed)
             if i >= 0:
                 src = self._cache[f"{label}_src"]
                 raise TrackError(
@@ -362,7 +224,7 @@ class Track:
                 f"{float(np.hypot(*(self.centerline[i] - self.centerline[j]))):.3g} m apart, "
                 "closer than their widths"
             )
-        i, j = _first_mutual_crossing(
+        i, j = first_mutual_crossing(
             np.ascontiguousarray(self.right_edge), np.ascontiguousarray(self.left_edge), self.closed
         )
         if i >= 0:
@@ -406,6 +268,41 @@ class Track:
     def left_boundary(self) -> np.ndarray:
         """The left edge as a simple polyline (see :attr:`right_boundary`), (M, 2), m."""
         return self._clean("left")
+
+    def boundary_stretch(self, side: str, s_from: float, s_to: float) -> np.ndarray:
+        """The vertices of one boundary that belong to a stretch of the track.
+
+        Parameters
+        ----------
+        side : {"right", "left"}
+            Which boundary (:attr:`right_boundary` or :attr:`left_boundary`).
+        s_from, s_to : float
+            The stretch, as arc lengths along the centerline, m (``s_from <=
+            s_to``).  On a closed track they may lie outside [0, length):
+            the stretch wraps around the start, and one of a length or more
+            is the whole boundary.
+
+        Returns
+        -------
+        (K, 2) array
+            The boundary's vertices, in order, whose centerline vertex lies
+            in the stretch, m.
+        """
+        if side not in ("right", "left"):
+            raise ArgumentError(f"side must be 'right' or 'left', got {side!r}")
+        pts = self._clean(side)
+        ss = self.s[self._cache[f"{side}_src"]]
+        if not self.closed:
+            sel = np.flatnonzero((ss >= s_from) & (ss <= s_to))
+        elif s_to - s_from >= self.length:
+            sel = np.arange(len(pts))
+        else:
+            a, b = s_from % self.length, s_to % self.length
+            if a <= b:
+                sel = np.flatnonzero((ss >= a) & (ss <= b))
+            else:
+                sel = np.concatenate([np.flatnonzero(ss >= a), np.flatnonzero(ss <= b)])
+        return np.ascontiguousarray(pts[sel])
 
     @property
     def n_points(self) -> int:
