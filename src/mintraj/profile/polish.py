@@ -22,6 +22,7 @@ import numpy as np
 
 from ..limits import Limits
 from . import _polish as polish_kernels
+from . import tolerances
 
 __all__ = ["polish_knots"]
 
@@ -83,7 +84,7 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     # knot pinned to each, so that no evaluation point crosses the jump; the
     # piece from it covers the extra interval at once (a piece that short
     # would be dropped from the output, and its neighbours' jerk with it).
-    joints = np.flatnonzero(np.diff(s) < polish_kernels._SHORT_INTERVAL)
+    joints = np.flatnonzero(np.diff(s) < tolerances.JOINT_INTERVAL)
     for j in joints:
         ot, os_, ov, oa = polish_kernels.split_at(ot, os_, ov, oa, float(s[j]))
     pinned = np.zeros(ot.shape[0], dtype=bool)
@@ -139,7 +140,7 @@ def _sample_spacing(s, at):
     """Length of the sample interval at each arc length in `at` (m); an
     extra interval at a joint counts as the one after it."""
     gaps = np.diff(s)
-    short = np.flatnonzero(gaps < polish_kernels._SHORT_INTERVAL)
+    short = np.flatnonzero(gaps < tolerances.JOINT_INTERVAL)
     if short.size:
         gaps = gaps.copy()
         gaps[short] = gaps[np.minimum(short + 1, gaps.shape[0] - 1)]

@@ -46,3 +46,11 @@ PLAN_JERK = 1.0 - 4e-3
 ENVELOPE_ACCEL = 1.0 - 2e-4
 ENVELOPE_JERK = 1.0 - 1e-3
 ENVELOPE_SPEED = 1e-9
+
+# Sampling at a joint where dkappa/ds jumps (mintraj.profile.core): the
+# joint sample keeps the incoming dkappa/ds and a sample JOINT_SPLIT further
+# holds the outgoing one; a sample interval shorter than JOINT_INTERVAL is
+# such an extra interval (the optimisation stage pins a knot to it).  Far
+# below any sampling step, far above JOINT_SPLIT.
+JOINT_SPLIT = 1e-6  # m
+JOINT_INTERVAL = 1e-4  # m
