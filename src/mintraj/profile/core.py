@@ -56,7 +56,7 @@ from .boundary import END_DEFAULT, BoundaryConditions
 from .diagnostics import Counts, ProfileInfo
 
 __all__ = ["AccelLimitedSpeed", "END_DEFAULT", "accel_limited_speed", "min_time_profile",
-           "sampled_arrays", "travel_time"]
+           "profile_knots", "sampled_arrays", "travel_time"]
 
 # Planning margins and the proof's acceptance levels: see tolerances.
 _ACC_MARGIN = tolerances.PLAN_ACCEL
@@ -221,7 +221,7 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
 
 
 # Length of the extra interval at a joint where dkappa/ds jumps, m.
-_JOINT_EPS = 1e-6
+_JOINT_EPS = tolerances.JOINT_SPLIT
 
 
 def _split_joints(sampled, s, kappa, dkappa):
@@ -864,12 +864,54 @@ def travel_time(
     :func:`min_time_profile`.  Arguments, boundary checks and exceptions are
     those of :func:`min_time_profile`.
     """
+    t = profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
+                      a_end=a_end, ds=ds, polish=polish)[0]
+    return float(t[-1])
+
+
+def profile_knots(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
+    ds: float | None = None,
+    polish: bool | None = False,
+    repairs: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The fast method's profile as knot arrays, without a Trajectory.
+
+    Arguments, boundary checks and exceptions as :func:`travel_time` (whose
+    value is ``profile_knots(...)[0][-1]``), and:
+
+    repairs : int or None
+        None (default): the proven profile.  ``k`` (an integer >= 0, for
+        search objectives only, :mod:`mintraj.profile.search`): the
+        kernels' pass after at most `k` rounds of the verification-repair
+        loop, *not* proven, clean or not; the optimisation stage does not
+        run; a Path is sampled at uniform steps, without the local
+        refinement at near-cusps, unless `k` is the full budget of the
+        proven profile (40).
+
+    Returns
+    -------
+    t, s, v, a_t : numpy.ndarray
+        Knots of the piecewise constant-jerk motion: time (s), arc length
+        (m), speed (m/s) and tangential acceleration (m/s^2).
+    """
     lim = _check_limits(limits)
     _check_polish(polish)
+    if repairs is not None and (isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer))
+                                or repairs < 0):
+        raise ArgumentError(f"repairs must be an integer >= 0, got {repairs!r}")
+    proven = repairs is None or repairs >= _REPAIR_MAX
     _, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
-        path, lim, ds, v_start, a_start, v_end, a_end)
-    t = _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end, polish=polish)[0]
-    return float(t[-1])
+        path, lim, ds, v_start, a_start, v_end, a_end, refine=proven)
+    return _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
+                          repairs=None if repairs is None else int(repairs),
+                          polish=polish if repairs is None else False)
 
 
 @dataclass(frozen=True)
