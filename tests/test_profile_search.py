@@ -145,3 +145,23 @@ def test_a_search_result_reports_the_verified_time(repairs):
     else:
         assert res.time_search == search_travel_time(_one_curve(res.x), LIM, ds=0.03,
                                                      repairs=repairs, **FREE)
+
+
+@pytest.mark.parametrize("ends", [{}, FREE], ids=["rest_to_rest", "free_end"])
+def test_profile_knots_are_the_profiles_the_entry_points_time(ends):
+    from mintraj.profile.core import profile_knots
+
+    path = CURVED["quarter_turn"]()
+    t, s, v, a = profile_knots(path, LIM, polish=None, **ends)
+    assert t[-1] == min_time_profile(path, LIM, **ends).duration
+    # the first pass, unproven, is not slower than the proven profile (whose
+    # repairs only lower the speed)
+    assert profile_knots(path, LIM, repairs=0, **ends)[0][-1] <= profile_knots(path, LIM, **ends)[0][-1]
+    # a motion along the whole path from the start state, forwards only
+    assert s[0] == 0.0 and s[-1] == pytest.approx(path.length, abs=1e-9)
+    assert np.all(np.diff(t) > 0) and np.all(np.diff(s) >= 0) and np.all(v >= 0)
+    assert (v[0], a[0]) == (0.0, 0.0)
+    if not ends:
+        assert (v[-1], a[-1]) == (0.0, 0.0)
+    with pytest.raises(ArgumentError, match="repairs must be an integer >= 0, got True"):
+        profile_knots(path, LIM, repairs=True)

@@ -24,11 +24,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from ..errors import ArgumentError, InfeasibleProfileError
 from ..limits import Limits
-from . import core as _core
+from .boundary import END_DEFAULT
+from .core import profile_knots
 
 __all__ = ["search_travel_time"]
 
@@ -40,7 +39,7 @@ def search_travel_time(
     v_start: float = 0.0,
     a_start: float = 0.0,
     v_end: float | None = 0.0,
-    a_end: float | None = _core.END_DEFAULT,
+    a_end: float | None = END_DEFAULT,
     ds: float | None = None,
     repairs: int = 0,
 ) -> float:
@@ -82,13 +81,11 @@ def search_travel_time(
         `repairs` that is not an integer >= 0).  Unlike it, a profile whose
         repairs do not converge is *not* refused.
     """
-    if isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer)) or repairs < 0:
-        raise ArgumentError(f"repairs must be an integer >= 0, got {repairs!r}")
-    lim = _core._check_limits(limits)
-    _sampled, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _core._prepare(
-        path, lim, ds, v_start, a_start, v_end, a_end, refine=repairs >= _core._REPAIR_MAX)
-    ot = _core._profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
-                              repairs=int(repairs), polish=False)[0]
+    if repairs is None:
+        # None would mean the proven profile to profile_knots
+        raise ArgumentError("repairs must be an integer >= 0, got None")
+    ot = profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
+                       a_end=a_end, ds=ds, repairs=repairs)[0]
     return _duration(ot)
 
 
