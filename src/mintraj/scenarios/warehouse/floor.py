@@ -53,19 +53,19 @@ from __future__ import annotations
 
 import csv
 import math
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from os import PathLike
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ...errors import LayoutError, LimitsError
-from ...io import read_toml
+from ...errors import LayoutError
 from ...limits import Limits
-from .layout import LOADED_LIMITS, UNLOADED_LIMITS, Rack, Rect
-from .tomlfields import check_keys as _keys, number as _num, table_list as _tables
+from .layout import LOADED_LIMITS, UNLOADED_LIMITS
+from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
+from .tomlfields import (check_keys as _keys, document_name, limits_tables, number as _num,
+                         pair as _pair, read_file, read_packaged, rect_bounds, station_name,
+                         table_list as _tables)
 
 __all__ = [
     "STATION_KINDS",
@@ -152,20 +152,6 @@ class FleetStation:
     @property
     def point(self) -> tuple[float, float]:
         return (self.x, self.y)
-
-
-def obstacle_clearance(obstacles: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Distance of each point (N, 2) to the nearest rectangle of `obstacles` (M, 4), m.
-
-    0 inside a rectangle; inf if there is none.
-    """
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    r = np.asarray(obstacles, dtype=float).reshape(-1, 4)
-    if len(r) == 0:
-        return np.full(len(p), np.inf)
-    dx = np.maximum(np.maximum(r[None, :, 0] - p[:, None, 0], p[:, None, 0] - r[None, :, 2]), 0.0)
-    dy = np.maximum(np.maximum(r[None, :, 1] - p[:, None, 1], p[:, None, 1] - r[None, :, 3]), 0.0)
-    return np.min(np.hypot(dx, dy), axis=1)
 
 
 @dataclass(frozen=True)
@@ -280,28 +266,12 @@ def _validate(plan: FloorPlan) -> None:
         if not (math.isfinite(v) and ok):
             raise LayoutError(f"{what} must be finite and {'> 0' if 'half' in what else '>= 0'}, got {v!r}")
     for kind, items in (("rack", plan.racks), ("lane", plan.lanes), ("station", plan.stations)):
-        names = [i.name for i in items]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise LayoutError(f"duplicate {kind} name(s): {', '.join(map(repr, dup))}")
+        check_unique_names(kind, items)
     if not plan.lanes:
         raise LayoutError("the floor has no lanes")
     if len(plan.stations) < 2:
         raise LayoutError(f"the floor needs at least two stations, got {len(plan.stations)}")
-    rk = np.array([r.rect.as_list() for r in plan.racks], dtype=float).reshape(-1, 4)
-    for i, r in enumerate(plan.racks):
-        others = rk[i + 1 :]
-        hit = np.nonzero(
-            (np.minimum(others[:, 2], rk[i, 2]) > np.maximum(others[:, 0], rk[i, 0]))
-            & (np.minimum(others[:, 3], rk[i, 3]) > np.maximum(others[:, 1], rk[i, 1]))
-        )[0]
-        if len(hit):
-            q = plan.racks[i + 1 + int(hit[0])]
-            raise LayoutError(f"racks {r.name!r} {r.rect.as_list()} and {q.name!r} {q.rect.as_list()} overlap")
-        f = plan.floor
-        if f is not None and (r.rect.x_min < f.x_min or r.rect.y_min < f.y_min
-                              or r.rect.x_max > f.x_max or r.rect.y_max > f.y_max):
-            raise LayoutError(f"rack {r.name!r} {r.rect.as_list()} lies outside the floor {f.as_list()}")
+    check_racks(plan.racks, plan.floor)
     for ln in plan.lanes:
         if ln.start == ln.end:
             raise LayoutError(f"{ln.describe()} has zero length")
@@ -351,38 +321,8 @@ def _validate(plan: FloorPlan) -> None:
 _TOP_KEYS = {"name", "floor", "agv", "rack", "rack_block", "lane", "station", "limits"}
 
 
-def _pair(value: Any, what: str) -> tuple[float, float]:
-    if not isinstance(value, list) or len(value) != 2:
-        raise LayoutError(f"{what} must be a pair [x, y], got {value!r}")
-    return (_num(value[0], f"{what}[0]"), _num(value[1], f"{what}[1]"))
-
-
 def _rect(value: Any, what: str) -> Rect:
-    if not isinstance(value, list) or len(value) != 4:
-        raise LayoutError(f"{what} must be [x_min, y_min, x_max, y_max], got {value!r}")
-    x0, y0, x1, y1 = (_num(v, f"{what}[{i}]") for i, v in enumerate(value))
-    if not (x1 > x0 and y1 > y0):
-        raise LayoutError(f"{what} = {value!r} is empty: need x_min < x_max and y_min < y_max")
-    return Rect(x0, y0, x1, y1)
-
-
-def _limits(doc: Mapping[str, Any]) -> tuple[Limits, Limits]:
-    lim = doc.get("limits", {})
-    if not isinstance(lim, dict):
-        raise LayoutError("[limits] must be a table")
-    unknown = sorted(set(lim) - {"loaded", "unloaded"})
-    if unknown:
-        raise LayoutError(f"[limits]: unknown table(s) {', '.join(unknown)}; expected loaded, unloaded")
-    out = []
-    for which, default in (("loaded", LOADED_LIMITS), ("unloaded", UNLOADED_LIMITS)):
-        table = lim.get(which, {})
-        if not isinstance(table, dict):
-            raise LayoutError(f"[limits.{which}] must be a table")
-        try:
-            out.append(default.replace(**table))
-        except LimitsError as exc:
-            raise LayoutError(f"[limits.{which}]: {exc}") from None
-    return out[0], out[1]
+    return Rect(*rect_bounds(value, what))
 
 
 def _rack_block(t: Mapping[str, Any], i: int) -> list[Rack]:
@@ -416,9 +356,7 @@ def floor_from_mapping(doc: Mapping[str, Any]) -> FloorPlan:
         On any malformed, missing or inconsistent value.
     """
     _keys(doc, _TOP_KEYS, {"agv", "lane", "station"}, "floor")
-    name = doc.get("name", "warehouse")
-    if not isinstance(name, str):
-        raise LayoutError(f"name must be a string, got {name!r}")
+    name = document_name(doc)
     agv = doc["agv"]
     if not isinstance(agv, dict):
         raise LayoutError("[agv] must be a table")
@@ -443,12 +381,10 @@ def floor_from_mapping(doc: Mapping[str, Any]) -> FloorPlan:
     stations = []
     for i, t in enumerate(_tables(doc, "station")):
         _keys(t, {"name", "at", "kind"}, {"name", "at"}, f"station #{i + 1}")
-        sname = t["name"]
-        if not isinstance(sname, str) or not sname:
-            raise LayoutError(f"station #{i + 1}: name must be a non-empty string, got {sname!r}")
+        sname = station_name(t, f"station #{i + 1}")
         x, y = _pair(t["at"], f"station {sname!r} at")
         stations.append(FleetStation(sname, x, y, str(t.get("kind", "other"))))
-    loaded, unloaded = _limits(doc)
+    loaded, unloaded = limits_tables(doc, LOADED_LIMITS, UNLOADED_LIMITS)
     return FloorPlan(
         name=name, racks=tuple(racks), lanes=tuple(lanes), stations=tuple(stations),
         half_width=_num(agv["half_width"], "agv.half_width"), clearance=_num(agv["clearance"], "agv.clearance"),
@@ -458,17 +394,12 @@ def floor_from_mapping(doc: Mapping[str, Any]) -> FloorPlan:
 
 def load_floor(file: str | PathLike[str]) -> FloorPlan:
     """Read and validate a floor TOML file (LayoutError naming the file on any problem)."""
-    doc = read_toml(file, "layout", LayoutError)
-    try:
-        return floor_from_mapping(doc)
-    except LayoutError as exc:
-        raise LayoutError(f"layout file {str(file)!r}: {exc}") from None
+    return read_file(file, floor_from_mapping)
 
 
 def default_floor() -> FloorPlan:
     """The embedded fleet layout: 6 rack rows, 4 aisles, 2 cross aisles, 24 stations."""
-    text = resources.files("mintraj").joinpath("data", "warehouse_fleet.toml").read_text("utf-8")
-    return floor_from_mapping(tomllib.loads(text))
+    return read_packaged("warehouse_fleet.toml", floor_from_mapping)
 
 
 # --------------------------------------------------------------------------

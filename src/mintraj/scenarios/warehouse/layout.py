@@ -48,18 +48,18 @@ File format (all lengths in metres)::
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from os import PathLike
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ...errors import LayoutError, LimitsError
-from ...io import read_toml
+from ...errors import LayoutError
 from ...limits import Limits
-from .tomlfields import check_keys as _keys, number as _num, table_list as _table_list
+from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
+from .tomlfields import (check_keys as _keys, document_name, limits_tables, number as _num,
+                         read_file, read_packaged, rect_bounds, station_name,
+                         table_list as _table_list)
 
 __all__ = [
     "LOADED_LIMITS",
@@ -87,41 +87,6 @@ _ON_LINE_TOL = 1e-6
 # Clearance checks accept this shortfall (m) so that a path touching the
 # inflated rack exactly is not rejected through rounding.
 CLEARANCE_TOL = 1e-9
-
-
-@dataclass(frozen=True)
-class Rect:
-    """Axis-aligned rectangle ``[x_min, y_min, x_max, y_max]`` in metres."""
-
-    x_min: float
-    y_min: float
-    x_max: float
-    y_max: float
-
-    def as_list(self) -> list[float]:
-        return [self.x_min, self.y_min, self.x_max, self.y_max]
-
-    def overlaps(self, other: "Rect") -> bool:
-        """True if the interiors intersect (touching edges do not count)."""
-        return (
-            min(self.x_max, other.x_max) > max(self.x_min, other.x_min)
-            and min(self.y_max, other.y_max) > max(self.y_min, other.y_min)
-        )
-
-    def distance(self, points: np.ndarray) -> np.ndarray:
-        """Euclidean distance of each point (N, 2) to the rectangle, m (0 inside)."""
-        p = np.asarray(points, dtype=float).reshape(-1, 2)
-        dx = np.maximum(np.maximum(self.x_min - p[:, 0], p[:, 0] - self.x_max), 0.0)
-        dy = np.maximum(np.maximum(self.y_min - p[:, 1], p[:, 1] - self.y_max), 0.0)
-        return np.hypot(dx, dy)
-
-
-@dataclass(frozen=True)
-class Rack:
-    """A storage rack (an obstacle): a name and its rectangle."""
-
-    name: str
-    rect: Rect
 
 
 @dataclass(frozen=True)
@@ -278,12 +243,7 @@ class Layout:
         is collision-free when every value is >= ``margin``.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        d = np.full(len(p), np.inf)
-        if len(self._rack_array):
-            r = self._rack_array
-            dx = np.maximum(np.maximum(r[None, :, 0] - p[:, None, 0], p[:, None, 0] - r[None, :, 2]), 0.0)
-            dy = np.maximum(np.maximum(r[None, :, 1] - p[:, None, 1], p[:, None, 1] - r[None, :, 3]), 0.0)
-            d = np.min(np.hypot(dx, dy), axis=1)
+        d = obstacle_clearance(self._rack_array, p)
         if self.floor is not None:
             f = self.floor
             wall = np.minimum.reduce(
@@ -356,14 +316,7 @@ class Layout:
 
 
 def _rect(value: Any, what: str) -> Rect:
-    if not isinstance(value, (list, tuple)) or len(value) != 4:
-        raise LayoutError(f"{what} must be [x_min, y_min, x_max, y_max], got {value!r}")
-    x0, y0, x1, y1 = (_num(v, f"{what}[{i}]") for i, v in enumerate(value))
-    if not (x1 > x0 and y1 > y0):
-        raise LayoutError(
-            f"{what} = {list(value)!r} is empty: need x_min < x_max and y_min < y_max"
-        )
-    return Rect(x0, y0, x1, y1)
+    return Rect(*rect_bounds(value, what))
 
 
 def _validate(lay: Layout) -> None:
@@ -374,22 +327,8 @@ def _validate(lay: Layout) -> None:
     if len(lay.aisles) < 2:
         raise LayoutError(f"a layout needs at least two aisles, got {len(lay.aisles)}")
     for kind, items in (("rack", lay.racks), ("aisle", lay.aisles), ("station", lay.stations)):
-        names = [i.name for i in items]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise LayoutError(f"duplicate {kind} name(s): {', '.join(map(repr, dup))}")
-    for i, r in enumerate(lay.racks):
-        for q in lay.racks[i + 1 :]:
-            if r.rect.overlaps(q.rect):
-                raise LayoutError(
-                    f"racks {r.name!r} {r.rect.as_list()} and {q.name!r} {q.rect.as_list()} overlap"
-                )
-        if lay.floor is not None:
-            f = lay.floor
-            if r.rect.x_min < f.x_min or r.rect.y_min < f.y_min or r.rect.x_max > f.x_max or r.rect.y_max > f.y_max:
-                raise LayoutError(
-                    f"rack {r.name!r} {r.rect.as_list()} lies outside the floor {f.as_list()}"
-                )
+        check_unique_names(kind, items)
+    check_racks(lay.racks, lay.floor)
     for a in lay.aisles:
         if not (a.x_end > a.x_start):
             raise LayoutError(f"aisle {a.name!r}: x = [{a.x_start}, {a.x_end}] needs x[0] < x[1]")
@@ -470,16 +409,6 @@ def _validate(lay: Layout) -> None:
 _TOP_KEYS = {"name", "margin", "line_extension", "floor", "rack", "aisle", "station", "study", "limits"}
 
 
-def _limits(doc: Mapping[str, Any], which: str, default: Limits) -> Limits:
-    table = doc.get(which, {})
-    if not isinstance(table, dict):
-        raise LayoutError(f"[limits.{which}] must be a table")
-    try:
-        return default.replace(**table)
-    except LimitsError as exc:
-        raise LayoutError(f"[limits.{which}]: {exc}") from None
-
-
 def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
     """Build and validate a layout from parsed TOML (see the module docstring).
 
@@ -489,9 +418,7 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
         On any malformed, missing or inconsistent value.
     """
     _keys(doc, _TOP_KEYS, {"margin", "rack", "aisle", "station"}, "layout")
-    name = doc.get("name", "warehouse")
-    if not isinstance(name, str):
-        raise LayoutError(f"name must be a string, got {name!r}")
+    name = document_name(doc)
     margin = _num(doc["margin"], "margin")
     ext = _num(doc.get("line_extension", margin), "line_extension")
     floor = _rect(doc["floor"], "floor") if "floor" in doc else None
@@ -524,9 +451,7 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
     for i, t in enumerate(_table_list(doc, "station")):
         what = f"station #{i + 1}"
         _keys(t, {"name", "x", "y"}, {"name", "x", "y"}, what)
-        sname = t["name"]
-        if not isinstance(sname, str) or not sname:
-            raise LayoutError(f"{what}: name must be a non-empty string, got {sname!r}")
+        sname = station_name(t, what)
         x = _num(t["x"], f"station {sname!r} x")
         y = _num(t["y"], f"station {sname!r} y")
         stations.append(Station(sname, x, y, _aisle_of(sname, x, y, aisles, ext)))
@@ -542,13 +467,7 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
             raise LayoutError(f"study.dops must be a list of station names, got {dops!r}")
         study = StudySpec(str(st["pup"]), str(st["symmetric_dop"]), tuple(dops))
 
-    lim = doc.get("limits", {})
-    if not isinstance(lim, dict):
-        raise LayoutError("[limits] must be a table")
-    unknown = sorted(set(lim) - {"loaded", "unloaded"})
-    if unknown:
-        raise LayoutError(f"[limits]: unknown table(s) {', '.join(unknown)}; expected loaded, unloaded")
-
+    loaded, unloaded = limits_tables(doc, LOADED_LIMITS, UNLOADED_LIMITS)
     return Layout(
         name=name,
         racks=tuple(racks),
@@ -557,8 +476,8 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
         margin=margin,
         line_extension=ext,
         floor=floor,
-        loaded=_limits(lim, "loaded", LOADED_LIMITS),
-        unloaded=_limits(lim, "unloaded", UNLOADED_LIMITS),
+        loaded=loaded,
+        unloaded=unloaded,
         study=study,
     )
 
@@ -582,14 +501,9 @@ def load_layout(file: str | PathLike[str]) -> Layout:
     LayoutError
         If the file cannot be read, is not TOML, or describes a bad layout.
     """
-    doc = read_toml(file, "layout", LayoutError)
-    try:
-        return layout_from_mapping(doc)
-    except LayoutError as exc:
-        raise LayoutError(f"layout file {str(file)!r}: {exc}") from None
+    return read_file(file, layout_from_mapping)
 
 
 def default_layout() -> Layout:
     """The embedded layout resembling the paper's figure 12."""
-    text = resources.files("mintraj").joinpath("data", "warehouse_default.toml").read_text("utf-8")
-    return layout_from_mapping(tomllib.loads(text))
+    return read_packaged("warehouse_default.toml", layout_from_mapping)
