@@ -289,3 +289,22 @@ def test_samples_are_refined_where_the_hermite_curvature_is_poor():
                     + (3 * x * x - 4 * x + 1) * dk[:-1] + (3 * x * x - 2 * x) * dk[1:])
             scale = np.maximum(np.abs(dk[:-1]), np.abs(dk[1:])) + 0.05 * np.abs(dk).max()
             assert np.max(np.abs(herm - true_dk) / scale) < 0.01
+
+
+@given(st.floats(min_value=-1e6, max_value=1e6, allow_nan=False))
+def test_wrap_angle_is_the_same_direction_within_one_turn(angle):
+    from mintraj.geometry.angle import wrap_angle
+
+    w = wrap_angle(angle)
+    assert -math.pi <= w < math.pi
+    assert math.cos(w) == pytest.approx(math.cos(angle), abs=1e-9)
+    assert math.sin(w) == pytest.approx(math.sin(angle), abs=1e-9)
+
+
+def test_bernstein_basis_gives_the_curves_points():
+    from mintraj.geometry.bezier import bernstein_basis
+
+    curve = QuinticBezier(np.random.default_rng(3).random((6, 2)))
+    lam = np.linspace(0.0, 1.0, 17)
+    np.testing.assert_allclose(bernstein_basis(lam) @ curve.control_points, curve.curve(lam), atol=1e-14)
+    np.testing.assert_allclose(bernstein_basis(lam, 3).sum(axis=1), 1.0, atol=1e-14)

@@ -124,6 +124,11 @@ def as_samples(value: Any, name: str, error: type[Exception] = ArgumentError) ->
         Naming `name`, if it is not numbers, has more dimensions, or holds a
         value that is not finite.
     """
+    if type(value) is np.ndarray and value.ndim == 1 and value.dtype == np.float64:
+        # the common case (optimisers evaluate curves often), without the
+        # general conversion's cost
+        if np.isfinite(value).all():
+            return value.copy()
     what = "a number or a 1-D array of numbers"
     try:
         raw = np.atleast_1d(np.asarray(value))

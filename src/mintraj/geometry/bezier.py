@@ -11,7 +11,7 @@ from ..errors import ArgumentError, GeometryError
 from . import _kernels as _k
 from ..validation import as_array, as_finite, as_point, as_positive, as_samples
 
-__all__ = ["QuinticBezier", "dkappa0_for_zero_radial_jerk"]
+__all__ = ["QuinticBezier", "bernstein_basis", "dkappa0_for_zero_radial_jerk"]
 
 # Bernstein (degree 5) -> power basis: coef = _TO_POWER @ control_points.
 _TO_POWER = np.array(
@@ -357,6 +357,16 @@ class QuinticBezier:
 
     def __repr__(self) -> str:
         return f"QuinticBezier({self._points.tolist()!r})"
+
+
+def bernstein_basis(lam: ArrayLike, degree: int = 5) -> np.ndarray:
+    """The Bernstein polynomials of `degree` at the parameters `lam`, shape
+    (N, degree + 1): ``bernstein_basis(lam) @ control_points`` are the
+    curve's points there (paper eq. 8), for many curves sampled alike."""
+    lam = np.asarray(lam, dtype=float).reshape(-1, 1)
+    k = np.arange(degree + 1)[None, :]
+    coef = np.array([math.comb(degree, i) for i in range(degree + 1)], dtype=float)[None, :]
+    return coef * lam ** k * (1.0 - lam) ** (degree - k)
 
 
 def dkappa0_for_zero_radial_jerk(kappa0: float, d1: float, v: float, a_t: float) -> float:

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike
 from ..errors import ArgumentError, ContinuityError, GeometryError
 from ..io import atomic_write
 from ..validation import as_finite, as_positive, as_samples
+from .angle import wrap_angle
 from .bezier import QuinticBezier
 from .line import Line
 
@@ -29,10 +30,6 @@ CURVATURE_TOL = 1e-6  # 1/m, relative to max(1, |kappa|)
 
 # A guard against a sampling step that would exhaust memory.
 MAX_SAMPLES = 20_000_000
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True, eq=False)
@@ -468,7 +465,7 @@ def _check_joint(i, left, right, position_tol, heading_tol, curvature_tol) -> No
             f"segment {i + 1} starts at {q.tolist()} ({gap:.3g} m apart, tolerance {position_tol:g} m)"
         )
     h0, h1 = left.end_heading, right.start_heading
-    dh = abs(_wrap(h1 - h0))
+    dh = abs(wrap_angle(h1 - h0))
     if dh > heading_tol:
         raise ContinuityError(
             f"{where} is not continuous in heading: {h0!r} rad vs {h1!r} rad "

@@ -18,12 +18,7 @@ import numpy as np
 from ..errors import GeometryError
 from ..validation import as_finite, as_point
 
-__all__ = ["Gate", "Joint", "wrap_angle"]
-
-
-def wrap_angle(a: float) -> float:
-    """Angle wrapped into [-pi, pi), rad."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+__all__ = ["Gate", "Joint"]
 
 
 @dataclass(frozen=True)

@@ -16,21 +16,14 @@ from collections import OrderedDict
 
 import numpy as np
 
+from ...geometry.bezier import bernstein_basis
 from .edgegrid import EdgeGrid
 from .segmentation import Segmentation
 
 #: Segments whose slacks are remembered (least recently used dropped first).
 _MEMO_SIZE = 4096
 
-__all__ = ["CorridorSlacks", "bernstein_matrix"]
-
-
-def bernstein_matrix(n: int, degree: int = 5) -> np.ndarray:
-    """Bernstein basis at n uniform parameters in [0, 1], (n, degree+1)."""
-    lam = np.linspace(0.0, 1.0, n)[:, None]
-    k = np.arange(degree + 1)[None, :]
-    coef = np.array([math.comb(degree, i) for i in range(degree + 1)])[None, :]
-    return coef * lam**k * (1.0 - lam) ** (degree - k)
+__all__ = ["CorridorSlacks"]
 
 
 #: A curvature spike beyond this multiple of the curvature bound, at a local
@@ -94,6 +87,7 @@ class CorridorSlacks:
                     self.chunks, self.kappa_chunks)
             self.n_points.append(m)
         self._basis: dict[int, np.ndarray] = {}
+        self._lam: dict[int, np.ndarray] = {}
         self._windows: dict[tuple[int, int], tuple] = {}
         self._memo: OrderedDict = OrderedDict()
 
@@ -102,17 +96,21 @@ class CorridorSlacks:
         """Number of slacks per segment."""
         return self.chunks + self.kappa_chunks
 
-    def _basis_for(self, m: int, degree: int = 5) -> np.ndarray:
-        if (m, degree) not in self._basis:
-            self._basis[(m, degree)] = bernstein_matrix(m, degree)
-        return self._basis[(m, degree)]
+    def _basis_for(self, m: int) -> np.ndarray:
+        """The Bernstein basis at m uniform curve parameters: positions of a
+        segment's samples as one product with its control points."""
+        if m not in self._basis:
+            self._basis[m] = bernstein_basis(self._lam_for(m))
+        return self._basis[m]
+
+    def _lam_for(self, m: int) -> np.ndarray:
+        """m uniform curve parameters in [0, 1]."""
+        if m not in self._lam:
+            self._lam[m] = np.linspace(0.0, 1.0, m)
+        return self._lam[m]
 
     def _kappa_slacks(self, m: int, cp: np.ndarray, segment) -> np.ndarray:
-        d1 = self._basis_for(m, 4) @ (5.0 * np.diff(cp, axis=0))
-        d2 = self._basis_for(m, 3) @ (20.0 * np.diff(cp, n=2, axis=0))
-        cross = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-        speed3 = np.maximum(np.hypot(d1[:, 0], d1[:, 1]) ** 3, 1e-300)
-        kap = cross / speed3
+        kap = np.abs(segment.curvature(self._lam_for(m)))
         out = (0.1 * (1.0 - kap / self.kappa_max)).reshape(self.kappa_chunks, -1).min(axis=1)
         # |kappa| <= |r''| / |r'|^2 everywhere, with |r''| at most the largest of
         # its Bezier coefficients 20 (P_{i+2} - 2 P_{i+1} + P_i): most curves

@@ -28,7 +28,8 @@ import math
 
 import numpy as np
 
-from ...optimize.gates import Joint, wrap_angle
+from ...geometry.angle import wrap_angle
+from ...optimize.gates import Joint
 from .segmentation import Segmentation
 
 #: Curve parameters at which a guess's curvature is checked.

@@ -55,6 +55,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ...errors import LayoutError
+from ...geometry.angle import wrap_angle
 from ...limits import Limits
 from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
 from .tomlfields import (check_keys as _keys, document_name, limits_tables, number as _num,
@@ -162,12 +163,10 @@ class LegPlan:
 
     @property
     def heading_out(self) -> float:
-        """Heading on the second line, rad."""
-        return _wrap(self.heading_in + math.pi)
+        """Heading on the second line, rad, in [-pi, pi)."""
+        return wrap_angle(self.heading_in + math.pi)
 
 
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
 
 
 @dataclass(frozen=True)
