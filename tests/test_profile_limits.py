@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from mintraj import GeometryError, InfeasibleProfileError, Limits, check_trajectory, min_time_profile
 from mintraj.geometry import Path
+from mintraj.profile.search import search_travel_time
 
 from _profile_paths import random_chain
 
@@ -136,16 +137,18 @@ _KNOWN_REFUSAL = Limits(v_max=1.7049022219498977, a_r_max=3.9058902989260886,
                         j_t_max=13.832019938655257)
 
 
-def test_repair_failure_names_the_arc_length(monkeypatch):
+def test_repair_failure_names_the_arc_length():
     """If the verification-repair loop cannot make a pass clean, the profile
-    is refused with the arc length, never returned."""
-    from mintraj.profile import core
-
-    monkeypatch.setattr(core, "_REPAIR_MAX", 1)
-    monkeypatch.setattr(core, "_REPAIR_TOL", -0.5)  # nothing can pass
-    path = Path.from_json(DATA / "repro_wh_F.json")
-    with pytest.raises(InfeasibleProfileError, match=r"arc length s = "):
-        min_time_profile(path, WH_UNLOADED, ds=0.02)
+    is refused with the arc length, never returned: a racetrack optimiser's
+    trial window (paper limits, 3 cm steps, free end; found among the
+    perturbed candidates of test_profile_search) whose repairs do not
+    converge in the loop's 40 rounds.  (Probably a false refusal: if a change
+    of the kernels solves it, check the result here instead.)"""
+    path = Path.from_json(DATA / "repair_budget_exhausted_window.json")
+    with pytest.raises(InfeasibleProfileError,
+                       match=r"could not be brought within the limits near arc length s = 7\.06"
+                             r".* after 40 repairs"):
+        min_time_profile(path, PAPER, ds=0.03, v_end=None)
 
 
 # Racetrack window paths (paper limits, the optimiser's 3 cm step) on which
@@ -164,23 +167,25 @@ def test_no_zeno_switching_at_v_max(name, v_start, v_end):
     _assert_within(traj, PAPER)
 
 
-def test_shallower_repair_dents_are_kept_only_when_clean_and_faster(monkeypatch):
+def test_shallower_repair_dents_are_kept_only_when_clean_and_faster():
     """Once a repaired pass is clean, the dents are made shallower where the
     pass stays clean: on a warehouse leg (loaded AGV, 5 mm samples) whose
     first pass breaks a limit, faster than the fully dented profile (by
-    0.35 % when measured), and within the limits by the finite-difference
-    check."""
-    from mintraj.profile import core
-
+    0.35 % when measured), proven, and within the limits by the
+    finite-difference check."""
     lim = WH_LOADED
     path = Path.from_json(DATA / "repro_wh_F.json")
-    # the two-step profile alone (the optimisation stage would hide the dents)
-    relaxed = min_time_profile(path, lim, ds=0.005, polish=False)
-    assert relaxed.info.repairs > 0 and relaxed.info.relax_passes > 0
-    monkeypatch.setattr(core, "_RELAX_PASSES", 0)
-    monkeypatch.setattr(core, "_RELAX_DENT_PASSES", 0)
-    dented = min_time_profile(path, lim, ds=0.005, polish=False)
-    assert relaxed.duration < dented.duration * (1.0 - 1e-3), (relaxed.duration, dented.duration)
+    # the two-step profile alone (the optimisation stage would hide the dents),
+    # on the samples of 5 mm steps it refines
+    samples = min_time_profile(path, lim, ds=0.005, polish=False).sampled_path
+    relaxed = min_time_profile(samples, lim, polish=False)
+    info = relaxed.info
+    assert 0 < info.repairs < 40 and info.relax_passes > 0
+    # The fully dented profile is the pass after the same number of repairs,
+    # before any dent is made shallower: the search objective stops there.
+    dented = search_travel_time(samples, lim, repairs=info.repairs)
+    assert relaxed.duration < dented * (1.0 - 1e-3), (relaxed.duration, dented)
+    assert max(info.bound_accel, info.bound_jerk) <= 1.0 + 5e-4 and info.bound_speed <= 1.0 + 5e-7
     _assert_within(relaxed, lim)
 
 
