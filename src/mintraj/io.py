@@ -12,7 +12,8 @@ from typing import IO, Iterator
 from .errors import OutputError
 
 __all__ = [
-    "atomic_write", "check_figure_file", "check_output_dir", "check_output_file", "make_output_dir", "read_toml",
+    "atomic_write", "check_figure_file", "check_output_dir", "check_output_file", "make_output_dir",
+    "read_text", "read_toml",
 ]
 
 
@@ -152,12 +153,27 @@ def check_figure_file(file: str | PathLike[str]) -> str:
     return ext
 
 
-def read_toml(file: str | PathLike[str], kind: str, error: type[Exception]) -> dict:
-    """Parse a TOML file, or raise `error` saying which `kind` of file failed and why."""
+def read_text(file: str | PathLike[str], kind: str, error: type[Exception],
+              encoding: str = "utf-8") -> str:
+    """The text of a file, or `error` saying which `kind` of file could not be
+    read and why (missing, a directory, not permitted, not `encoding`: the
+    offending byte and its position)."""
     try:
         with open(file, "rb") as fh:
-            return tomllib.load(fh)
+            data = fh.read()
     except OSError as exc:
-        raise error(f"cannot read {kind} file {str(file)!r}: {exc.strerror}") from None
+        raise error(f"cannot read {kind} file {str(file)!r}: {exc.strerror or exc}") from None
+    try:
+        return data.decode(encoding)
+    except UnicodeDecodeError as exc:
+        raise error(f"{kind} file {str(file)!r} is not {encoding.upper()} text: byte "
+                    f"{data[exc.start]:#04x} at position {exc.start}") from None
+
+
+def read_toml(file: str | PathLike[str], kind: str, error: type[Exception]) -> dict:
+    """Parse a TOML file, or raise `error` saying which `kind` of file failed and why."""
+    text = read_text(file, kind, error)
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{kind} file {str(file)!r} is not valid TOML: {exc}") from None

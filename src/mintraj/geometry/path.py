@@ -11,7 +11,7 @@ from typing import Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import ArgumentError, ContinuityError, GeometryError
+from ..errors import ArgumentError, ContinuityError, GeometryError, PathFileError
 from ..io import atomic_write
 from ..validation import as_finite, as_positive, as_samples
 from .angle import wrap_angle
@@ -446,7 +446,12 @@ class Path:
         """
         from .pathfile import read_document
 
-        return cls.from_dict(read_document(file), check=check, **tolerances)
+        doc = read_document(file)
+        try:
+            return cls.from_dict(doc, check=check, **tolerances)
+        except (PathFileError, ContinuityError) as exc:
+            # the same class, its message naming the file too
+            raise type(exc)(f"path file {str(file)!r}: {exc}") from None
 
     def __len__(self) -> int:
         return len(self._segments)

@@ -6,6 +6,7 @@ import json
 from os import PathLike
 
 from ..errors import GeometryError, PathFileError
+from ..io import read_text
 from ..validation import as_array
 from .bezier import QuinticBezier
 from .line import Line
@@ -13,13 +14,13 @@ from .line import Line
 
 def read_document(file: str | PathLike[str]):
     """Parse a path file into a Python object, or raise PathFileError."""
+    text = read_text(file, "path", PathFileError)
     try:
-        with open(file, "r", encoding="utf-8") as fh:
-            return json.load(fh)
-    except OSError as exc:
-        raise PathFileError(f"cannot read path file {str(file)!r}: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
         raise PathFileError(f"path file {str(file)!r} is not valid JSON: {exc}") from None
+    except RecursionError:
+        raise PathFileError(f"path file {str(file)!r} nests its values too deeply") from None
 
 
 def segments_from_document(doc) -> list:

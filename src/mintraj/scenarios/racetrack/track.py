@@ -25,7 +25,7 @@ from numba import njit
 from ...errors import ArgumentError, TrackError
 from ...geometry.polyline import (first_mutual_crossing, first_self_crossing, points_in_polygon,
                                   polyline_distance, proper_cross)
-from ...io import atomic_write
+from ...io import atomic_write, read_text
 
 __all__ = [
     "Track",
@@ -441,11 +441,7 @@ class Track:
         else:
             label = name or _stem(file)
             where = str(file)  # errors name the file as given, not the label
-            try:
-                with open(file, encoding="utf-8") as fh:
-                    text = fh.read()
-            except OSError as exc:
-                raise TrackError(f"cannot read track file {str(file)!r}: {exc.strerror}") from None
+            text = read_text(file, "track", TrackError)
         rows = []
         for lineno, raw in enumerate(text.splitlines(), start=1):
             line = raw.strip()
@@ -480,13 +476,16 @@ class Track:
         else:
             spacing = float(np.median(np.hypot(*np.diff(c, axis=0).T)))
             detected = gap <= 3.0 * spacing
-        return cls(
-            centerline=c,
-            w_right=data[:, 2],
-            w_left=data[:, 3],
-            closed=detected if closed is None else bool(closed),
-            name=label,
-        )
+        try:
+            return cls(
+                centerline=c,
+                w_right=data[:, 2],
+                w_left=data[:, 3],
+                closed=detected if closed is None else bool(closed),
+                name=label,
+            )
+        except TrackError as exc:
+            raise TrackError(f"track file {where!r}: {exc}") from None
 
     def to_csv(self, file: str | PathLike[str]) -> None:
         """Write the track in the TUM format (with header), atomically."""

@@ -52,6 +52,7 @@ TOML format (lengths in metres, y up the plan)::
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from os import PathLike
@@ -61,11 +62,13 @@ import numpy as np
 
 from ...errors import LayoutError
 from ...limits import Limits
+from ...io import read_text
+from ...validation import as_positive
 from .layout import LOADED_LIMITS, UNLOADED_LIMITS
 from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
-from .tomlfields import (check_keys as _keys, document_name, limits_tables, number as _num,
-                         pair as _pair, read_file, read_packaged, rect_bounds, station_name,
-                         table_list as _tables)
+from .tomlfields import (check_keys, document_name, limits_tables, number,
+                         pair, read_file, read_packaged, rect_bounds, station_name,
+                         table_list)
 
 __all__ = [
     "STATION_KINDS",
@@ -326,11 +329,11 @@ def _rect(value: Any, what: str) -> Rect:
 
 
 def _rack_block(t: Mapping[str, Any], i: int) -> list[Rack]:
-    _keys(t, {"name", "origin", "size", "count", "gap"}, {"origin", "size", "count"}, f"rack_block #{i + 1}")
+    check_keys(t, {"name", "origin", "size", "count", "gap"}, {"origin", "size", "count"}, f"rack_block #{i + 1}")
     name = str(t.get("name", f"block{i + 1}"))
-    ox, oy = _pair(t["origin"], f"rack_block {name!r} origin")
-    w, h = _pair(t["size"], f"rack_block {name!r} size")
-    gx, gy = _pair(t.get("gap", [0, 0]), f"rack_block {name!r} gap")
+    ox, oy = pair(t["origin"], f"rack_block {name!r} origin")
+    w, h = pair(t["size"], f"rack_block {name!r} size")
+    gx, gy = pair(t.get("gap", [0, 0]), f"rack_block {name!r} gap")
     count = t["count"]
     if (not isinstance(count, list) or len(count) != 2
             or not all(isinstance(c, int) and not isinstance(c, bool) and c >= 1 for c in count)):
@@ -355,39 +358,39 @@ def floor_from_mapping(doc: Mapping[str, Any]) -> FloorPlan:
     LayoutError
         On any malformed, missing or inconsistent value.
     """
-    _keys(doc, _TOP_KEYS, {"agv", "lane", "station"}, "floor")
+    check_keys(doc, _TOP_KEYS, {"agv", "lane", "station"}, "floor")
     name = document_name(doc)
     agv = doc["agv"]
     if not isinstance(agv, dict):
         raise LayoutError("[agv] must be a table")
-    _keys(agv, {"half_width", "clearance"}, {"half_width", "clearance"}, "[agv]")
+    check_keys(agv, {"half_width", "clearance"}, {"half_width", "clearance"}, "[agv]")
     floor = _rect(doc["floor"], "floor") if "floor" in doc else None
     racks: list[Rack] = []
-    for i, t in enumerate(_tables(doc, "rack")):
-        _keys(t, {"name", "rect"}, {"rect"}, f"rack #{i + 1}")
+    for i, t in enumerate(table_list(doc, "rack")):
+        check_keys(t, {"name", "rect"}, {"rect"}, f"rack #{i + 1}")
         rname = str(t.get("name", f"rack{i + 1}"))
         racks.append(Rack(rname, _rect(t["rect"], f"rack {rname!r} rect")))
-    for i, t in enumerate(_tables(doc, "rack_block")):
+    for i, t in enumerate(table_list(doc, "rack_block")):
         racks += _rack_block(t, i)
     lanes = []
-    for i, t in enumerate(_tables(doc, "lane")):
-        _keys(t, {"name", "from", "to", "direction"}, {"from", "to"}, f"lane #{i + 1}")
+    for i, t in enumerate(table_list(doc, "lane")):
+        check_keys(t, {"name", "from", "to", "direction"}, {"from", "to"}, f"lane #{i + 1}")
         lname = str(t.get("name", f"lane{i + 1}"))
         direction = t.get("direction", "two-way")
         if direction not in ("one-way", "two-way"):
             raise LayoutError(f"lane {lname!r}: direction must be 'one-way' or 'two-way', got {direction!r}")
-        lanes.append(Lane(lname, _pair(t["from"], f"lane {lname!r} from"), _pair(t["to"], f"lane {lname!r} to"),
+        lanes.append(Lane(lname, pair(t["from"], f"lane {lname!r} from"), pair(t["to"], f"lane {lname!r} to"),
                           direction == "one-way"))
     stations = []
-    for i, t in enumerate(_tables(doc, "station")):
-        _keys(t, {"name", "at", "kind"}, {"name", "at"}, f"station #{i + 1}")
+    for i, t in enumerate(table_list(doc, "station")):
+        check_keys(t, {"name", "at", "kind"}, {"name", "at"}, f"station #{i + 1}")
         sname = station_name(t, f"station #{i + 1}")
-        x, y = _pair(t["at"], f"station {sname!r} at")
+        x, y = pair(t["at"], f"station {sname!r} at")
         stations.append(FleetStation(sname, x, y, str(t.get("kind", "other"))))
     loaded, unloaded = limits_tables(doc, LOADED_LIMITS, UNLOADED_LIMITS)
     return FloorPlan(
         name=name, racks=tuple(racks), lanes=tuple(lanes), stations=tuple(stations),
-        half_width=_num(agv["half_width"], "agv.half_width"), clearance=_num(agv["clearance"], "agv.clearance"),
+        half_width=number(agv["half_width"], "agv.half_width"), clearance=number(agv["clearance"], "agv.clearance"),
         floor=floor, loaded=loaded, unloaded=unloaded,
     )
 
@@ -412,13 +415,7 @@ _BLOCKED = set("@OTW")
 
 def _read_movingai(file: str | PathLike[str]) -> np.ndarray:
     """The map's grid as a bool array (True = obstacle), row 0 at the top."""
-    try:
-        with open(file, encoding="ascii") as fh:
-            lines = fh.read().splitlines()
-    except OSError as exc:
-        raise LayoutError(f"cannot read map file {str(file)!r}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise LayoutError(f"map file {str(file)!r} is not an ASCII MovingAI map") from None
+    lines = read_text(file, "map", LayoutError, encoding="ascii").splitlines()
     head: dict[str, str] = {}
     i = 0
     while i < len(lines) and lines[i].strip() != "map":
@@ -527,9 +524,20 @@ def floor_from_movingai(
         If the map or station file is malformed, a station cell is an
         obstacle or on no aisle, or the aisles found are narrower than the AGV.
     """
-    cell = _num(cell, "cell size")
-    if cell <= 0:
-        raise LayoutError(f"cell size must be > 0 m, got {cell!r}")
+    cell = as_positive(cell, "cell size")
+    try:
+        return _floor_from_grid(map_file, cell, stations, half_width=half_width,
+                                clearance=clearance, loaded=loaded, unloaded=unloaded)
+    except LayoutError as exc:
+        files = [str(f) for f in (map_file, stations) if f is not None]
+        if any(f in str(exc) for f in files):
+            raise
+        raise LayoutError(f"{' with '.join(repr(f) for f in files)}: {exc}") from None
+
+
+def _floor_from_grid(map_file, cell: float, stations, *, half_width: float, clearance: float,
+                     loaded: Limits, unloaded: Limits) -> FloorPlan:
+    """:func:`floor_from_movingai` for a checked cell size."""
     grid = _read_movingai(map_file)
     h, w = grid.shape
     margin = half_width + clearance
@@ -604,12 +612,12 @@ def floor_from_movingai(
 
 
 def _read_station_cells(file, h: int, w: int) -> list[tuple[str, int, int, str]]:
+    text = read_text(file, "station", LayoutError)
     try:
-        with open(file, newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-            header = set(rows[0].keys()) if rows else set()
-    except OSError as exc:
-        raise LayoutError(f"cannot read station file {str(file)!r}: {exc.strerror}") from None
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise LayoutError(f"station file {str(file)!r} is not valid CSV: {exc}") from None
+    header = set(rows[0].keys()) if rows else set()
     if not rows or not {"name", "row", "col"} <= header:
         raise LayoutError(f"station file {str(file)!r} needs a header 'name,row,col' and at least one row")
     out = []

@@ -58,9 +58,9 @@ from ...errors import LayoutError
 from ...geometry.angle import wrap_angle
 from ...limits import Limits
 from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
-from .tomlfields import (check_keys as _keys, document_name, limits_tables, number as _num,
+from .tomlfields import (check_keys, document_name, limits_tables, number,
                          read_file, read_packaged, rect_bounds, station_name,
-                         table_list as _table_list)
+                         table_list)
 
 __all__ = [
     "LOADED_LIMITS",
@@ -416,23 +416,23 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
     LayoutError
         On any malformed, missing or inconsistent value.
     """
-    _keys(doc, _TOP_KEYS, {"margin", "rack", "aisle", "station"}, "layout")
+    check_keys(doc, _TOP_KEYS, {"margin", "rack", "aisle", "station"}, "layout")
     name = document_name(doc)
-    margin = _num(doc["margin"], "margin")
-    ext = _num(doc.get("line_extension", margin), "line_extension")
+    margin = number(doc["margin"], "margin")
+    ext = number(doc.get("line_extension", margin), "line_extension")
     floor = _rect(doc["floor"], "floor") if "floor" in doc else None
 
     racks = []
-    for i, t in enumerate(_table_list(doc, "rack")):
+    for i, t in enumerate(table_list(doc, "rack")):
         what = f"rack #{i + 1}"
-        _keys(t, {"name", "rect"}, {"rect"}, what)
+        check_keys(t, {"name", "rect"}, {"rect"}, what)
         rname = str(t.get("name", f"rack {i + 1}"))
         racks.append(Rack(rname, _rect(t["rect"], f"rack {rname!r} rect")))
 
     aisles = []
-    for i, t in enumerate(_table_list(doc, "aisle")):
+    for i, t in enumerate(table_list(doc, "aisle")):
         what = f"aisle #{i + 1}"
-        _keys(t, {"name", "y", "x"}, {"y", "x"}, what)
+        check_keys(t, {"name", "y", "x"}, {"y", "x"}, what)
         aname = str(t.get("name", f"aisle {i + 1}"))
         xs = t["x"]
         if not isinstance(xs, list) or len(xs) != 2:
@@ -440,19 +440,19 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
         aisles.append(
             Aisle(
                 aname,
-                _num(t["y"], f"aisle {aname!r} y"),
-                _num(xs[0], f"aisle {aname!r} x[0]"),
-                _num(xs[1], f"aisle {aname!r} x[1]"),
+                number(t["y"], f"aisle {aname!r} y"),
+                number(xs[0], f"aisle {aname!r} x[0]"),
+                number(xs[1], f"aisle {aname!r} x[1]"),
             )
         )
 
     stations = []
-    for i, t in enumerate(_table_list(doc, "station")):
+    for i, t in enumerate(table_list(doc, "station")):
         what = f"station #{i + 1}"
-        _keys(t, {"name", "x", "y"}, {"name", "x", "y"}, what)
+        check_keys(t, {"name", "x", "y"}, {"name", "x", "y"}, what)
         sname = station_name(t, what)
-        x = _num(t["x"], f"station {sname!r} x")
-        y = _num(t["y"], f"station {sname!r} y")
+        x = number(t["x"], f"station {sname!r} x")
+        y = number(t["y"], f"station {sname!r} y")
         stations.append(Station(sname, x, y, _aisle_of(sname, x, y, aisles, ext)))
 
     study = None
@@ -460,7 +460,7 @@ def layout_from_mapping(doc: Mapping[str, Any]) -> Layout:
         st = doc["study"]
         if not isinstance(st, dict):
             raise LayoutError("[study] must be a table")
-        _keys(st, {"pup", "symmetric_dop", "dops"}, {"pup", "symmetric_dop", "dops"}, "[study]")
+        check_keys(st, {"pup", "symmetric_dop", "dops"}, {"pup", "symmetric_dop", "dops"}, "[study]")
         dops = st["dops"]
         if not isinstance(dops, list) or not all(isinstance(d, str) for d in dops):
             raise LayoutError(f"study.dops must be a list of station names, got {dops!r}")
