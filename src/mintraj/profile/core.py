@@ -47,6 +47,7 @@ from ..errors import (
 from ..geometry import Line, Path, SampledPath
 from ..limits import Limits
 from ..trajectory import Trajectory
+from ..validation import as_count
 from . import _bound
 from . import _kernels as kernels
 from . import _samples as sample_kernels
@@ -903,9 +904,8 @@ def profile_knots(
     """
     lim = _check_limits(limits)
     _check_polish(polish)
-    if repairs is not None and (isinstance(repairs, bool) or not isinstance(repairs, (int, np.integer))
-                                or repairs < 0):
-        raise ArgumentError(f"repairs must be an integer >= 0, got {repairs!r}")
+    if repairs is not None:
+        as_count(repairs, "repairs", minimum=0)
     proven = repairs is None or repairs >= _REPAIR_MAX
     _, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
         path, lim, ds, v_start, a_start, v_end, a_end, refine=proven)
