@@ -69,3 +69,15 @@ def test_a_flying_start_on_an_open_track_is_a_track_error():
     # a valid setting that this track cannot take: the track's error, not the argument's
     with pytest.raises(TrackError, match="is open: a flying lap needs a closed track"):
         run_racetrack(winding_track(), LIMITS, start="flying")
+
+
+def test_time_steps_of_the_checker_and_the_trajectory():
+    from mintraj import Line, Path, check_trajectory, min_time_profile
+
+    traj = min_time_profile(Path([Line((0.0, 0.0), (1.0, 0.0))]), LIMITS)
+    with pytest.raises(ArgumentError, match=re.escape("check time step dt must be > 0, got 0.0")):
+        check_trajectory(traj, LIMITS, dt=0)
+    with pytest.raises(ArgumentError, match=re.escape("time step dt must be a number, got '1 ms'")):
+        traj.sample("1 ms")
+    with pytest.raises(ArgumentError, match=re.escape("time step dt must be finite, got inf")):
+        traj.sample(float("inf"))

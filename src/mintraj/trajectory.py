@@ -27,6 +27,7 @@ from .errors import ArgumentError, MintrajError
 from .geometry.path import Path, SampledPath
 from .io import atomic_write
 from .limits import Limits
+from .validation import as_positive
 
 __all__ = ["Trajectory", "TrajectoryState"]
 
@@ -337,11 +338,7 @@ class Trajectory:
             Its arrays are on the grid; evaluating it between grid points
             still gives the original (exact) motion.
         """
-        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)):
-            raise ArgumentError(f"time step dt must be a number, got {dt!r}")
-        dt = float(dt)
-        if not math.isfinite(dt) or dt <= 0.0:
-            raise MintrajError(f"time step dt must be finite and > 0, got {dt!r} s")
+        dt = as_positive(dt, "time step dt")
         T = self.duration
         n = int(math.floor(T / dt + 1e-9))
         if n > 50_000_000:

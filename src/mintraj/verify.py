@@ -10,7 +10,6 @@ profile's own v, a or jerk arrays, so it catches limits broken between knots.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +17,7 @@ import numpy as np
 from .errors import ArgumentError
 from .limits import Limits
 from .trajectory import Trajectory
+from .validation import as_positive
 
 __all__ = ["ELLIPSE_TOL", "SPEED_TOL", "TrajectoryCheck", "check_trajectory"]
 
@@ -125,11 +125,7 @@ def check_trajectory(traj: Trajectory, limits: Limits | None = None,
     if not isinstance(lim, Limits):
         raise ArgumentError(f"check_trajectory needs limits (a mintraj.Limits), got "
                             f"{type(lim).__name__}")
-    if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
-        raise ArgumentError(f"check time step dt must be a number, got {dt!r}")
-    dt = float(dt)
-    if not math.isfinite(dt) or dt <= 0.0:
-        raise ArgumentError(f"check time step dt must be finite and > 0, got {dt!r} s")
+    dt = as_positive(dt, "check time step dt")
     T = traj.duration
     n = int(math.floor(T / dt)) + 1
     if n > 20_000_000:
