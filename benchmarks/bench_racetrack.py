@@ -34,7 +34,8 @@ import mintraj.profile.polish as _polish
 import mintraj.profile.search as _search
 from mintraj.scenarios.racetrack import corridor as _corridor
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
-from mintraj.scenarios.racetrack.study import run_continued, run_racetrack, run_table, table_rows
+from mintraj.scenarios.racetrack.report import table_rows
+from mintraj.scenarios.racetrack.study import run_continued, run_racetrack, run_table
 from mintraj.scenarios.racetrack.track import default_track, packaged_track
 
 

@@ -12,15 +12,8 @@ from click.testing import CliRunner
 from mintraj.cli import main
 from mintraj.geometry import Path
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track
-from mintraj.scenarios.racetrack.study import (
-    PAPER_LIMITS,
-    run_racetrack,
-    run_continued,
-    run_table,
-    table_rows,
-    write_run,
-    write_table,
-)
+from mintraj.scenarios.racetrack.report import table_rows, write_run, write_table
+from mintraj.scenarios.racetrack.study import PAPER_LIMITS, run_continued, run_racetrack, run_table
 from mintraj.scenarios.racetrack.track import Track, default_track, packaged_track
 from mintraj.verify import check_trajectory
 

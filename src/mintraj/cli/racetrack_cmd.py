@@ -62,9 +62,9 @@ def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, c
     from ..io import check_output_dir, make_output_dir
     from ..limits import Limits
     from ..scenarios.racetrack.segmentation import segment_track
+    from ..scenarios.racetrack.report import table_rows, write_run, write_table
     from ..scenarios.racetrack.study import (
         PAPER_LIMITS, TABLE_RUNS, default_bounds, run_continued, run_racetrack, run_table,
-        table_rows, write_run, write_table,
     )
     from ..scenarios.racetrack.track import load_track
     from ._progress import Progress
