@@ -296,11 +296,11 @@ def _slowest_by_numpy(points: np.ndarray) -> float:
 @given(construction)
 @example(NEAR_CUSP)
 def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
-    from mintraj.geometry import _kernels as gk
+    from mintraj.geometry import _kernels as geometry_kernels
 
     curve = build(params)[0]
     pts = curve.control_points
-    value, lam = gk.slowest_speed_squared(np.ascontiguousarray(curve._coef))
+    value, lam = geometry_kernels.slowest_speed_squared(np.ascontiguousarray(curve._coef))
     expected = _slowest_by_numpy(pts)
     # the compiled minimum is a true value of the curve, and no grid point is
     # lower; to the power basis' rounding, far below the refusal threshold
@@ -311,10 +311,10 @@ def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
 
 
 def test_straight_evenly_spaced_curve_has_constant_speed_and_is_kept():
-    from mintraj.geometry import _kernels as gk
+    from mintraj.geometry import _kernels as geometry_kernels
 
     pts = np.column_stack([np.linspace(0.0, 5.0, 6), np.zeros(6)])
-    value, lam = gk.slowest_speed_squared(np.ascontiguousarray(QuinticBezier(pts)._coef))
+    value, lam = geometry_kernels.slowest_speed_squared(np.ascontiguousarray(QuinticBezier(pts)._coef))
     assert value == pytest.approx(25.0)
 
 
@@ -328,9 +328,9 @@ def test_fold_back_is_refused_with_where():
 @given(construction)
 @example(NEAR_CUSP)
 def test_speed_lower_bound_is_below_the_minimum(params):
-    from mintraj.geometry import _kernels as gk
+    from mintraj.geometry import _kernels as geometry_kernels
 
     curve = build(params)[0]
     pts = np.ascontiguousarray(curve.control_points)
-    bound = gk.speed_squared_lower_bound(pts)
+    bound = geometry_kernels.speed_squared_lower_bound(pts)
     assert bound <= _slowest_by_numpy(pts) + 1e-12 * curve.length ** 2

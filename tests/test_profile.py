@@ -136,7 +136,7 @@ def _toppra_duration(s, kappa, lim, sides=64):
     import logging
 
     toppra = pytest.importorskip("toppra")
-    import toppra.algorithm as ta
+    import toppra.algorithm as toppra_algorithm
     from toppra.constraint.constraint import DiscretizationType
     from toppra.constraint.linear_constraint import LinearConstraint
 
@@ -163,7 +163,7 @@ def _toppra_duration(s, kappa, lim, sides=64):
             return a, b, np.zeros((n, 2)), self.F, self.g, None, xb
 
     path = toppra.SplineInterpolator(s, s.reshape(-1, 1))
-    algo = ta.TOPPRA([EllipseAccel()], path, gridpoints=s, parametrizer="ParametrizeConstAccel")
+    algo = toppra_algorithm.TOPPRA([EllipseAccel()], path, gridpoints=s, parametrizer="ParametrizeConstAccel")
     _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
     sd = np.maximum(sd, 0.0)
     return float(np.sum(2.0 * np.diff(s) / (sd[1:] + sd[:-1])))

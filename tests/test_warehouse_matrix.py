@@ -20,15 +20,15 @@ import ruckig
 from click.testing import CliRunner
 from dask.distributed import LocalCluster
 
-from mintraj import Line, Path as MPath, min_time_profile
+from mintraj import ArgumentError, Line, Path as MPath, min_time_profile
 from mintraj.cli import main
 from mintraj.limits import Limits
-from mintraj.scenarios.warehouse import matrix as M
+from mintraj.scenarios.warehouse import matrix as warehouse_matrix
 from mintraj.scenarios.warehouse.floor import default_floor, floor_from_movingai, load_floor
 from mintraj.scenarios.warehouse.lanegraph import build_lane_graph
 
 DATA = Path(__file__).parent / "data" / "fleet"
-OPTS = M.MatrixOptions(grid=1, max_evaluations=15)
+OPTS = warehouse_matrix.MatrixOptions(grid=1, max_evaluations=15)
 
 
 @pytest.fixture(scope="module")
@@ -38,13 +38,13 @@ def tiny():
 
 @pytest.fixture(scope="module")
 def runs(tiny):
-    threads = M.compute_matrix(tiny, options=OPTS, scheduler="threads", workers=2)
-    one = M.compute_matrix(tiny, options=OPTS, scheduler="distributed", workers=1)
-    two = M.compute_matrix(tiny, options=dataclasses.replace(OPTS, chunk=1), scheduler="distributed",
+    threads = warehouse_matrix.compute_matrix(tiny, options=OPTS, scheduler="threads", workers=2)
+    one = warehouse_matrix.compute_matrix(tiny, options=OPTS, scheduler="distributed", workers=1)
+    two = warehouse_matrix.compute_matrix(tiny, options=dataclasses.replace(OPTS, chunk=1), scheduler="distributed",
                            workers=2)
     # a cluster the user already runs (--scheduler ADDRESS)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        external = M.compute_matrix(tiny, options=OPTS, address=cluster.scheduler_address)
+        external = warehouse_matrix.compute_matrix(tiny, options=OPTS, address=cluster.scheduler_address)
     return threads, one, two, external
 
 
@@ -92,13 +92,13 @@ def test_straight_line_bound_is_ruckigs_time_optimal_motion():
         lim = Limits(v_max=rng.uniform(0.2, 3), a_r_max=1.0, a_t_max=rng.uniform(0.2, 3),
                      j_r_max=1.0, j_t_max=rng.uniform(0.5, 30))
         length = 10 ** rng.uniform(-2, 2)
-        assert M.straight_line_time(length, lim) == pytest.approx(_ruckig_time(length, lim), rel=1e-9, abs=1e-9)
+        assert warehouse_matrix.straight_line_time(length, lim) == pytest.approx(_ruckig_time(length, lim), rel=1e-9, abs=1e-9)
 
 
 def test_legs_are_no_faster_than_a_straight_line_and_straight_legs_match_ruckig(runs, tiny):
     for r in runs[0].legs:
         lim = tiny.limits(r.load)
-        bound = M.straight_line_time(r.length_m, lim)
+        bound = warehouse_matrix.straight_line_time(r.length_m, lim)
         assert r.time_s >= bound * (1 - 1e-9), r
         assert r.time_s <= r.shortest_route_time_s
         assert 1 <= r.route_rank <= r.routes_timed <= OPTS.k
@@ -115,14 +115,14 @@ def test_lines_sampled_at_the_line_step_lose_nothing(runs):
     from mintraj.profile.core import sampled_arrays
 
     res = runs[0]
-    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
-    M._time_chunk(plan, [(r.origin, r.destination, r.load) for r in res.legs])
+    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
+    warehouse_matrix._time_chunk(plan, [(r.origin, r.destination, r.load) for r in res.legs])
     assert len(plan.profiles) >= 10
     for (load, shape), timed in plan.profiles.items():
         lim = plan.limits[load]
-        path = M.shape_path(*shape, plan.shapes[load])
-        assert M.line_step(lim) > 0.02
-        coarse = sampled_arrays(path, line_ds=M.line_step(lim), curvature_tol=curvature_tolerance(lim))[0]
+        path = warehouse_matrix.shape_path(*shape, plan.shapes[load])
+        assert warehouse_matrix.line_step(lim) > 0.02
+        coarse = sampled_arrays(path, line_ds=warehouse_matrix.line_step(lim), curvature_tol=curvature_tolerance(lim))[0]
         assert len(coarse) < len(path.sample(0.005, line_ds=0.02))
         assert timed.duration == min_time_profile(coarse, lim, polish=False).duration
         assert timed.duration == pytest.approx(min_time_profile(path, lim, polish=False).duration, abs=1e-6)
@@ -141,31 +141,31 @@ def test_routes_follow_the_one_way_lanes(runs, tiny):
 
 
 def _bare_plan(graph, limits):
-    return M._Plan(graph=graph, limits=limits, routing={}, curves={}, setbacks={}, shapes={},
+    return warehouse_matrix._Plan(graph=graph, limits=limits, routing={}, curves={}, setbacks={}, shapes={},
                    curve_clearance={ld: {} for ld in limits}, options=OPTS)
 
 
 def test_a_leg_that_enters_a_rack_is_an_error(tiny):
     plan = _bare_plan(build_lane_graph(tiny), {"loaded": tiny.loaded})
     into_rack = [(np.array([2.0, 2.25]), np.array([2.0, 4.0]))]    # into rack 'middle' at y = 3.5
-    with pytest.raises(M.LegVerificationError, match=r"close to a rack or wall .* less than the margin"):
-        M._verify_clearance(plan, "S1", "X", "loaded", into_rack, [])
+    with pytest.raises(warehouse_matrix.LegVerificationError, match=r"close to a rack or wall .* less than the margin"):
+        warehouse_matrix._verify_clearance(plan, "S1", "X", "loaded", into_rack, [])
     along = [(np.array([2.0, 2.25]), np.array([8.0, 2.25]))]
-    assert M._verify_clearance(plan, "S1", "S2", "loaded", along, []) == pytest.approx(1.25)
+    assert warehouse_matrix._verify_clearance(plan, "S1", "S2", "loaded", along, []) == pytest.approx(1.25)
 
 
 def test_a_profile_beyond_the_limits_is_an_error(tiny):
     path = MPath([Line((2.0, 2.25), (8.0, 2.25))])
     traj = min_time_profile(path, tiny.loaded)
-    proof, fd = M._check_profile(traj, tiny.loaded, 5e-3)
+    proof, fd = warehouse_matrix._check_profile(traj, tiny.loaded, 5e-3)
     assert max(proof) <= 1 + 1e-3 and fd[0] <= 1 + 1e-6
     # checked against slower limits, the finite differences see the overspeed
-    with pytest.raises(M.LegVerificationError, match="finite-difference check finds speed"):
-        M._check_profile(traj, tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max), 5e-3)
+    with pytest.raises(warehouse_matrix.LegVerificationError, match="finite-difference check finds speed"):
+        warehouse_matrix._check_profile(traj, tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max), 5e-3)
     # a proof that does not reach is an error too
     traj.info = dataclasses.replace(traj.info, bound_jerk=1.01)
-    with pytest.raises(M.LegVerificationError, match="proof bounds"):
-        M._check_profile(traj, tiny.loaded, 5e-3)
+    with pytest.raises(warehouse_matrix.LegVerificationError, match="proof bounds"):
+        warehouse_matrix._check_profile(traj, tiny.loaded, 5e-3)
 
 
 def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
@@ -174,7 +174,7 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
     res = runs[0]
     import networkx as nx
 
-    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
+    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
     s_grid = np.linspace(0.0, 1.0, 997)
     mirrored = 0
     for r in res.legs:
@@ -182,8 +182,8 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
         states = next(nx.shortest_simple_paths(g, ("src", r.origin), ("dst", r.destination), weight="w"))
         lines, sites, _ = res.graph.route_pieces(r.origin, states, plan.setbacks[r.load])
         world = res.graph.route_path(r.origin, states, plan.curves[r.load])[0]
-        shape = M.route_shape(lines, sites, res.graph)
-        own = M.shape_path(*shape, plan.shapes[r.load])
+        shape = warehouse_matrix.route_shape(lines, sites, res.graph)
+        own = warehouse_matrix.shape_path(*shape, plan.shapes[r.load])
         assert own.length == pytest.approx(world.length, abs=1e-8)
         k_world = world.evaluate(s_grid * world.length)[3]
         k_own = own.evaluate(s_grid * world.length)[3]
@@ -197,9 +197,9 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
 
 def test_legs_of_one_shape_share_their_profile_whatever_the_order(runs, tiny):
     res = runs[0]
-    plan = M._make_plan(res.graph, res.turns, res.loads, OPTS)
+    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
     legs = [(r.origin, r.destination, r.load) for r in res.legs]
-    backwards, work = M._time_chunk(plan, legs[::-1])
+    backwards, work = warehouse_matrix._time_chunk(plan, legs[::-1])
     assert backwards[::-1] == res.legs
     # the tiny floor has congruent routes: fewer profiles than routes
     assert work["profiles"] == len(plan.profiles) < work["routes"]
@@ -207,19 +207,19 @@ def test_legs_of_one_shape_share_their_profile_whatever_the_order(runs, tiny):
 
 def test_matrix_on_a_movingai_map():
     floor = floor_from_movingai(DATA / "small.map", 1.0, DATA / "small_stations.csv")
-    res = M.compute_matrix(floor, ("unloaded",), options=OPTS, scheduler="threads", workers=2)
+    res = warehouse_matrix.compute_matrix(floor, ("unloaded",), options=OPTS, scheduler="threads", workers=2)
     assert len(res.legs) == 12
     assert all(r.clearance_m >= floor.margin for r in res.legs)
 
 
 def test_bad_arguments():
     f = load_floor(DATA / "tiny.toml")
-    with pytest.raises(M.MintrajError, match="loads"):
-        M.compute_matrix(f, ("full",), scheduler="threads")
-    with pytest.raises(M.MintrajError, match="workers"):
-        M.compute_matrix(f, scheduler="threads", workers=0)
-    with pytest.raises(M.MintrajError, match="k "):
-        M.MatrixOptions(k=0)
+    with pytest.raises(ArgumentError, match="loads"):
+        warehouse_matrix.compute_matrix(f, ("full",), scheduler="threads")
+    with pytest.raises(ArgumentError, match="workers"):
+        warehouse_matrix.compute_matrix(f, scheduler="threads", workers=0)
+    with pytest.raises(ArgumentError, match="k "):
+        warehouse_matrix.MatrixOptions(k=0)
 
 
 # ----------------------------------------------------------------- CLI
@@ -262,9 +262,9 @@ def test_cli_without_dask_says_how_to_install_it(tmp_path, monkeypatch):
 
 def test_cli_failed_leg_exits_1(tmp_path, monkeypatch):
     def fail(*args, **kwargs):
-        raise M.LegVerificationError("leg 'S1' -> 'S2' (loaded) fails its check: test")
+        raise warehouse_matrix.LegVerificationError("leg 'S1' -> 'S2' (loaded) fails its check: test")
 
-    monkeypatch.setattr(M, "compute_matrix", fail)
+    monkeypatch.setattr(warehouse_matrix, "compute_matrix", fail)
     res = CliRunner().invoke(main, ["warehouse", "matrix", "--layout", str(DATA / "tiny.toml"),
                                     "--out", str(tmp_path / "o"), "--quiet"])
     assert res.exit_code == 1
@@ -291,7 +291,7 @@ def test_cli_bad_input_exits_2(tmp_path, args, message):
 @pytest.mark.slow
 def test_default_floor_full_matrix(tmp_path):
     floor = default_floor()
-    res = M.compute_matrix(floor, workers=2)
+    res = warehouse_matrix.compute_matrix(floor, workers=2)
     assert len(res.legs) == 2 * 24 * 23
     s = res.summary()
     assert s["check"]["least_clearance_m"] >= floor.margin
@@ -309,7 +309,7 @@ def test_exact_line_to_rack_distance_against_dense_sampling():
         ends = rng.uniform(-4, 4, (2, 2))
         t = np.linspace(0.0, 1.0, 20001)[:, None]
         pts = ends[0] + t * (ends[1] - ends[0])
-        dense = M.obstacle_clearance(r[None, :], pts).min()
-        exact = M._segment_rect_distance(ends, r)
+        dense = warehouse_matrix.obstacle_clearance(r[None, :], pts).min()
+        exact = warehouse_matrix._segment_rect_distance(ends, r)
         assert exact <= dense + 1e-12
         assert exact == pytest.approx(dense, abs=1e-3)

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError, GeometryError
-from . import _kernels as _k
+from . import _kernels as kernels
 from ..validation import as_array, as_finite, as_point, as_positive, as_samples
 
 __all__ = ["QuinticBezier", "bernstein_basis", "dkappa0_for_zero_radial_jerk"]
@@ -106,8 +106,8 @@ class QuinticBezier:
             )
 
     def _build_length_table(self) -> None:
-        lam, s = _k.adaptive_arclength_table(
-            self._coef, _LENGTH_RTOL, _MAX_DEPTH, _k.GL_NODES, _k.GL_WEIGHTS
+        lam, s = kernels.adaptive_arclength_table(
+            self._coef, _LENGTH_RTOL, _MAX_DEPTH, kernels.GL_NODES, kernels.GL_WEIGHTS
         )
         self._lam_knots = lam
         self._s_knots = s
@@ -253,21 +253,21 @@ class QuinticBezier:
     def curvature(self, lam: ArrayLike) -> np.ndarray | float:
         """Signed curvature at parameter values, 1/m (positive turning left)."""
         lam_arr = self._check_lam(lam)
-        kappa = _k.frenet(self._coef, lam_arr)[3]
+        kappa = kernels.frenet(self._coef, lam_arr)[3]
         return float(kappa[0]) if np.ndim(lam) == 0 else kappa
 
     def curvature_derivative(self, lam: ArrayLike) -> np.ndarray | float:
         """Derivative of curvature with respect to arc length, dkappa/ds, 1/m^2."""
         lam_arr = self._check_lam(lam)
-        dk = _k.frenet(self._coef, lam_arr)[4]
+        dk = kernels.frenet(self._coef, lam_arr)[4]
         return float(dk[0]) if np.ndim(lam) == 0 else dk
 
     def lam_at(self, s: ArrayLike) -> np.ndarray:
         """Curve parameters at arc lengths ``s`` in [0, length] (m)."""
         s_arr = np.atleast_1d(np.asarray(s, dtype=float))
-        return _k.lam_from_s(
+        return kernels.lam_from_s(
             self._coef, self._lam_knots, self._s_knots, np.ascontiguousarray(s_arr),
-            _k.GL_NODES, _k.GL_WEIGHTS,
+            kernels.GL_NODES, kernels.GL_WEIGHTS,
         )
 
     def evaluate(self, s: ArrayLike):
@@ -276,16 +276,16 @@ class QuinticBezier:
         Returns five float arrays (m, m, rad, 1/m, 1/m^2).
         """
         lam = self.lam_at(s)
-        return _k.frenet(self._coef, lam)
+        return kernels.frenet(self._coef, lam)
 
     def parametric_speed_lower_bound(self) -> float:
         """A lower bound of |dr/dlam| over the curve, m (from the Bernstein
         coefficients of |dr/dlam|^2; cheap, and often close)."""
-        return math.sqrt(max(float(_k.speed_squared_lower_bound(self._points)), 0.0))
+        return math.sqrt(max(float(kernels.speed_squared_lower_bound(self._points)), 0.0))
 
     def slowest_parametric_speed(self) -> tuple[float, float]:
         """The smallest |dr/dlam| over the curve (m) and the parameter where it is."""
-        value, lam = _k.slowest_speed_squared(self._coef)
+        value, lam = kernels.slowest_speed_squared(self._coef)
         return math.sqrt(max(float(value), 0.0)), float(lam)
 
     def speed_critical_parameters(self) -> np.ndarray:
@@ -295,7 +295,7 @@ class QuinticBezier:
         Every local minimum of the parametric speed is among them; a
         near-cusp (a curvature spike far narrower than any sampling) is one.
         """
-        return _k.speed_squared_critical(self._coef)[0].copy()
+        return kernels.speed_squared_critical(self._coef)[0].copy()
 
     def uniform_samples(self, n: int):
         """Local arc lengths of `n` equal steps over the curve (m) and
@@ -345,11 +345,11 @@ class QuinticBezier:
 
     @property
     def start_curvature(self) -> float:
-        return float(_k.frenet(self._coef, np.zeros(1))[3][0])
+        return float(kernels.frenet(self._coef, np.zeros(1))[3][0])
 
     @property
     def end_curvature(self) -> float:
-        return float(_k.frenet(self._coef, np.ones(1))[3][0])
+        return float(kernels.frenet(self._coef, np.ones(1))[3][0])
 
     def to_dict(self) -> dict:
         """The path-file form of this segment."""
