@@ -7,11 +7,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import GeometryError
-from . import _kernels as _k
-from ._validate import as_finite_scalar, as_point
+from ..errors import ArgumentError, GeometryError
+from . import _kernels as kernels
+from ..validation import as_array, as_finite, as_point, as_positive, as_samples
 
-__all__ = ["QuinticBezier", "dkappa0_for_zero_radial_jerk"]
+__all__ = ["QuinticBezier", "bernstein_basis", "dkappa0_for_zero_radial_jerk"]
 
 # Bernstein (degree 5) -> power basis: coef = _TO_POWER @ control_points.
 _TO_POWER = np.array(
@@ -51,9 +51,10 @@ class QuinticBezier:
 
     Raises
     ------
+    ArgumentError
+        If the array is not finite numbers of shape (6, 2).
     GeometryError
-        If the array is not (6, 2), holds non-finite values, all points
-        coincide (a curve of zero length), or the parametric speed
+        If all points coincide (a curve of zero length), or the parametric speed
         |dr/dlam| falls to 1e-5 of the length somewhere (a cusp or nearly).
 
     Notes
@@ -68,22 +69,7 @@ class QuinticBezier:
     __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length", "_uniform")
 
     def __init__(self, control_points: ArrayLike) -> None:
-        try:
-            pts = np.array(control_points, dtype=float, copy=True)
-        except (TypeError, ValueError):
-            raise GeometryError(
-                f"control points must be numbers of shape (6, 2), got {control_points!r}"
-            ) from None
-        if pts.shape != (6, 2):
-            raise GeometryError(
-                f"a quintic Bézier curve needs 6 control points of shape (6, 2), "
-                f"got an array of shape {pts.shape}"
-            )
-        if not np.all(np.isfinite(pts)):
-            bad = np.argwhere(~np.isfinite(pts))[0]
-            raise GeometryError(
-                f"control point P{bad[0]} has a non-finite coordinate: {pts[bad[0]].tolist()}"
-            )
+        pts = as_array(control_points, "the control points of a quintic Bézier curve", (6, 2))
         if (pts == pts[0]).all():
             raise GeometryError(
                 f"all six control points coincide at {pts[0].tolist()}: the curve has zero length"
@@ -120,8 +106,8 @@ class QuinticBezier:
             )
 
     def _build_length_table(self) -> None:
-        lam, s = _k.adaptive_arclength_table(
-            self._coef, _LENGTH_RTOL, _MAX_DEPTH, _k.GL_NODES, _k.GL_WEIGHTS
+        lam, s = kernels.adaptive_arclength_table(
+            self._coef, _LENGTH_RTOL, _MAX_DEPTH, kernels.GL_NODES, kernels.GL_WEIGHTS
         )
         self._lam_knots = lam
         self._s_knots = s
@@ -170,8 +156,10 @@ class QuinticBezier:
 
         Raises
         ------
+        ArgumentError
+            If a value is not a finite number (a point not two of them).
         GeometryError
-            If a value is not finite, ``d1`` or ``d5`` is not positive, or
+            If ``d1`` or ``d5`` is not positive, or
             the two lines that locate P3 are parallel but distinct (phi1 and
             phi5 equal or opposite), which leaves P3 undefined.
 
@@ -184,15 +172,15 @@ class QuinticBezier:
         (eq. 17); it is their intersection.  When the two lines coincide,
         P3 is the point of that line closest to the midpoint of P2 and P4.
         """
-        p0 = as_point(p0, "p0", GeometryError)
-        p5 = as_point(p5, "p5", GeometryError)
-        phi1 = as_finite_scalar(phi1, "phi1", GeometryError)
-        phi5 = as_finite_scalar(phi5, "phi5", GeometryError)
-        kappa0 = as_finite_scalar(kappa0, "kappa0", GeometryError)
-        kappa5 = as_finite_scalar(kappa5, "kappa5", GeometryError)
-        dkappa0 = as_finite_scalar(dkappa0, "dkappa0", GeometryError)
-        d1 = as_finite_scalar(d1, "d1", GeometryError, positive=True)
-        d5 = as_finite_scalar(d5, "d5", GeometryError, positive=True)
+        p0 = as_point(p0, "p0")
+        p5 = as_point(p5, "p5")
+        phi1 = as_finite(phi1, "phi1")
+        phi5 = as_finite(phi5, "phi5")
+        kappa0 = as_finite(kappa0, "kappa0")
+        kappa5 = as_finite(kappa5, "kappa5")
+        dkappa0 = as_finite(dkappa0, "dkappa0")
+        d1 = as_positive(d1, "d1", range_error=GeometryError)
+        d5 = as_positive(d5, "d5", range_error=GeometryError)
 
         t1 = np.array([math.cos(phi1), math.sin(phi1)])
         n1 = np.array([-t1[1], t1[0]])
@@ -252,8 +240,8 @@ class QuinticBezier:
         numpy.ndarray
             Shape (2,) for scalar `lam`, (N, 2) for an array; m / unit^order.
         """
-        if order not in (0, 1, 2, 3):
-            raise GeometryError(f"derivative order must be 0, 1, 2 or 3, got {order!r}")
+        if isinstance(order, bool) or order not in (0, 1, 2, 3):
+            raise ArgumentError(f"derivative order must be 0, 1, 2 or 3, got {order!r}")
         lam_arr = self._check_lam(lam)
         coef = self._coef
         for _ in range(order):
@@ -265,21 +253,21 @@ class QuinticBezier:
     def curvature(self, lam: ArrayLike) -> np.ndarray | float:
         """Signed curvature at parameter values, 1/m (positive turning left)."""
         lam_arr = self._check_lam(lam)
-        kappa = _k.frenet(self._coef, lam_arr)[3]
+        kappa = kernels.frenet(self._coef, lam_arr)[3]
         return float(kappa[0]) if np.ndim(lam) == 0 else kappa
 
     def curvature_derivative(self, lam: ArrayLike) -> np.ndarray | float:
         """Derivative of curvature with respect to arc length, dkappa/ds, 1/m^2."""
         lam_arr = self._check_lam(lam)
-        dk = _k.frenet(self._coef, lam_arr)[4]
+        dk = kernels.frenet(self._coef, lam_arr)[4]
         return float(dk[0]) if np.ndim(lam) == 0 else dk
 
     def lam_at(self, s: ArrayLike) -> np.ndarray:
         """Curve parameters at arc lengths ``s`` in [0, length] (m)."""
         s_arr = np.atleast_1d(np.asarray(s, dtype=float))
-        return _k.lam_from_s(
+        return kernels.lam_from_s(
             self._coef, self._lam_knots, self._s_knots, np.ascontiguousarray(s_arr),
-            _k.GL_NODES, _k.GL_WEIGHTS,
+            kernels.GL_NODES, kernels.GL_WEIGHTS,
         )
 
     def evaluate(self, s: ArrayLike):
@@ -288,16 +276,16 @@ class QuinticBezier:
         Returns five float arrays (m, m, rad, 1/m, 1/m^2).
         """
         lam = self.lam_at(s)
-        return _k.frenet(self._coef, lam)
+        return kernels.frenet(self._coef, lam)
 
     def parametric_speed_lower_bound(self) -> float:
         """A lower bound of |dr/dlam| over the curve, m (from the Bernstein
         coefficients of |dr/dlam|^2; cheap, and often close)."""
-        return math.sqrt(max(float(_k.speed_squared_lower_bound(self._points)), 0.0))
+        return math.sqrt(max(float(kernels.speed_squared_lower_bound(self._points)), 0.0))
 
     def slowest_parametric_speed(self) -> tuple[float, float]:
         """The smallest |dr/dlam| over the curve (m) and the parameter where it is."""
-        value, lam = _k.slowest_speed_squared(self._coef)
+        value, lam = kernels.slowest_speed_squared(self._coef)
         return math.sqrt(max(float(value), 0.0)), float(lam)
 
     def speed_critical_parameters(self) -> np.ndarray:
@@ -307,7 +295,7 @@ class QuinticBezier:
         Every local minimum of the parametric speed is among them; a
         near-cusp (a curvature spike far narrower than any sampling) is one.
         """
-        return _k.speed_squared_critical(self._coef)[0].copy()
+        return kernels.speed_squared_critical(self._coef)[0].copy()
 
     def uniform_samples(self, n: int):
         """Local arc lengths of `n` equal steps over the curve (m) and
@@ -330,11 +318,9 @@ class QuinticBezier:
 
     @staticmethod
     def _check_lam(lam: ArrayLike) -> np.ndarray:
-        arr = np.atleast_1d(np.asarray(lam, dtype=float))
-        if arr.ndim != 1:
-            raise GeometryError(f"lam must be a scalar or a 1-D array, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)) or arr.min() < 0.0 or arr.max() > 1.0:
-            bad = float(arr[~(np.isfinite(arr) & (arr >= 0.0) & (arr <= 1.0))][0])
+        arr = as_samples(lam, "curve parameter lam")
+        if arr.min() < 0.0 or arr.max() > 1.0:
+            bad = float(arr[(arr < 0.0) | (arr > 1.0)][0])
             raise GeometryError(f"curve parameter lam must lie in [0, 1], got {bad!r}")
         return np.ascontiguousarray(arr)
 
@@ -359,11 +345,11 @@ class QuinticBezier:
 
     @property
     def start_curvature(self) -> float:
-        return float(_k.frenet(self._coef, np.zeros(1))[3][0])
+        return float(kernels.frenet(self._coef, np.zeros(1))[3][0])
 
     @property
     def end_curvature(self) -> float:
-        return float(_k.frenet(self._coef, np.ones(1))[3][0])
+        return float(kernels.frenet(self._coef, np.ones(1))[3][0])
 
     def to_dict(self) -> dict:
         """The path-file form of this segment."""
@@ -371,6 +357,16 @@ class QuinticBezier:
 
     def __repr__(self) -> str:
         return f"QuinticBezier({self._points.tolist()!r})"
+
+
+def bernstein_basis(lam: ArrayLike, degree: int = 5) -> np.ndarray:
+    """The Bernstein polynomials of `degree` at the parameters `lam`, shape
+    (N, degree + 1): ``bernstein_basis(lam) @ control_points`` are the
+    curve's points there (paper eq. 8), for many curves sampled alike."""
+    lam = np.asarray(lam, dtype=float).reshape(-1, 1)
+    k = np.arange(degree + 1)[None, :]
+    coef = np.array([math.comb(degree, i) for i in range(degree + 1)], dtype=float)[None, :]
+    return coef * lam ** k * (1.0 - lam) ** (degree - k)
 
 
 def dkappa0_for_zero_radial_jerk(kappa0: float, d1: float, v: float, a_t: float) -> float:
@@ -397,8 +393,8 @@ def dkappa0_for_zero_radial_jerk(kappa0: float, d1: float, v: float, a_t: float)
     float
         ``dkappa/dlam`` at lam = 0, 1/m.
     """
-    kappa0 = as_finite_scalar(kappa0, "kappa0", GeometryError)
-    d1 = as_finite_scalar(d1, "d1", GeometryError, positive=True)
-    v = as_finite_scalar(v, "v", GeometryError, positive=True)
-    a_t = as_finite_scalar(a_t, "a_t", GeometryError)
+    kappa0 = as_finite(kappa0, "kappa0")
+    d1 = as_positive(d1, "d1", range_error=GeometryError)
+    v = as_positive(v, "v", range_error=GeometryError)
+    a_t = as_finite(a_t, "a_t")
     return -15.0 * d1 * a_t * kappa0 / (v * v)

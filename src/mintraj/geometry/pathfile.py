@@ -5,34 +5,22 @@ from __future__ import annotations
 import json
 from os import PathLike
 
-import numpy as np
-
 from ..errors import GeometryError, PathFileError
+from ..io import read_text
+from ..validation import as_array
 from .bezier import QuinticBezier
 from .line import Line
 
 
 def read_document(file: str | PathLike[str]):
     """Parse a path file into a Python object, or raise PathFileError."""
+    text = read_text(file, "path", PathFileError)
     try:
-        with open(file, "r", encoding="utf-8") as fh:
-            return json.load(fh)
-    except OSError as exc:
-        raise PathFileError(f"cannot read path file {str(file)!r}: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
         raise PathFileError(f"path file {str(file)!r} is not valid JSON: {exc}") from None
-
-
-def _coords(value, shape, where: str) -> np.ndarray:
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise PathFileError(f"{where} must be numbers of shape {shape}, got {value!r}") from None
-    if arr.shape != shape:
-        raise PathFileError(f"{where} must have shape {shape}, got {arr.shape}: {value!r}")
-    if not np.all(np.isfinite(arr)):
-        raise PathFileError(f"{where} must be finite, got {value!r}")
-    return arr
+    except RecursionError:
+        raise PathFileError(f"path file {str(file)!r} nests its values too deeply") from None
 
 
 def segments_from_document(doc) -> list:
@@ -52,15 +40,14 @@ def segments_from_document(doc) -> list:
                 for key in ("start", "end"):
                     if key not in item:
                         raise PathFileError(f'segment {i} (line) has no field "{key}"')
-                start = _coords(item["start"], (2,), f'segment {i} (line) field "start"')
-                end = _coords(item["end"], (2,), f'segment {i} (line) field "end"')
+                start = as_array(item["start"], f'segment {i} (line) field "start"', (2,), PathFileError)
+                end = as_array(item["end"], f'segment {i} (line) field "end"', (2,), PathFileError)
                 segments.append(Line(start, end))
             elif kind == "bezier":
                 if "control_points" not in item:
                     raise PathFileError(f'segment {i} (bezier) has no field "control_points"')
-                pts = _coords(
-                    item["control_points"], (6, 2), f'segment {i} (bezier) field "control_points"'
-                )
+                pts = as_array(item["control_points"], f'segment {i} (bezier) field "control_points"',
+                               (6, 2), PathFileError)
                 segments.append(QuinticBezier(pts))
             else:
                 raise PathFileError(

@@ -5,7 +5,7 @@
 construction parameters per segment), then times the whole final path with
 one minimum-time, jerk-limited profile (start and end at rest) and reads the
 segment times from it.  :func:`run_table` runs the six combinations of
-Table 1.  :func:`write_run` and :func:`write_table` write the results.
+Table 1.  :mod:`.report` writes the results.
 
 Notes on the method and on Table 1
 ----------------------------------
@@ -65,18 +65,14 @@ and the curvature slacks, 11.32 / 11.93, 11.29 / 11.74, 11.26 / 10.80.
 
 from __future__ import annotations
 
-import json
 import math
-import os
 import time
 from dataclasses import dataclass, field
-from os import PathLike
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from ...errors import MintrajError, TrackError
-from ...io import atomic_write, make_output_dir
+from ...errors import ArgumentError, TrackError
 from ...limits import PAPER_RACETRACK_LIMITS, Limits
 from ...optimize.gates import Gate, Joint
 from ...optimize.receding import ChainBounds, ChainResult, optimize_chain
@@ -85,6 +81,7 @@ from .heuristics import Heuristic
 from .lap import START_MODES, time_lap
 from .sampling import Steps, motion_steps
 from .segmentation import Segmentation, segment_track
+from ...validation import as_count, as_finite, require_instance
 from .track import Track
 
 if TYPE_CHECKING:
@@ -96,9 +93,6 @@ __all__ = [
     "run_racetrack",
     "run_table",
     "run_continued",
-    "write_run",
-    "write_table",
-    "table_rows",
 ]
 
 #: The limits of the paper's section 6.1.
@@ -298,8 +292,9 @@ def run_racetrack(
     ------
     TrackError
         If the track is too narrow for the margin.
-    MintrajError
-        For invalid n_seg / n_free.
+    ArgumentError
+        If `track` is not a Track, `limits` not a Limits, or n_seg, n_free,
+        margin or start is invalid.
     InfeasibleProfileError
         If the final path cannot be timed from rest to `v_end` (no fallback:
         the result is always the profile that was asked for).
@@ -308,6 +303,8 @@ def run_racetrack(
     from ...verify import check_trajectory
 
     t0 = time.perf_counter()
+    require_instance(track, "track", Track, "a racetrack Track")
+    require_instance(limits, "limits", Limits, "a mintraj.Limits")
     start = _start_mode(track, start)
     seg, steps, slacks, chain = _search_chain(
         track, limits, n_seg=n_seg, n_free=n_free, margin=margin, segmentation=segmentation,
@@ -346,11 +343,10 @@ def _search_chain(track: Track, limits: Limits, *, n_seg: int, n_free: int, marg
     """The receding-horizon search of :func:`run_racetrack` (arguments as
     there; `start` already resolved): (segmentation, steps, slacks, chain)."""
     if n_free not in (2, 5):
-        raise MintrajError(f"n_free must be 2 or 5, got {n_free!r}")
-    if not (isinstance(n_seg, int) and n_seg >= 1):
-        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
-    if not (margin >= 0.0 and math.isfinite(margin)):
-        raise MintrajError(f"margin must be finite and >= 0, got {margin!r}")
+        raise ArgumentError(f"n_free must be 2 or 5, got {n_free!r}")
+    as_count(n_seg, "n_seg")
+    if as_finite(margin, "margin") < 0.0:
+        raise ArgumentError(f"margin must be >= 0, got {margin!r} m")
     seg = segmentation if segmentation is not None else segment_track(track)
     bounds = default_bounds(seg, margin)
     steps = motion_steps(limits, bounds.kappa_max)
@@ -409,9 +405,9 @@ def _start_mode(track: Track, start: str | None) -> str:
     if start is None:
         return "flying" if track.closed else "standing"
     if start not in START_MODES:
-        raise MintrajError(f"start must be 'flying' or 'standing', got {start!r}")
+        raise ArgumentError(f"start must be 'flying' or 'standing', got {start!r}")
     if start == "flying" and not track.closed:
-        raise MintrajError(f"track {track.name!r} is open: a flying lap needs a closed track")
+        raise TrackError(f"track {track.name!r} is open: a flying lap needs a closed track")
     return start
 
 
@@ -500,8 +496,7 @@ def run_continued(
     as :func:`run_table`'s rows).  Keyword arguments go to
     :func:`run_racetrack` (15 SLSQP iterations and ftol 1e-4 s a window
     unless given)."""
-    if not (isinstance(n_seg, int) and n_seg >= 1):
-        raise MintrajError(f"n_seg must be an integer >= 1, got {n_seg!r}")
+    as_count(n_seg, "n_seg")
     kwargs.setdefault("max_iter", 15)
     kwargs.setdefault("ftol", 1e-4)
     t0 = time.perf_counter()
@@ -528,101 +523,3 @@ def run_continued(
             res = run_racetrack(track, limits, n_seg=k, n_free=n_free, progress=cb, **kwargs)
     res.runtime_s = time.perf_counter() - t0
     return res
-
-
-def table_rows(results: list[RacetrackResult]) -> tuple[list[str], list[list[str]]]:
-    """Header and rows of Table 1: N_seg, N_free, t_1 .. t_{n-1}, total (s)."""
-    n = max(len(r.segment_times_s) for r in results)
-    header = ["N_seg", "N_free"] + [f"t_{i}_s" for i in range(1, n)] + ["total_s"]
-    rows = []
-    for r in results:
-        ts = [f"{t:.2f}" for t in r.segment_times_s[:-1]]
-        ts += [""] * (n - 1 - len(ts))
-        rows.append([str(r.n_seg), str(r.n_free)] + ts + [f"{r.total_time_s:.2f}"])
-    return header, rows
-
-
-def write_run(result: RacetrackResult, out_dir: str | PathLike[str], *, figures: bool = True,
-              dt: float = 0.01) -> dict[str, str]:
-    """Write one run's files into `out_dir` (created if needed).
-
-    Files: ``summary.json``, ``trajectory.csv`` (uniform time step `dt`, s),
-    ``path.json``, ``track.csv`` (the corridor in the TUM format) and, with
-    `figures`, ``path.png`` and ``profile.png``.  Each is written atomically.
-
-    Returns
-    -------
-    dict
-        File role -> path written.
-    """
-    make_output_dir(out_dir)
-    files = {}
-
-    def p(name):
-        files[name] = os.path.join(os.fspath(out_dir), name)
-        return files[name]
-
-    summary = result.summary()
-    with atomic_write(p("summary.json"), "w", encoding="utf-8") as fh:
-        json.dump(summary, fh, indent=2)
-        fh.write("\n")
-    _atomic_via_tmp(p("trajectory.csv"), lambda f: result.trajectory.to_csv(f, dt=dt))
-    _atomic_via_tmp(p("path.json"), lambda f: result.path.to_json(f))
-    result.track.to_csv(p("track.csv"))
-    if figures:
-        from ...plotting.racetrack import save_run_figures
-
-        save_run_figures(result, p("path.png"), p("profile.png"))
-    return files
-
-
-def _atomic_via_tmp(target: str, writer: Callable[[str], None]) -> None:
-    """Let a library writer that takes a file name write completely or not at all."""
-    d = os.path.dirname(os.path.abspath(target))
-    tmp = os.path.join(d, f".tmp-{os.getpid()}-{os.path.basename(target)}")
-    try:
-        writer(tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_table(results: list[RacetrackResult], out_dir: str | PathLike[str], *,
-                figures: bool = True) -> dict[str, str]:
-    """Write ``table1.csv``, ``table1.md`` and one subfolder per run into `out_dir`."""
-    make_output_dir(out_dir)
-    header, rows = table_rows(results)
-    csv_path = os.path.join(os.fspath(out_dir), "table1.csv")
-    md_path = os.path.join(os.fspath(out_dir), "table1.md")
-    with atomic_write(csv_path, "w", encoding="utf-8", newline="\n") as fh:
-        # full precision in the CSV; the markdown and the printed table round
-        fh.write(",".join(header) + "\n")
-        for res in results:
-            ts = [repr(float(t)) for t in res.segment_times_s[:-1]]
-            ts += [""] * (len(header) - 3 - len(ts))
-            fh.write(",".join([str(res.n_seg), str(res.n_free)] + ts
-                              + [repr(res.total_time_s)]) + "\n")
-    n = len(header) - 3
-    md_head = ["N_seg", "N_free"] + [f"t_{i} [s]" for i in range(1, n + 1)] + [
-        f"sum_{{i=1}}^{{{n + 1}}} t_i [s]"]
-    with atomic_write(md_path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write(f"Travel times at the segment ends on track '{results[0].track.name}' "
-                 "(cumulative, s; the last column is the total).\n\n")
-        fh.write("| " + " | ".join(md_head) + " |\n")
-        fh.write("|" + "|".join([":---:"] * len(md_head)) + "|\n")
-        for r in rows:
-            fh.write("| " + " | ".join(r) + " |\n")
-        fh.write("\n| N_seg | N_free | runtime [s] | min clearance [m] | max accel ellipse | max jerk ellipse |\n")
-        fh.write("|:---:|:---:|:---:|:---:|:---:|:---:|\n")
-        for res in results:
-            s = res.summary()
-            fh.write(f"| {res.n_seg} | {res.n_free} | {res.runtime_s:.1f} | {res.min_clearance:.3f} | "
-                     f"{s['max_accel_ellipse']} | {s['max_jerk_ellipse']} |\n")
-    files = {"table1.csv": csv_path, "table1.md": md_path}
-    for res in results:
-        sub = os.path.join(os.fspath(out_dir), f"nseg{res.n_seg}_nfree{res.n_free}")
-        write_run(res, sub, figures=figures)
-        files[os.path.basename(sub)] = sub
-    return files

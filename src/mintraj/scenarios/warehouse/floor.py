@@ -52,20 +52,23 @@ TOML format (lengths in metres, y up the plan)::
 from __future__ import annotations
 
 import csv
+import io
 import math
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from os import PathLike
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ...errors import LayoutError, LimitsError
-from ...io import read_toml
+from ...errors import LayoutError
 from ...limits import Limits
-from .layout import LOADED_LIMITS, UNLOADED_LIMITS, Rack, Rect
-from .tomlfields import check_keys as _keys, number as _num, table_list as _tables
+from ...io import read_text
+from ...validation import as_positive
+from .layout import LOADED_LIMITS, UNLOADED_LIMITS
+from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
+from .tomlfields import (check_keys, document_name, limits_tables, number,
+                         pair, read_file, read_packaged, rect_bounds, station_name,
+                         table_list)
 
 __all__ = [
     "STATION_KINDS",
@@ -152,20 +155,6 @@ class FleetStation:
     @property
     def point(self) -> tuple[float, float]:
         return (self.x, self.y)
-
-
-def obstacle_clearance(obstacles: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Distance of each point (N, 2) to the nearest rectangle of `obstacles` (M, 4), m.
-
-    0 inside a rectangle; inf if there is none.
-    """
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    r = np.asarray(obstacles, dtype=float).reshape(-1, 4)
-    if len(r) == 0:
-        return np.full(len(p), np.inf)
-    dx = np.maximum(np.maximum(r[None, :, 0] - p[:, None, 0], p[:, None, 0] - r[None, :, 2]), 0.0)
-    dy = np.maximum(np.maximum(r[None, :, 1] - p[:, None, 1], p[:, None, 1] - r[None, :, 3]), 0.0)
-    return np.min(np.hypot(dx, dy), axis=1)
 
 
 @dataclass(frozen=True)
@@ -280,28 +269,12 @@ def _validate(plan: FloorPlan) -> None:
         if not (math.isfinite(v) and ok):
             raise LayoutError(f"{what} must be finite and {'> 0' if 'half' in what else '>= 0'}, got {v!r}")
     for kind, items in (("rack", plan.racks), ("lane", plan.lanes), ("station", plan.stations)):
-        names = [i.name for i in items]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise LayoutError(f"duplicate {kind} name(s): {', '.join(map(repr, dup))}")
+        check_unique_names(kind, items)
     if not plan.lanes:
         raise LayoutError("the floor has no lanes")
     if len(plan.stations) < 2:
         raise LayoutError(f"the floor needs at least two stations, got {len(plan.stations)}")
-    rk = np.array([r.rect.as_list() for r in plan.racks], dtype=float).reshape(-1, 4)
-    for i, r in enumerate(plan.racks):
-        others = rk[i + 1 :]
-        hit = np.nonzero(
-            (np.minimum(others[:, 2], rk[i, 2]) > np.maximum(others[:, 0], rk[i, 0]))
-            & (np.minimum(others[:, 3], rk[i, 3]) > np.maximum(others[:, 1], rk[i, 1]))
-        )[0]
-        if len(hit):
-            q = plan.racks[i + 1 + int(hit[0])]
-            raise LayoutError(f"racks {r.name!r} {r.rect.as_list()} and {q.name!r} {q.rect.as_list()} overlap")
-        f = plan.floor
-        if f is not None and (r.rect.x_min < f.x_min or r.rect.y_min < f.y_min
-                              or r.rect.x_max > f.x_max or r.rect.y_max > f.y_max):
-            raise LayoutError(f"rack {r.name!r} {r.rect.as_list()} lies outside the floor {f.as_list()}")
+    check_racks(plan.racks, plan.floor)
     for ln in plan.lanes:
         if ln.start == ln.end:
             raise LayoutError(f"{ln.describe()} has zero length")
@@ -351,46 +324,16 @@ def _validate(plan: FloorPlan) -> None:
 _TOP_KEYS = {"name", "floor", "agv", "rack", "rack_block", "lane", "station", "limits"}
 
 
-def _pair(value: Any, what: str) -> tuple[float, float]:
-    if not isinstance(value, list) or len(value) != 2:
-        raise LayoutError(f"{what} must be a pair [x, y], got {value!r}")
-    return (_num(value[0], f"{what}[0]"), _num(value[1], f"{what}[1]"))
-
-
 def _rect(value: Any, what: str) -> Rect:
-    if not isinstance(value, list) or len(value) != 4:
-        raise LayoutError(f"{what} must be [x_min, y_min, x_max, y_max], got {value!r}")
-    x0, y0, x1, y1 = (_num(v, f"{what}[{i}]") for i, v in enumerate(value))
-    if not (x1 > x0 and y1 > y0):
-        raise LayoutError(f"{what} = {value!r} is empty: need x_min < x_max and y_min < y_max")
-    return Rect(x0, y0, x1, y1)
-
-
-def _limits(doc: Mapping[str, Any]) -> tuple[Limits, Limits]:
-    lim = doc.get("limits", {})
-    if not isinstance(lim, dict):
-        raise LayoutError("[limits] must be a table")
-    unknown = sorted(set(lim) - {"loaded", "unloaded"})
-    if unknown:
-        raise LayoutError(f"[limits]: unknown table(s) {', '.join(unknown)}; expected loaded, unloaded")
-    out = []
-    for which, default in (("loaded", LOADED_LIMITS), ("unloaded", UNLOADED_LIMITS)):
-        table = lim.get(which, {})
-        if not isinstance(table, dict):
-            raise LayoutError(f"[limits.{which}] must be a table")
-        try:
-            out.append(default.replace(**table))
-        except LimitsError as exc:
-            raise LayoutError(f"[limits.{which}]: {exc}") from None
-    return out[0], out[1]
+    return Rect(*rect_bounds(value, what))
 
 
 def _rack_block(t: Mapping[str, Any], i: int) -> list[Rack]:
-    _keys(t, {"name", "origin", "size", "count", "gap"}, {"origin", "size", "count"}, f"rack_block #{i + 1}")
+    check_keys(t, {"name", "origin", "size", "count", "gap"}, {"origin", "size", "count"}, f"rack_block #{i + 1}")
     name = str(t.get("name", f"block{i + 1}"))
-    ox, oy = _pair(t["origin"], f"rack_block {name!r} origin")
-    w, h = _pair(t["size"], f"rack_block {name!r} size")
-    gx, gy = _pair(t.get("gap", [0, 0]), f"rack_block {name!r} gap")
+    ox, oy = pair(t["origin"], f"rack_block {name!r} origin")
+    w, h = pair(t["size"], f"rack_block {name!r} size")
+    gx, gy = pair(t.get("gap", [0, 0]), f"rack_block {name!r} gap")
     count = t["count"]
     if (not isinstance(count, list) or len(count) != 2
             or not all(isinstance(c, int) and not isinstance(c, bool) and c >= 1 for c in count)):
@@ -415,60 +358,51 @@ def floor_from_mapping(doc: Mapping[str, Any]) -> FloorPlan:
     LayoutError
         On any malformed, missing or inconsistent value.
     """
-    _keys(doc, _TOP_KEYS, {"agv", "lane", "station"}, "floor")
-    name = doc.get("name", "warehouse")
-    if not isinstance(name, str):
-        raise LayoutError(f"name must be a string, got {name!r}")
+    check_keys(doc, _TOP_KEYS, {"agv", "lane", "station"}, "floor")
+    name = document_name(doc)
     agv = doc["agv"]
     if not isinstance(agv, dict):
         raise LayoutError("[agv] must be a table")
-    _keys(agv, {"half_width", "clearance"}, {"half_width", "clearance"}, "[agv]")
+    check_keys(agv, {"half_width", "clearance"}, {"half_width", "clearance"}, "[agv]")
     floor = _rect(doc["floor"], "floor") if "floor" in doc else None
     racks: list[Rack] = []
-    for i, t in enumerate(_tables(doc, "rack")):
-        _keys(t, {"name", "rect"}, {"rect"}, f"rack #{i + 1}")
+    for i, t in enumerate(table_list(doc, "rack")):
+        check_keys(t, {"name", "rect"}, {"rect"}, f"rack #{i + 1}")
         rname = str(t.get("name", f"rack{i + 1}"))
         racks.append(Rack(rname, _rect(t["rect"], f"rack {rname!r} rect")))
-    for i, t in enumerate(_tables(doc, "rack_block")):
+    for i, t in enumerate(table_list(doc, "rack_block")):
         racks += _rack_block(t, i)
     lanes = []
-    for i, t in enumerate(_tables(doc, "lane")):
-        _keys(t, {"name", "from", "to", "direction"}, {"from", "to"}, f"lane #{i + 1}")
+    for i, t in enumerate(table_list(doc, "lane")):
+        check_keys(t, {"name", "from", "to", "direction"}, {"from", "to"}, f"lane #{i + 1}")
         lname = str(t.get("name", f"lane{i + 1}"))
         direction = t.get("direction", "two-way")
         if direction not in ("one-way", "two-way"):
             raise LayoutError(f"lane {lname!r}: direction must be 'one-way' or 'two-way', got {direction!r}")
-        lanes.append(Lane(lname, _pair(t["from"], f"lane {lname!r} from"), _pair(t["to"], f"lane {lname!r} to"),
+        lanes.append(Lane(lname, pair(t["from"], f"lane {lname!r} from"), pair(t["to"], f"lane {lname!r} to"),
                           direction == "one-way"))
     stations = []
-    for i, t in enumerate(_tables(doc, "station")):
-        _keys(t, {"name", "at", "kind"}, {"name", "at"}, f"station #{i + 1}")
-        sname = t["name"]
-        if not isinstance(sname, str) or not sname:
-            raise LayoutError(f"station #{i + 1}: name must be a non-empty string, got {sname!r}")
-        x, y = _pair(t["at"], f"station {sname!r} at")
+    for i, t in enumerate(table_list(doc, "station")):
+        check_keys(t, {"name", "at", "kind"}, {"name", "at"}, f"station #{i + 1}")
+        sname = station_name(t, f"station #{i + 1}")
+        x, y = pair(t["at"], f"station {sname!r} at")
         stations.append(FleetStation(sname, x, y, str(t.get("kind", "other"))))
-    loaded, unloaded = _limits(doc)
+    loaded, unloaded = limits_tables(doc, LOADED_LIMITS, UNLOADED_LIMITS)
     return FloorPlan(
         name=name, racks=tuple(racks), lanes=tuple(lanes), stations=tuple(stations),
-        half_width=_num(agv["half_width"], "agv.half_width"), clearance=_num(agv["clearance"], "agv.clearance"),
+        half_width=number(agv["half_width"], "agv.half_width"), clearance=number(agv["clearance"], "agv.clearance"),
         floor=floor, loaded=loaded, unloaded=unloaded,
     )
 
 
 def load_floor(file: str | PathLike[str]) -> FloorPlan:
     """Read and validate a floor TOML file (LayoutError naming the file on any problem)."""
-    doc = read_toml(file, "layout", LayoutError)
-    try:
-        return floor_from_mapping(doc)
-    except LayoutError as exc:
-        raise LayoutError(f"layout file {str(file)!r}: {exc}") from None
+    return read_file(file, floor_from_mapping)
 
 
 def default_floor() -> FloorPlan:
     """The embedded fleet layout: 6 rack rows, 4 aisles, 2 cross aisles, 24 stations."""
-    text = resources.files("mintraj").joinpath("data", "warehouse_fleet.toml").read_text("utf-8")
-    return floor_from_mapping(tomllib.loads(text))
+    return read_packaged("warehouse_fleet.toml", floor_from_mapping)
 
 
 # --------------------------------------------------------------------------
@@ -481,13 +415,7 @@ _BLOCKED = set("@OTW")
 
 def _read_movingai(file: str | PathLike[str]) -> np.ndarray:
     """The map's grid as a bool array (True = obstacle), row 0 at the top."""
-    try:
-        with open(file, encoding="ascii") as fh:
-            lines = fh.read().splitlines()
-    except OSError as exc:
-        raise LayoutError(f"cannot read map file {str(file)!r}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise LayoutError(f"map file {str(file)!r} is not an ASCII MovingAI map") from None
+    lines = read_text(file, "map", LayoutError, encoding="ascii").splitlines()
     head: dict[str, str] = {}
     i = 0
     while i < len(lines) and lines[i].strip() != "map":
@@ -596,9 +524,20 @@ def floor_from_movingai(
         If the map or station file is malformed, a station cell is an
         obstacle or on no aisle, or the aisles found are narrower than the AGV.
     """
-    cell = _num(cell, "cell size")
-    if cell <= 0:
-        raise LayoutError(f"cell size must be > 0 m, got {cell!r}")
+    cell = as_positive(cell, "cell size")
+    try:
+        return _floor_from_grid(map_file, cell, stations, half_width=half_width,
+                                clearance=clearance, loaded=loaded, unloaded=unloaded)
+    except LayoutError as exc:
+        files = [str(f) for f in (map_file, stations) if f is not None]
+        if any(f in str(exc) for f in files):
+            raise
+        raise LayoutError(f"{' with '.join(repr(f) for f in files)}: {exc}") from None
+
+
+def _floor_from_grid(map_file, cell: float, stations, *, half_width: float, clearance: float,
+                     loaded: Limits, unloaded: Limits) -> FloorPlan:
+    """:func:`floor_from_movingai` for a checked cell size."""
     grid = _read_movingai(map_file)
     h, w = grid.shape
     margin = half_width + clearance
@@ -673,12 +612,12 @@ def floor_from_movingai(
 
 
 def _read_station_cells(file, h: int, w: int) -> list[tuple[str, int, int, str]]:
+    text = read_text(file, "station", LayoutError)
     try:
-        with open(file, newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-            header = set(rows[0].keys()) if rows else set()
-    except OSError as exc:
-        raise LayoutError(f"cannot read station file {str(file)!r}: {exc.strerror}") from None
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise LayoutError(f"station file {str(file)!r} is not valid CSV: {exc}") from None
+    header = set(rows[0].keys()) if rows else set()
     if not rows or not {"name", "row", "col"} <= header:
         raise LayoutError(f"station file {str(file)!r} needs a header 'name,row,col' and at least one row")
     out = []

@@ -34,6 +34,7 @@ from ...geometry import QuinticBezier
 from ...limits import Limits
 from ...optimize.shape_search import logit, shape_search, sigmoid
 from ...optimize.travel_time import TravelTimeProblem
+from ...validation import as_count, require_instance
 from .layout import Layout, LegPlan
 from .turns import TurnShape, check_leg_clear, leg_path
 
@@ -43,7 +44,7 @@ __all__ = [
     "StudyResult",
     "CASES",
     "leg_trajectory",
-    "optimise_turn",
+    "optimize_turn",
     "run_study",
     "table3_markdown",
     "table3_csv_rows",
@@ -91,7 +92,7 @@ def leg_trajectory(layout: Layout, plan: LegPlan, shape: TurnShape, limits: Limi
 
 @dataclass(frozen=True)
 class TurnOptimum:
-    """Result of :func:`optimise_turn`.
+    """Result of :func:`optimize_turn`.
 
     Attributes
     ----------
@@ -166,7 +167,7 @@ class _ShapeMap:
         return np.array(z)
 
 
-def optimise_turn(
+def optimize_turn(
     layout: Layout,
     limits: Limits,
     start: str,
@@ -206,11 +207,16 @@ def optimise_turn(
 
     Raises
     ------
+    ArgumentError
+        If `layout` is not a Layout, `limits` not a Limits, `grid` not an
+        integer >= 1 or `max_evaluations` not one >= 0.
     LayoutError
         If no turn of this kind keeps the margin to every rack and wall.
     """
-    if grid < 1 or max_evaluations < 0:
-        raise LayoutError(f"grid must be >= 1 and max_evaluations >= 0, got {grid}, {max_evaluations}")
+    require_instance(layout, "layout", Layout, "a warehouse Layout")
+    require_instance(limits, "limits", Limits, "a mintraj.Limits")
+    as_count(grid, "grid")
+    as_count(max_evaluations, "max_evaluations", minimum=0)
     t0 = time.perf_counter()
     plan = layout.leg(start, end)
     gap = abs(float((plan.line_out_start - plan.line_in_end) @ np.array([-math.sin(plan.heading_in), math.cos(plan.heading_in)])))
@@ -350,16 +356,20 @@ def run_study(
         Arc-length step of the final legs (Table 3, the CSV files), m: finer,
         since these are the reported and verified trajectories.
     max_evaluations, grid, free_joint_curvature
-        Passed to :func:`optimise_turn` for both turns.
+        Passed to :func:`optimize_turn` for both turns.
     progress : callable, optional
         Called with a one-line message at each stage.
 
     Raises
     ------
+    ArgumentError
+        If `layout` is not a Layout (or an option of :func:`optimize_turn`
+        is invalid).
     LayoutError
         If the layout has no study, or a turn does not fit on some leg.
     """
     say = progress or (lambda msg: None)
+    require_instance(layout, "layout", Layout, "a warehouse Layout")
     if layout.study is None:
         raise LayoutError(f"layout {layout.name!r} has no [study] table (pup, symmetric_dop, dops)")
     t0 = time.perf_counter()
@@ -370,7 +380,7 @@ def run_study(
         ("N", layout.unloaded, (st.symmetric_dop, st.pup)),
     ):
         say(f"optimising path {name} on {leg[0]} -> {leg[1]} ({'loaded' if name == 'F' else 'unloaded'})")
-        opt = optimise_turn(
+        opt = optimize_turn(
             layout, limits, *leg, name=name, free_joint_curvature=free_joint_curvature,
             max_evaluations=max_evaluations, grid=grid, ds=ds,
         )
@@ -391,7 +401,7 @@ def run_study(
         t_other = float(leg_trajectory(layout, plan, turns[other].shape, limits, ds).duration)
         if t_other < opt.leg_time:
             say(f"  path {other} is faster than {name} on {opt.leg[0]} -> {opt.leg[1]}: re-optimising {name} from it")
-            opt = optimise_turn(
+            opt = optimize_turn(
                 layout, limits, *opt.leg, name=name, free_joint_curvature=free_joint_curvature,
                 max_evaluations=max_evaluations, grid=1, ds=ds, seeds=(turns[other].shape,),
             )
