@@ -295,6 +295,9 @@ def _slowest_by_numpy(points: np.ndarray) -> float:
 
 @given(construction)
 @example(NEAR_CUSP)
+# a control polygon reaching four times beyond the chord (P3 at x = 5.4)
+@example({"p0": (0.0, 0.0), "phi1": 0.0, "turn": 0.1875, "dist": 1.0, "bearing": -1.0,
+          "d1f": 0.25, "d5f": 0.25, "kappa0": 1.0, "kappa5": 0.0, "dkappa0": 0.0})
 def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
     from mintraj.geometry import _kernels as geometry_kernels
 
@@ -303,9 +306,12 @@ def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
     value, lam = geometry_kernels.slowest_speed_squared(np.ascontiguousarray(curve._coef))
     expected = _slowest_by_numpy(pts)
     # the compiled minimum is a true value of the curve, and no grid point is
-    # lower; to the power basis' rounding, far below the refusal threshold
-    # (1e-10 of the squared length: this is 1e-12)
-    tol = dict(rel=1e-6, abs=1e-12 * curve.length ** 2)
+    # lower; to the power basis' rounding, which grows with the hodograph's
+    # largest control point (a control polygon reaching far beyond the
+    # curve's length), far below the refusal threshold (1e-10 of the
+    # squared length)
+    hodograph_scale = max(curve.length, float(np.abs(5.0 * np.diff(pts, axis=0)).max()))
+    tol = dict(rel=1e-6, abs=1e-12 * hodograph_scale ** 2)
     assert math.hypot(*_hodo(pts, lam)) ** 2 == pytest.approx(value, **tol)
     assert value == pytest.approx(expected, **tol)
 
