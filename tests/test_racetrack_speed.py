@@ -146,7 +146,7 @@ def test_segment_memo_builds_the_segments_of_build_chain():
     track = packaged_track("aut")
     seg, bounds, _ = _slacks(track)
     heur, joints, d1, d5 = _window_segments(seg, bounds, 0, 3)
-    memo = _SegmentMemo(seg.gates, heur)
+    memo = _SegmentMemo(seg.gates, heur, 0.03)
     got = memo.chain(0, joints, d1, d5)
     want = build_chain(seg.gates[0:4], joints, d1, d5)
     for a, b in zip(got, want):
@@ -164,6 +164,51 @@ def test_segment_memo_builds_the_segments_of_build_chain():
     nxt, g1, g5 = heur(3, joints[3])
     ref = build_chain(seg.gates[3:5], [joints[3], nxt], [g1], [g5])[0]
     assert np.array_equal(look.control_points, ref.control_points)
+
+
+def _sampled_turn(curve, n):
+    """Largest |curvature| at n + 1 equal arc-length steps of `curve` times
+    the step, from the Bernstein derivatives (independent of the curve's
+    own evaluation)."""
+    from math import comb
+
+    cp = np.asarray(curve.control_points)
+    fine = np.linspace(0.0, 1.0, 200001)
+    d1 = sum(comb(4, i) * fine[:, None] ** i * (1 - fine[:, None]) ** (4 - i) * 5 * (cp[i + 1] - cp[i])
+             for i in range(5))
+    d2 = sum(comb(3, i) * fine[:, None] ** i * (1 - fine[:, None]) ** (3 - i) * 20
+             * (cp[i + 2] - 2 * cp[i + 1] + cp[i]) for i in range(4))
+    speed = np.hypot(*d1.T)
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))])
+    kappa = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed ** 3
+    h = s[-1] / n
+    at = np.interp(np.linspace(0.0, s[-1], n + 1), s, kappa)
+    return float(at.max() * h)
+
+
+@pytest.mark.parametrize("width", [0.5, 0.2, 0.1, 0.05, 0.02])
+def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
+    """A window's curve whose radius of curvature at the search's samples
+    is shorter than their step is refused (GeometryError, as the
+    construction refuses a cusp); the kept segment of a window is still
+    handed out unchecked; smooth curves pass."""
+    from mintraj.errors import GeometryError
+
+    # a hairpin `width` m wide: its turn tightens as the width shrinks
+    cp = np.array([(0.0, 0.0), (0.5, 0.0), (0.6, 0.0), (0.6, width), (0.5, width),
+                   (0.0, width)])
+    curve = QuinticBezier(cp)
+    ds = 0.03
+    n = max(8, int(np.ceil(curve.length / ds - 1e-9)))
+    turn = _sampled_turn(curve, n)
+    assert abs(turn - 1.0) > 0.1  # clear of the threshold, so the oracle decides
+    memo = _SegmentMemo([], lambda i, joint: None, ds)
+    assert memo._checked(("curve",), lambda: curve, check=False) is curve
+    if turn > 1.0:
+        with pytest.raises(GeometryError, match="search step"):
+            memo._checked(("curve",), lambda: curve)
+    else:
+        assert memo._checked(("curve",), lambda: curve) is curve
 
 
 def test_remembered_uniform_samples_are_a_fresh_evaluation():

@@ -144,33 +144,65 @@ class _SegmentMemo:
     the base point.  Building each curve once per window also lets the
     curves' own caches (their uniform samples, their corridor slacks) be
     shared by every evaluation that contains them.
+
+    A curve that the search's profile step `ds` cannot follow (somewhere
+    its radius of curvature is shorter than the step, see
+    :func:`_unresolved`) is refused like one the construction refuses: its
+    search time would mean nothing, and the speed profile's passes along
+    such near-cusps are the slowest calls of a search by far.
     """
 
-    def __init__(self, gates: Sequence[Gate], guess: Guess):
+    def __init__(self, gates: Sequence[Gate], guess: Guess, ds: float):
         self.gates = gates
         self.guess = guess
+        self.ds = float(ds)
         self.built: dict[tuple, object] = {}
 
-    def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float):
-        key = (i, a, b, float(d1), float(d5))
-        seg = self.built.get(key)
-        if seg is None:
-            seg = build_chain(self.gates[i:i + 2], [a, b], [d1], [d5])[0]
-            self.built[key] = seg
-        return seg
+    def _checked(self, key, make, check: bool = True):
+        got = self.built.get(key)
+        if got is None:
+            seg, refused = make(), None
+            try:
+                _unresolved(seg, self.ds)
+            except GeometryError as exc:
+                refused = exc
+            got = self.built[key] = (seg, refused)
+        if check and got[1] is not None:
+            raise got[1]
+        return got[0]
+
+    def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float, check: bool = True):
+        """Segment i from joint `a` to `b`; `check`: refuse it where the
+        search step cannot follow it (the kept segment of a window is
+        taken as the search left it, checked densely later)."""
+        return self._checked((i, a, b, float(d1), float(d5)),
+                             lambda: build_chain(self.gates[i:i + 2], [a, b], [d1], [d5])[0],
+                             check)
 
     def chain(self, i0: int, joints: Sequence[Joint], d1: Sequence[float],
-              d5: Sequence[float]) -> list:
-        return [self.segment(i0 + w, joints[w], joints[w + 1], d1[w], d5[w])
+              d5: Sequence[float], check: bool = True) -> list:
+        return [self.segment(i0 + w, joints[w], joints[w + 1], d1[w], d5[w], check)
                 for w in range(len(joints) - 1)]
 
-    def lookahead(self, i: int, joint: Joint):
-        key = ("lookahead", i, joint)
-        seg = self.built.get(key)
-        if seg is None:
-            seg = _lookahead_segment(self.gates, self.guess, i, joint)
-            self.built[key] = seg
-        return seg
+    def lookahead(self, i: int, joint: Joint, check: bool = True):
+        return self._checked(("lookahead", i, joint),
+                             lambda: _lookahead_segment(self.gates, self.guess, i, joint), check)
+
+
+def _unresolved(segment, ds: float) -> None:
+    """Raise GeometryError where the uniform samples of `segment` at step
+    `ds` (m; as the search's profile samples it: ``max(8, ceil(L / ds))``
+    equal steps) see a radius of curvature shorter than their step.  A
+    sampled speed profile there describes no motion of the curve: the
+    curve turns through more than a radian between two samples."""
+    n = max(8, math.ceil(segment.length / ds - 1e-9))
+    local, values = segment.uniform_samples(n)
+    h = float(local[-1]) / n
+    k = float(np.max(np.abs(values[3])))
+    if not k * h <= 1.0:
+        raise GeometryError(
+            f"the search step {h:.3g} m cannot follow this curve: its curvature reaches "
+            f"{k:.4g} 1/m (radius {1.0 / k if k > 0 else math.inf:.3g} m)")
 
 
 def _chord(gates: Sequence[Gate], i: int) -> float:
@@ -342,17 +374,17 @@ def optimize_chain(
                     js.append(heur[w][0])
             return js, a1, a5
 
-        memo = _SegmentMemo(gates, guess)
+        memo = _SegmentMemo(gates, guess, ds)
 
         def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
                   lo=lo, hi=hi, memo=memo):
             prefix = kept[pre_from:k]
 
-            def build(x):
+            def build(x, check=True):
                 js, a1, a5 = unpack(x)
-                segs = list(prefix) + memo.chain(k, js, a1, a5)
+                segs = list(prefix) + memo.chain(k, js, a1, a5, check)
                 if lookahead and k + h < n:
-                    segs.append(memo.lookahead(k + h, js[-1]))
+                    segs.append(memo.lookahead(k + h, js[-1], check))
                 return Path(segs, check=False)
 
             look = lookahead and k + h < n
@@ -395,7 +427,7 @@ def optimize_chain(
             extra = 0.0
             for _attempt in range(3):
                 js, a1, a5 = unpack(res.x)
-                worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0])))
+                worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)))
                 if worst >= 0.0:
                     break
                 extra += -worst + 2e-3
@@ -406,14 +438,14 @@ def optimize_chain(
         js, a1, a5 = unpack(res.x)
         joints.append(js[1])
         d1[k], d5[k] = a1[0], a5[0]
-        seg_k = memo.segment(k, js[0], js[1], a1[0], a5[0])
+        seg_k = memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)
         kept.append(seg_k)
         for w, i in enumerate(idx[1:], start=1):
             warm[i] = res.x[w * per:(w + 1) * per].copy()
         windows.append(WindowReport(k, h, res.time_start, res.time, res.feasible, res.n_eval,
                                     res.runtime_s))
         # Entry state of the next window's prefix, from this window's best profile.
-        best_path = build(res.x)
+        best_path = build(res.x, check=False)
         try:
             # the two-step profile, as the windows' objective: the optimisation
             # stage belongs to the final profile only
