@@ -151,3 +151,32 @@ def test_invalid_settings_are_rejected():
     with pytest.raises(mintraj.MintrajError, match="n_seg"):
         optimize_chain(seg.gates, Joint(0, 0, 0), LIM, n_seg=0, n_free=2,
                        guess=Heuristic(seg, b.p), bounds=b)
+
+
+@pytest.mark.parametrize("graded", [True, False])
+def test_a_search_started_where_the_build_refuses_leaves_by_the_shortfall(graded):
+    """A build that refuses its parameters with OutsideBuildableRegion tells
+    the search how far outside they are: started there, it reaches the
+    optimum (a line whose length 1 + (x - 0.7)^2 is shortest at x = 0.7,
+    buildable for x >= 0.5); a plain GeometryError gives it no direction."""
+    from mintraj.geometry import Line
+    from mintraj.optimize.travel_time import OutsideBuildableRegion
+
+    def build(x):
+        if x[0] < 0.5:
+            if graded:
+                raise OutsideBuildableRegion("too small", shortfall=0.5 - float(x[0]))
+            raise GeometryError("too small")
+        return Path([Line((0.0, 0.0), (1.0 + (float(x[0]) - 0.7) ** 2, 0.0))])
+
+    prob = TravelTimeProblem(build=build, limits=LIM, slacks=lambda path, x: np.ones(1),
+                             n_slacks=1, ds=DS)
+    res = minimize_travel_time(prob, [0.2], [(0.0, 1.0)], max_iter=30)
+    if graded:
+        assert res.feasible
+        assert res.x[0] == pytest.approx(0.7, abs=0.02)
+        line = min_time_profile(Path([Line((0.0, 0.0), (1.0, 0.0))]), LIM, v_end=None,
+                                a_end=None).duration
+        assert res.time == pytest.approx(line, rel=1e-3)
+    else:
+        assert not res.feasible

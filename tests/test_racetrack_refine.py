@@ -38,9 +38,9 @@ def _small_loop() -> Track:
 
 @pytest.fixture(scope="module")
 def loop_run():
-    # three iterations a window: with two, a window that must leave a near-cusp
-    # (the curvature slacks see them between their samples) ends outside
-    return run_racetrack(_small_loop(), n_seg=1, n_free=5, max_iter=3)
+    # the study's own iteration budget: with fewer, SLSQP can stop before a
+    # window is feasible (the run then fails, as it must)
+    return run_racetrack(_small_loop(), n_seg=1, n_free=5)
 
 
 # ------------------------------------------------------------------ sampling

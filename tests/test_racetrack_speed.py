@@ -165,10 +165,10 @@ def test_segment_memo_builds_the_segments_of_build_chain():
     assert np.array_equal(look.control_points, ref.control_points)
 
 
-def _sampled_turn(curve, n):
-    """Largest |curvature| at n + 1 equal arc-length steps of `curve` times
-    the step, from the Bernstein derivatives (independent of the curve's
-    own evaluation)."""
+def _peak_turn(curve, n):
+    """Largest |curvature| of `curve` (on a 2e5-point parameter grid)
+    times its step at n equal arc-length steps, from the Bernstein
+    derivatives (independent of the curve's own evaluation)."""
     from math import comb
 
     cp = np.asarray(curve.control_points)
@@ -180,17 +180,16 @@ def _sampled_turn(curve, n):
     speed = np.hypot(*d1.T)
     s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))])
     kappa = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed ** 3
-    h = s[-1] / n
-    at = np.interp(np.linspace(0.0, s[-1], n + 1), s, kappa)
-    return float(at.max() * h)
+    return float(kappa.max() * s[-1] / n)
 
 
 @pytest.mark.parametrize("width", [0.5, 0.2, 0.1, 0.05, 0.02])
 def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
-    """A window's curve whose radius of curvature at the search's samples
-    is shorter than their step is refused (GeometryError, as the
-    construction refuses a cusp); the kept segment of a window is still
-    handed out unchecked; smooth curves pass."""
+    """A window's curve whose radius of curvature anywhere (between the
+    search's samples included) is shorter than their step is refused
+    (GeometryError, as the construction refuses a cusp, with the shortfall
+    step - radius); the kept segment of a window is still handed out
+    unchecked; smooth curves pass."""
     from mintraj.errors import GeometryError
 
     # a hairpin `width` m wide: its turn tightens as the width shrinks
@@ -199,13 +198,15 @@ def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
     curve = QuinticBezier(cp)
     ds = 0.03
     n = max(8, int(np.ceil(curve.length / ds - 1e-9)))
-    turn = _sampled_turn(curve, n)
+    turn = _peak_turn(curve, n)
     assert abs(turn - 1.0) > 0.1  # clear of the threshold, so the oracle decides
     memo = _SegmentMemo([], lambda i, joint: None, ds)
     assert memo._checked(("curve",), lambda: curve, check=False) is curve
     if turn > 1.0:
-        with pytest.raises(GeometryError, match="search step"):
+        with pytest.raises(GeometryError, match="search step") as refused:
             memo._checked(("curve",), lambda: curve)
+        h = curve.length / n
+        assert refused.value.shortfall == pytest.approx(h - h / turn, rel=1e-3)
     else:
         assert memo._checked(("curve",), lambda: curve) is curve
 

@@ -21,10 +21,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ArgumentError, GeometryError, MintrajError
+from ..geometry import QuinticBezier
 from ..validation import as_count
 from ..limits import Limits
 from .gates import Gate, Joint
-from .travel_time import TravelTimeProblem, minimize_travel_time
+from .travel_time import OutsideBuildableRegion, TravelTimeProblem, minimize_travel_time
 
 __all__ = ["ChainBounds", "ChainResult", "build_chain", "optimize_chain", "WindowReport"]
 
@@ -191,19 +192,27 @@ class _SegmentMemo:
 
 
 def _unresolved(segment, ds: float) -> None:
-    """Raise GeometryError where the uniform samples of `segment` at step
-    `ds` (m; as the search's profile samples it: ``max(8, ceil(L / ds))``
-    equal steps) see a radius of curvature shorter than their step.  A
-    sampled speed profile there describes no motion of the curve: the
-    curve turns through more than a radian between two samples."""
+    """Raise OutsideBuildableRegion where the uniform samples of `segment`
+    at step `ds` (m; as the search's profile samples it: ``max(8, ceil(L /
+    ds))`` equal steps) see a radius of curvature shorter than their step.
+    A sampled speed profile there describes no motion of the curve: the
+    curve turns through more than a radian between two samples.  The
+    curvature is also taken where the parametric speed has its minima: a
+    near-cusp's spike lies there, narrower than any step, and the final
+    profile's sampling finds it.  The shortfall (step minus radius, m) lets
+    a search that starts on such a curve (a heuristic guess can be one)
+    move away from it."""
     n = max(8, math.ceil(segment.length / ds - 1e-9))
     local, values = segment.uniform_samples(n)
     h = float(local[-1]) / n
     k = float(np.max(np.abs(values[3])))
+    if isinstance(segment, QuinticBezier):
+        k = max(k, float(np.max(np.abs(segment.curvature(segment.speed_critical_parameters())))))
     if not k * h <= 1.0:
-        raise GeometryError(
+        raise OutsideBuildableRegion(
             f"the search step {h:.3g} m cannot follow this curve: its curvature reaches "
-            f"{k:.4g} 1/m (radius {1.0 / k if k > 0 else math.inf:.3g} m)")
+            f"{k:.4g} 1/m (radius {1.0 / k if k > 0 else math.inf:.3g} m)",
+            shortfall=h - 1.0 / k if k > 0 else h)
 
 
 def _chord(gates: Sequence[Gate], i: int) -> float:

@@ -9,7 +9,10 @@ scipy optimiser (SLSQP, forward finite differences) searches in a box.
 Evaluations whose path cannot be built or timed (GeometryError,
 InfeasibleProfileError) return a large travel time and negative slacks rather
 than stopping the search; the best *feasible* point ever evaluated is
-returned, so the result is never worse than a feasible start.
+returned, so the result is never worse than a feasible start.  A build that
+refuses its parameters with :class:`OutsideBuildableRegion` says how far
+outside they are, and every slack reports that distance: a search started
+there has a constraint gradient to leave by (a constant penalty has none).
 
 By default the search times candidates with the cheap, unverified
 :func:`mintraj.profile.search.search_travel_time` (the kernels' first pass);
@@ -30,7 +33,26 @@ from scipy.optimize import minimize
 from ..errors import ArgumentError, GeometryError, InfeasibleProfileError, MintrajError
 from ..limits import Limits
 
-__all__ = ["TravelTimeProblem", "TravelTimeResult", "minimize_travel_time"]
+__all__ = ["OutsideBuildableRegion", "TravelTimeProblem", "TravelTimeResult",
+           "minimize_travel_time"]
+
+
+class OutsideBuildableRegion(GeometryError):
+    """The parameters build a path the search must not time, and by how much.
+
+    Parameters
+    ----------
+    message : str
+        What was refused, for the failure counts.
+    shortfall : float
+        How far the parameters are outside the region the build accepts,
+        > 0, in the units of the problem's slacks (m for a corridor).  The
+        evaluation reports ``-shortfall`` as every slack.
+    """
+
+    def __init__(self, message: str, shortfall: float) -> None:
+        super().__init__(message)
+        self.shortfall = float(shortfall)
 
 
 @dataclass
@@ -41,7 +63,9 @@ class TravelTimeProblem:
     ----------
     build : callable
         ``build(x) -> path`` (a :class:`mintraj.geometry.Path`) from the
-        parameter vector `x`; may raise a MintrajError for bad parameters.
+        parameter vector `x`; may raise a MintrajError for bad parameters
+        (an :class:`OutsideBuildableRegion` where it can say how far
+        outside the parameters are).
     limits : Limits
         Kinematic limits of the speed profile.
     slacks : callable, optional
@@ -178,7 +202,8 @@ class _Evaluator:
                 ZeroDivisionError, np.linalg.LinAlgError) as exc:
             self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
             t = self.penalty_time
-            sl = np.full(m, -1.0)
+            short = getattr(exc, "shortfall", math.nan)
+            sl = np.full(m, -short if short > 0.0 and math.isfinite(short) else -1.0)
         worst = float(sl.min()) if sl.size else 0.0
         if t < self.penalty_time and worst >= 0.0:
             self.feasible.append((t, np.array(x, dtype=np.float64)))
@@ -285,13 +310,14 @@ def minimize_travel_time(
         raise ArgumentError(f"bounds must have low <= high, got {list(bounds)!r}")
     x0 = np.clip(np.asarray(x0, dtype=np.float64), lo, hi)
     ev = _Evaluator(problem, penalty_time=math.inf)
-    t_start, _ = ev(x0)
+    t_start, sl_start = ev(x0)
     if penalty_time is None:
         penalty_time = 10.0 * t_start + 100.0 if math.isfinite(t_start) else 1e4
     ev.penalty_time = penalty_time
-    # Re-key the start with the finite penalty so that SLSQP sees consistent values.
+    # Re-key the start with the finite penalty so that SLSQP sees consistent
+    # values (its slacks as evaluated: a refusal's shortfall is a gradient).
     if not math.isfinite(t_start):
-        ev.cache[x0.tobytes()] = (penalty_time, np.full(problem.n_slacks, -1.0))
+        ev.cache[x0.tobytes()] = (penalty_time, sl_start)
     scale = max(t_start if math.isfinite(t_start) else 1.0, 1e-3)
 
     def fun(x):
