@@ -105,9 +105,9 @@ class CompileNotice:
                 if notice._depth == 0:
                     notice._t0 = time.perf_counter()
                     if notice.kernels == 0:
-                        notice._say("compiling mintraj's numba kernels: first run only, about a "
-                                    "minute on a 2-core machine; later runs load them from the "
-                                    "cache")
+                        notice._say("compiling mintraj's numba kernels: first run only, "
+                                    "15-40 s on a 2-core machine; later runs load them from "
+                                    "the cache")
                     notice.kernels += 1
                 notice._depth += 1
 

@@ -168,7 +168,6 @@ def frenet(coef, lam):
     return x, y, heading, kappa, dkappa
 
 
-@njit(cache=True)
 def speed_squared_critical(coef):
     """Where |dr/dlam|^2 may have its extrema over lam in [0, 1], and its
     values there: (lam, value) arrays, the ends 0 and 1 first, then the real
@@ -176,51 +175,37 @@ def speed_squared_critical(coef):
 
     |dr/dlam|^2 is a polynomial of degree 8, so every local minimum of the
     parametric speed (a near-cusp is one) is among these points.
+
+    Plain numpy on purpose: numba's np.roots and its LAPACK eigenvalue call
+    were the largest geometry kernel of a first run (about 4 s of compiling),
+    for a call of about 30 microseconds made once per curve.
     """
-    d = np.empty((5, 2))
-    for i in range(5):
-        d[i, 0] = coef[i + 1, 0] * (i + 1)
-        d[i, 1] = coef[i + 1, 1] * (i + 1)
+    coef = np.asarray(coef, dtype=np.float64)
+    d = coef[1:6] * np.arange(1.0, 6.0)[:, None]
     sp = np.zeros(9)
     for i in range(5):
-        for j in range(5):
-            sp[i + j] += d[i, 0] * d[j, 0] + d[i, 1] * d[j, 1]
+        sp[i:i + 5] += d[i, 0] * d[:, 0] + d[i, 1] * d[:, 1]
     # derivative, highest power first (np.roots' order)
-    dsp = np.empty(8, dtype=np.complex128)
-    for i in range(8):
-        dsp[7 - i] = sp[i + 1] * (i + 1)
-    at_one = 0.0
-    for i in range(9):
-        at_one += sp[i]
-    lam = np.empty(9)
-    val = np.empty(9)
-    lam[0], val[0] = 0.0, sp[0]
-    lam[1], val[1] = 1.0, at_one
-    n = 2
-    nonzero = False
-    for i in range(8):
-        if dsp[i] != 0.0:
-            nonzero = True
-    if nonzero:
+    dsp = (sp[1:] * np.arange(1.0, 9.0))[::-1]
+    lam = [0.0, 1.0]
+    val = [sp[0], float(sp.sum())]
+    if np.any(dsp != 0.0):
         for r in np.roots(dsp):
-            if abs(r.imag) < 1e-9 and r.real > 0.0 and r.real < 1.0:
-                x = r.real
+            if abs(r.imag) < 1e-9 and 0.0 < r.real < 1.0:
+                x = float(r.real)
                 v = 0.0
-                for i in range(8, -1, -1):
-                    v = v * x + sp[i]
-                lam[n], val[n] = x, v
-                n += 1
-    return lam[:n], val[:n]
+                for c in sp[::-1]:
+                    v = v * x + c
+                lam.append(x)
+                val.append(v)
+    return np.array(lam), np.array(val)
 
 
 def slowest_speed_squared(coef):
     """Smallest |dr/dlam|^2 over lam in [0, 1], and where: (value, lam)
     (the first of the smallest of :func:`speed_squared_critical`).
 
-    Plain Python on purpose: compiled, it would link in, optimise and
-    compile again the polynomial root finder of speed_squared_critical
-    (numba's np.roots and its LAPACK eigenvalue call, the largest geometry
-    kernel of a first run) for a loop over at most nine values."""
+    Plain Python, as speed_squared_critical is."""
     lam, val = speed_squared_critical(coef)
     k = 0
     for i in range(1, lam.shape[0]):
