@@ -372,3 +372,19 @@ def test_boundary_stretch_of_an_open_track_does_not_wrap():
     assert len(tr.boundary_stretch("left", tr.length + 1.0, tr.length + 5.0)) == 0
     with pytest.raises(ArgumentError, match="side must be 'right' or 'left', got 'up'"):
         tr.boundary_stretch("up", 0.0, 1.0)
+
+
+def test_an_output_folder_named_like_a_shipped_track_does_not_hide_it(tmp_path, monkeypatch):
+    """`mintraj racetrack --track aut --out aut`, run twice: the second run
+    finds the folder `aut` beside it and must still load the shipped track,
+    while a file of that name is read as a CSV."""
+    from mintraj.scenarios.racetrack.track import load_track, packaged_track
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "aut").mkdir()
+    assert np.array_equal(load_track("aut").centerline, packaged_track("aut").centerline)
+    (tmp_path / "gbr").write_text("not, a, track\n")
+    with pytest.raises(TrackError):
+        load_track("gbr")
+    with pytest.raises(TrackError, match="directory"):
+        load_track(str(tmp_path / "aut"))

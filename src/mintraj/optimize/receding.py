@@ -159,6 +159,7 @@ class _SegmentMemo:
         self.guess = guess
         self.ds = float(ds)
         self.built: dict[tuple, object] = {}
+        self.refused: dict[int, OutsideBuildableRegion] = {}
 
     def _checked(self, key, make, check: bool = True):
         got = self.built.get(key)
@@ -166,12 +167,25 @@ class _SegmentMemo:
             seg, refused = make(), None
             try:
                 _unresolved(seg, self.ds)
-            except GeometryError as exc:
-                refused = exc
+            except OutsideBuildableRegion as exc:
+                refused = self.refused[id(seg)] = exc
             got = self.built[key] = (seg, refused)
         if check and got[1] is not None:
             raise got[1]
         return got[0]
+
+    def refuse(self, segments: Sequence, path) -> None:
+        """Raise OutsideBuildableRegion, carrying `path`, if the search step
+        cannot follow one of `segments` (built by this memo unchecked): the
+        largest shortfall of them, so that the search keeps the path's own
+        slacks and learns how far outside it is."""
+        worst = None
+        for seg in segments:
+            exc = self.refused.get(id(seg))
+            if exc is not None and (worst is None or exc.shortfall > worst.shortfall):
+                worst = exc
+        if worst is not None:
+            raise OutsideBuildableRegion(str(worst), worst.shortfall, path=path)
 
     def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float, check: bool = True):
         """Segment i from joint `a` to `b`; `check`: refuse it where the
@@ -391,10 +405,13 @@ def optimize_chain(
 
             def build(x, check=True):
                 js, a1, a5 = unpack(x)
-                segs = list(prefix) + memo.chain(k, js, a1, a5, check)
+                segs = list(prefix) + memo.chain(k, js, a1, a5, check=False)
                 if lookahead and k + h < n:
-                    segs.append(memo.lookahead(k + h, js[-1], check))
-                return Path(segs, check=False)
+                    segs.append(memo.lookahead(k + h, js[-1], check=False))
+                path = Path(segs, check=False)
+                if check:
+                    memo.refuse(segs[len(prefix):], path)
+                return path
 
             look = lookahead and k + h < n
 

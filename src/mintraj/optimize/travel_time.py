@@ -11,8 +11,9 @@ InfeasibleProfileError) return a large travel time and negative slacks rather
 than stopping the search; the best *feasible* point ever evaluated is
 returned, so the result is never worse than a feasible start.  A build that
 refuses its parameters with :class:`OutsideBuildableRegion` says how far
-outside they are, and every slack reports that distance: a search started
-there has a constraint gradient to leave by (a constant penalty has none).
+outside they are, and every slack reports at least that distance (the
+path's own slacks where it could be built): a search started there has a
+constraint gradient to leave by (a constant penalty has none).
 
 By default the search times candidates with the cheap, unverified
 :func:`mintraj.profile.search.search_travel_time` (the kernels' first pass);
@@ -46,13 +47,17 @@ class OutsideBuildableRegion(GeometryError):
         What was refused, for the failure counts.
     shortfall : float
         How far the parameters are outside the region the build accepts,
-        > 0, in the units of the problem's slacks (m for a corridor).  The
-        evaluation reports ``-shortfall`` as every slack.
+        > 0, in the units of the problem's slacks (m for a corridor).
+    path : optional
+        The path the parameters build, when it can be built: the
+        evaluation then reports its slacks, each at most ``-shortfall``
+        (without it, every slack is ``-shortfall``).
     """
 
-    def __init__(self, message: str, shortfall: float) -> None:
+    def __init__(self, message: str, shortfall: float, path: Any = None) -> None:
         super().__init__(message)
         self.shortfall = float(shortfall)
+        self.path = path
 
 
 @dataclass
@@ -202,8 +207,7 @@ class _Evaluator:
                 ZeroDivisionError, np.linalg.LinAlgError) as exc:
             self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
             t = self.penalty_time
-            short = getattr(exc, "shortfall", math.nan)
-            sl = np.full(m, -short if short > 0.0 and math.isfinite(short) else -1.0)
+            sl = self._refused_slacks(exc, x)
         worst = float(sl.min()) if sl.size else 0.0
         if t < self.penalty_time and worst >= 0.0:
             self.feasible.append((t, np.array(x, dtype=np.float64)))
@@ -216,6 +220,22 @@ class _Evaluator:
         out = (t, sl)
         self.cache[key] = out
         return out
+
+    def _refused_slacks(self, exc: Exception, x: np.ndarray) -> np.ndarray:
+        """Slacks of an evaluation that failed: -1 each, or for an
+        OutsideBuildableRegion the path's own slacks capped at -shortfall."""
+        m = self.p.n_slacks
+        if not isinstance(exc, OutsideBuildableRegion) or not (
+                exc.shortfall > 0.0 and math.isfinite(exc.shortfall)):
+            return np.full(m, -1.0)
+        sl = np.full(m, -exc.shortfall)
+        if exc.path is not None and self.p.slacks is not None:
+            try:
+                own = np.asarray(self.p.slacks(exc.path, x), dtype=np.float64)
+            except (MintrajError, FloatingPointError, ZeroDivisionError):
+                return sl
+            sl = np.minimum(own, sl)
+        return sl
 
     def time(self, path, search: bool, final: bool = False) -> float:
         """Travel time of `path`, s: the search objective or the verified

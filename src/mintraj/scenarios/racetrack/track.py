@@ -523,8 +523,8 @@ def load_track(file: str | PathLike[str] | None = None, closed: bool | None = No
     file : str or path-like, optional
         A track CSV in the TUM format; or ``"default"`` or the name of a
         track shipped with the package (:func:`packaged_track_names`, e.g.
-        ``"aut"``) when no such file exists; None gives the embedded default
-        track.
+        ``"aut"``) when no file of that name exists (a directory of that
+        name does not count); None gives the embedded default track.
     closed : bool, optional
         Force the track open or closed (files only).
 
@@ -536,11 +536,14 @@ def load_track(file: str | PathLike[str] | None = None, closed: bool | None = No
     if file is None:
         return default_track()
     name = os.fspath(file)
-    if not os.path.exists(name):
+    # a directory of that name (an output folder, `--out aut`) does not
+    # hide the shipped track: only a file does
+    if not os.path.isfile(name):
         if name == "default":
             return default_track()
         if name in packaged_track_names():
             return packaged_track(name)
+    if not os.path.exists(name):
         raise TrackError(
             f"track {name!r} is neither a file nor a shipped track "
             f"(shipped: default, {', '.join(packaged_track_names())})"
