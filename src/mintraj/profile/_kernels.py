@@ -1279,6 +1279,29 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                             side = 1
                     tau_l = time_for_distance(v, a, ul, d)
                     if tau_l > 0.0:
+                        # the bisection kept the braking test, not the jerk
+                        # ellipse at the piece's end: fit it there (where
+                        # the safe input leaves the ellipse, the piece ends
+                        # there and the pass decides again)
+                        uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ul,
+                                                              tau_l, True, ulo, uhi, d, lim)
+                        dd, v1, a1 = _advance(v, a, uf, tf)
+                        if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
+                            s += dd
+                            v = v1
+                            a = a1
+                            t += tf
+                            if m >= cap:
+                                return ERR_CAPACITY, m, i
+                            ot[m] = t
+                            os_[m] = s
+                            ov[m] = v
+                            oa[m] = a
+                            m += 1
+                            continue
+                        if at_sample:
+                            ul = uf
+                            tau_l = tf
                         _, v, a = _advance(v, a, ul, tau_l)
                         s = S[i + 1]
                         t += tau_l
@@ -1348,6 +1371,29 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
                 return ERR_STALL, m, i
+            # ulo is the jerk ellipse's bound at the start; where the radial
+            # jerk grows along the piece (3 v a kappa with the deceleration)
+            # it breaks the ellipse at the end, so the piece is fitted to
+            # the ellipse there like every other piece of the pass
+            uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, True,
+                                                  ulo, uhi, d, lim)
+            dd, v1, a1 = _advance(v, a, uf, tf)
+            if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
+                s += dd
+                v = v1
+                a = a1
+                t += tf
+                if m >= cap:
+                    return ERR_CAPACITY, m, i
+                ot[m] = t
+                os_[m] = s
+                ov[m] = v
+                oa[m] = a
+                m += 1
+                continue
+            if at_sample:
+                u = uf
+                tau = tf
             _, v, a = _advance(v, a, u, tau)
             s = S[i + 1]
             t += tau
