@@ -637,11 +637,57 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
     return u, tau, reached
 
 
+# Share of its speed a braking piece of _raise_to_floor keeps at the next
+# sample when braking as hard as asked would stop it before (see there).
+_KEEP_SPEED = 0.5
+
+
+@njit((F, F, F, F), cache=True, error_model="numpy")
+def _keeps_speed(v, a, u, tau):
+    """Whether the piece (u for tau from speed v, acceleration a) ends with
+    at least _KEEP_SPEED of its speed."""
+    _, v1, _ = _advance(v, a, u, tau)
+    return v1 >= _KEEP_SPEED * v
+
+
 @njit((V, V, V, I, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
 def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
-    below the deceleration ceiling.  Returns (u, tau); tau < 0: stall."""
+    below the deceleration ceiling.  Returns (u, tau); tau < 0: stall.
+
+    If u stops the motion before the next sample, u is raised first to the
+    least input that reaches it with at least _KEEP_SPEED of the speed:
+    such a state is slow against what the jerk can brake within one sample
+    interval (from rest, or creeping under a low envelope with a large
+    j_T,max), braking less keeps it moving, and a piece that only just
+    reaches the sample would end there at rest while still decelerating,
+    a state no input can continue from.  Only if even uhi stops is it a
+    stall."""
     tau = time_for_distance(v, a, u, d)
+    if tau < 0.0:
+        tau_h = time_for_distance(v, a, uhi, d)
+        if tau_h < 0.0:
+            return uhi, tau_h
+        if _keeps_speed(v, a, uhi, tau_h):
+            # the speed at the sample rises with the input here (the piece
+            # decelerates): bisect for the least input that keeps it
+            ul = u
+            uh = uhi
+            for _b in range(60):
+                um = 0.5 * (ul + uh)
+                tm = time_for_distance(v, a, um, d)
+                if tm >= 0.0 and _keeps_speed(v, a, um, tm):
+                    uh = um
+                else:
+                    ul = um
+                if uh - ul <= 1e-12 * (1.0 + abs(uh)):
+                    break
+        else:
+            uh = uhi
+        u = uh
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return u, tau
     if tau >= 0.0:
         _, v1, a1 = _advance(v, a, u, tau)
         lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
