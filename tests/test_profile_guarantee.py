@@ -224,6 +224,11 @@ def test_the_margins_add_up_to_the_published_guarantee():
 # NLP's optimum is stored with each (nlp_s).  The greedy pass braked into a
 # stall: its braking manoeuvre was committed to a threshold taken for a state
 # on the envelope, and the cones of such passes lowered the envelope to zero.
+# decades_seed7_path33 (seed 7, a 6 mm-radius curve with j_t_max = 498 m/s^3)
+# failed otherwise: the greedy's recovery and boundary-following pieces broke
+# the jerk ellipse at their end, the repair loop lowered the speed (which
+# cannot cure that) until an end cone from rest stalled, braking so hard that
+# it stopped before the next sample instead of creeping.
 _FORMERLY_REFUSED = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
 # Of those, the ones still more than 1 % slower than the NLP's optimum (the
 # greedy brakes deeper into the speed minima of these jerk-bound paths than
