@@ -188,8 +188,8 @@ def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
     """A window's curve whose radius of curvature anywhere (between the
     search's samples included) is shorter than their step is refused
     (GeometryError, as the construction refuses a cusp, with the shortfall
-    step - radius); the kept segment of a window is still handed out
-    unchecked; smooth curves pass."""
+    h (k h - 1) for step h and peak curvature k); the kept segment of a
+    window is still handed out unchecked; smooth curves pass."""
     from mintraj.errors import GeometryError
 
     # a hairpin `width` m wide: its turn tightens as the width shrinks
@@ -206,7 +206,7 @@ def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
         with pytest.raises(GeometryError, match="search step") as refused:
             memo._checked(("curve",), lambda: curve)
         h = curve.length / n
-        assert refused.value.shortfall == pytest.approx(h - h / turn, rel=1e-3)
+        assert refused.value.shortfall == pytest.approx(h * (turn - 1.0), rel=1e-3)
     else:
         assert memo._checked(("curve",), lambda: curve) is curve
 

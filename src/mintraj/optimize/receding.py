@@ -149,9 +149,12 @@ class _SegmentMemo:
 
     A curve that the search's profile step `ds` cannot follow (somewhere
     its radius of curvature is shorter than the step, see
-    :func:`_unresolved`) is refused like one the construction refuses: its
-    search time would mean nothing, and the speed profile's passes along
-    such near-cusps are the slowest calls of a search by far.
+    :func:`_follow_slack`) is refused like one the construction refuses:
+    its search time would mean nothing, and the speed profile's passes
+    along such near-cusps are the slowest calls of a search by far.  The
+    search sees why: each window segment's follow slack is one of the
+    window's constraints, so a search started on such a curve (a heuristic
+    guess can be one) has a gradient to leave it by.
     """
 
     def __init__(self, gates: Sequence[Gate], guess: Guess, ds: float):
@@ -159,33 +162,36 @@ class _SegmentMemo:
         self.guess = guess
         self.ds = float(ds)
         self.built: dict[tuple, object] = {}
-        self.refused: dict[int, OutsideBuildableRegion] = {}
+        self.follow: dict[int, float] = {}
 
     def _checked(self, key, make, check: bool = True):
         got = self.built.get(key)
         if got is None:
-            seg, refused = make(), None
-            try:
-                _unresolved(seg, self.ds)
-            except OutsideBuildableRegion as exc:
-                refused = self.refused[id(seg)] = exc
+            seg = make()
+            slack, h, k = _follow_slack(seg, self.ds)
+            self.follow[id(seg)] = slack
+            refused = None if slack >= 0.0 else OutsideBuildableRegion(
+                f"the search step {h:.3g} m cannot follow this curve: its curvature reaches "
+                f"{k:.4g} 1/m (radius {1.0 / k:.3g} m)", shortfall=-slack)
             got = self.built[key] = (seg, refused)
         if check and got[1] is not None:
             raise got[1]
         return got[0]
 
+    def follow_slacks(self, segments: Sequence) -> np.ndarray:
+        """The follow slacks (m, :func:`_follow_slack`) of `segments`, built by this memo."""
+        return np.array([self.follow[id(seg)] for seg in segments], dtype=np.float64)
+
     def refuse(self, segments: Sequence, path) -> None:
-        """Raise OutsideBuildableRegion, carrying `path`, if the search step
-        cannot follow one of `segments` (built by this memo unchecked): the
-        largest shortfall of them, so that the search keeps the path's own
-        slacks and learns how far outside it is."""
-        worst = None
-        for seg in segments:
-            exc = self.refused.get(id(seg))
-            if exc is not None and (worst is None or exc.shortfall > worst.shortfall):
-                worst = exc
-        if worst is not None:
-            raise OutsideBuildableRegion(str(worst), worst.shortfall, path=path)
+        """Raise OutsideBuildableRegion, carrying `path` (whose slacks
+        include the follow slacks), if the search step cannot follow one
+        of `segments` (built by this memo unchecked)."""
+        worst = float(np.min(self.follow_slacks(segments))) if len(segments) else 0.0
+        if worst < 0.0:
+            bad = next(seg for seg in segments if self.follow[id(seg)] == worst)
+            raise OutsideBuildableRegion(
+                f"the search step cannot follow curve {segments.index(bad)} of the window "
+                f"(follow slack {worst:.3g} m)", shortfall=-worst, path=path)
 
     def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float, check: bool = True):
         """Segment i from joint `a` to `b`; `check`: refuse it where the
@@ -205,28 +211,27 @@ class _SegmentMemo:
                              lambda: _lookahead_segment(self.gates, self.guess, i, joint), check)
 
 
-def _unresolved(segment, ds: float) -> None:
-    """Raise OutsideBuildableRegion where the uniform samples of `segment`
-    at step `ds` (m; as the search's profile samples it: ``max(8, ceil(L /
-    ds))`` equal steps) see a radius of curvature shorter than their step.
-    A sampled speed profile there describes no motion of the curve: the
-    curve turns through more than a radian between two samples.  The
-    curvature is also taken where the parametric speed has its minima: a
+def _follow_slack(segment, ds: float) -> tuple[float, float, float]:
+    """How well the search's samples of `segment` follow it: ``h (1 - k h)``
+    (m, >= 0 where they do), the step h and the largest |curvature| k.
+
+    h is the step of the search's profile (m; it samples a curve in
+    ``max(8, ceil(L / ds))`` equal steps), k (1/m) the largest |curvature|
+    at those samples and where the parametric speed has its minima (a
     near-cusp's spike lies there, narrower than any step, and the final
-    profile's sampling finds it.  The shortfall (step minus radius, m) lets
-    a search that starts on such a curve (a heuristic guess can be one)
-    move away from it."""
+    profile's sampling finds it).  Where k h > 1 the radius of curvature is
+    shorter than the step: the curve turns through more than a radian
+    between two samples, and a sampled speed profile there describes no
+    motion of the curve."""
     n = max(8, math.ceil(segment.length / ds - 1e-9))
     local, values = segment.uniform_samples(n)
     h = float(local[-1]) / n
     k = float(np.max(np.abs(values[3])))
     if isinstance(segment, QuinticBezier):
         k = max(k, float(np.max(np.abs(segment.curvature(segment.speed_critical_parameters())))))
-    if not k * h <= 1.0:
-        raise OutsideBuildableRegion(
-            f"the search step {h:.3g} m cannot follow this curve: its curvature reaches "
-            f"{k:.4g} 1/m (radius {1.0 / k if k > 0 else math.inf:.3g} m)",
-            shortfall=h - 1.0 / k if k > 0 else h)
+    if not math.isfinite(k):
+        return -math.inf, h, k
+    return h * (1.0 - k * h), h, k
 
 
 def _chord(gates: Sequence[Gate], i: int) -> float:
@@ -421,13 +426,14 @@ def optimize_chain(
                     # The window's end state must let the next segment leave the joint
                     # inside: the look-ahead's first slack (its start) counts too.
                     out = np.concatenate([out, slacks(k + h, path.segments[npre + h:], extra=extra)[:1]])
-                return out
+                return np.concatenate([out, memo.follow_slacks(path.segments[npre:])])
 
             prob = TravelTimeProblem(
                 build=build,
                 limits=limits,
                 slacks=slack_fn if slacks is not None else None,
-                n_slacks=(n_slacks_per_segment * h + int(look)) if slacks is not None else 0,
+                n_slacks=((n_slacks_per_segment + 1) * h + 2 * int(look)) if slacks is not None
+                else 0,
                 v_start=v0,
                 a_start=a0,
                 v_end=None,

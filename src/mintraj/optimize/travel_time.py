@@ -11,9 +11,10 @@ InfeasibleProfileError) return a large travel time and negative slacks rather
 than stopping the search; the best *feasible* point ever evaluated is
 returned, so the result is never worse than a feasible start.  A build that
 refuses its parameters with :class:`OutsideBuildableRegion` says how far
-outside they are, and every slack reports at least that distance (the
-path's own slacks where it could be built): a search started there has a
-constraint gradient to leave by (a constant penalty has none).
+outside they are: the evaluation reports the path's own slacks where it
+could be built (the build's slacks show the refusal) or else that distance
+as every slack, so a search started there has a constraint gradient to
+leave by (a constant penalty has none).
 
 By default the search times candidates with the cheap, unverified
 :func:`mintraj.profile.search.search_travel_time` (the kernels' first pass);
@@ -50,8 +51,9 @@ class OutsideBuildableRegion(GeometryError):
         > 0, in the units of the problem's slacks (m for a corridor).
     path : optional
         The path the parameters build, when it can be built: the
-        evaluation then reports its slacks, each at most ``-shortfall``
-        (without it, every slack is ``-shortfall``).
+        evaluation then reports its slacks, which should show the refusal
+        (one of them at most ``-shortfall``; where none does, each is
+        capped there).  Without a path every slack is ``-shortfall``.
     """
 
     def __init__(self, message: str, shortfall: float, path: Any = None) -> None:
@@ -234,7 +236,7 @@ class _Evaluator:
                 own = np.asarray(self.p.slacks(exc.path, x), dtype=np.float64)
             except (MintrajError, FloatingPointError, ZeroDivisionError):
                 return sl
-            sl = np.minimum(own, sl)
+            sl = own if own.size and own.min() <= -exc.shortfall else np.minimum(own, sl)
         return sl
 
     def time(self, path, search: bool, final: bool = False) -> float:
