@@ -324,10 +324,26 @@ def _fast_vs_nlp(name, limits_name, **bc):
 
     sampled = sampled_path(name)
     fast = min_time_profile(sampled, LIMITS[limits_name], **bc)
-    ref = nlp_reference(name, limits_name) if not bc else solve_nlp_knots(
-        sampled, LIMITS[limits_name], n_intervals=NLP_INTERVALS, **bc
-    )
-    _assert_within_one_percent(fast.duration, ref.duration)
+    if bc:
+        ref = solve_nlp_knots(sampled, LIMITS[limits_name], n_intervals=NLP_INTERVALS,
+                              **bc).duration
+    else:
+        # IPOPT finds a local optimum of this non-convex NLP, and which one
+        # depends on its start (the fast profile): the best of the live solve
+        # and the stored one (tests/data/nlp_references.json, the same NLP on
+        # the same samples) is the reference.
+        ref = min(nlp_reference(name, limits_name).duration,
+                  _stored_nlp_s(name, limits_name))
+    _assert_within_one_percent(fast.duration, ref)
+
+
+def _stored_nlp_s(name, limits_name):
+    import json
+    from pathlib import Path as FsPath
+
+    refs = json.loads((FsPath(__file__).parent / "data" / "nlp_references.json").read_text())
+    got = [c["nlp_s"] for c in refs["cases"] if c["path"] == name and c["limits"] == limits_name]
+    return got[0] if got else float("inf")
 
 
 def _assert_within_one_percent(fast, ref):

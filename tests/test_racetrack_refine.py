@@ -207,7 +207,8 @@ def test_refined_lap_on_a_closed_track_is_a_flying_lap(loop_run):
     first, last = ref.path.segments[0], ref.path.segments[-1]
     np.testing.assert_allclose(first.control_points[0], last.control_points[-1], atol=1e-9)
     assert first.start_curvature == pytest.approx(last.end_curvature, abs=1e-9)
-    assert ref.trajectory.v[0] == pytest.approx(ref.trajectory.v[-1], abs=1e-6 * PAPER_LIMITS.v_max)
+    # periodic to the flying lap's own tolerance (lap._V_TOL, 1e-5 v_max)
+    assert ref.trajectory.v[0] == pytest.approx(ref.trajectory.v[-1], abs=1e-5 * PAPER_LIMITS.v_max)
     assert check_trajectory(ref.trajectory, PAPER_LIMITS).ok()
     _assert_inside(ref.track, ref.path, 0.0)
 
