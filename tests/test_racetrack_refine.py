@@ -14,7 +14,6 @@ from mintraj.geometry import Path
 from mintraj.limits import Limits
 from mintraj.optimize.refine import FreeChain, _groups, split_segments
 from mintraj.profile import min_time_profile
-from mintraj.scenarios.racetrack.lap import time_lap
 from mintraj.scenarios.racetrack.refined import refine_racetrack
 from mintraj.scenarios.racetrack.sampling import motion_steps
 from mintraj.scenarios.racetrack.segmentation import Segmentation, segment_track

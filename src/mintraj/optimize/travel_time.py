@@ -198,7 +198,6 @@ class _Evaluator:
             return hit
         self.n_eval += 1
         p = self.p
-        m = p.n_slacks
         try:
             path = p.build(np.asarray(x, dtype=np.float64))
             sl = np.asarray(p.slacks(path, x), dtype=np.float64) if p.slacks else np.zeros(0)
@@ -224,8 +223,10 @@ class _Evaluator:
         return out
 
     def _refused_slacks(self, exc: Exception, x: np.ndarray) -> np.ndarray:
-        """Slacks of an evaluation that failed: -1 each, or for an
-        OutsideBuildableRegion the path's own slacks capped at -shortfall."""
+        """Slacks of an evaluation that failed: -1 each; for an
+        OutsideBuildableRegion the path's own slacks when one of them shows
+        the refusal (<= -shortfall), else those capped at -shortfall, or
+        -shortfall each without a path."""
         m = self.p.n_slacks
         if not isinstance(exc, OutsideBuildableRegion) or not (
                 exc.shortfall > 0.0 and math.isfinite(exc.shortfall)):

@@ -637,6 +637,36 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
     return u, tau, reached
 
 
+@njit((V, V, V, V, I, F, F, F, F), cache=True, error_model="numpy")
+def _push(ot, os_, ov, oa, m, t, s, v, a):
+    """Write the knot (t s, s m, v m/s, a m/s^2) at index m of the output
+    buffers (the caller has checked their capacity); returns m + 1."""
+    ot[m] = t
+    os_[m] = s
+    ov[m] = v
+    oa[m] = a
+    return m + 1
+
+
+@njit((V, V, V, I, F, F, F, F, F, F, F, F, V), cache=True, error_model="numpy")
+def _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d, lim):
+    """The piece of input u (m/s^3) for tau (s) from (s, v, a) towards
+    sample i + 1, fitted to the jerk ellipse at its end
+    (:func:`_fit_input_to_end`): (cut, s1, v1, a1, tau1).  cut: the input
+    leaves the ellipse first and the piece ends there, short of the sample
+    (the pass decides again); else it ends on the sample."""
+    uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, True, ulo, uhi,
+                                          d, lim)
+    dd, v1, a1 = _advance(v, a, uf, tf)
+    if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
+        return True, s + dd, v1, a1, tf
+    if at_sample:
+        u = uf
+        tau = tf
+    _, v1, a1 = _advance(v, a, u, tau)
+    return False, S[i + 1], v1, a1, tau
+
+
 # Share of its speed a braking piece of _raise_to_floor keeps at the next
 # sample when braking as hard as asked would stop it before (see there).
 _KEEP_SPEED = 0.5
@@ -960,11 +990,7 @@ def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
     if m > 0 and os_[m - 1] < s:
         if m >= cap:
             return ERR_CAPACITY, m, i
-        ot[m] = t
-        os_[m] = s
-        ov[m] = v
-        oa[m] = a
-        m += 1
+        m = _push(ot, os_, ov, oa, m, t, s, v, a)
     shift = t - tc
     for q in range(first, nc):
         if ct[q] + shift <= ot[m - 1] + 1e-13:
@@ -1329,37 +1355,15 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         # ellipse at the piece's end: fit it there (where
                         # the safe input leaves the ellipse, the piece ends
                         # there and the pass decides again)
-                        uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ul,
-                                                              tau_l, True, ulo, uhi, d, lim)
-                        dd, v1, a1 = _advance(v, a, uf, tf)
-                        if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
-                            s += dd
-                            v = v1
-                            a = a1
-                            t += tf
-                            if m >= cap:
-                                return ERR_CAPACITY, m, i
-                            ot[m] = t
-                            os_[m] = s
-                            ov[m] = v
-                            oa[m] = a
-                            m += 1
-                            continue
-                        if at_sample:
-                            ul = uf
-                            tau_l = tf
-                        _, v, a = _advance(v, a, ul, tau_l)
-                        s = S[i + 1]
+                        cut, s, v, a, tau_l = _fitted_piece(S, kappa, dkappa, i, s, v, a, ul,
+                                                            tau_l, ulo, uhi, d, lim)
                         t += tau_l
                         if m >= cap:
                             return ERR_CAPACITY, m, i
-                        ot[m] = t
-                        os_[m] = s
-                        ov[m] = v
-                        oa[m] = a
-                        m += 1
-                        i += 1
-                        vs[i] = v
+                        m = _push(ot, os_, ov, oa, m, t, s, v, a)
+                        if not cut:
+                            i += 1
+                            vs[i] = v
                         continue
         if tl > 0.0:
             dd, v, a = _advance(v, a, u, tl)
@@ -1367,11 +1371,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            ot[m] = t
-            os_[m] = s
-            ov[m] = v
-            oa[m] = a
-            m += 1
+            m = _push(ot, os_, ov, oa, m, t, s, v, a)
         i_before = i
         s_before = s
         st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
@@ -1408,11 +1408,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     t += te
                     if m >= cap:
                         return ERR_CAPACITY, m, i
-                    ot[m] = t
-                    os_[m] = s
-                    ov[m] = v
-                    oa[m] = a
-                    m += 1
+                    m = _push(ot, os_, ov, oa, m, t, s, v, a)
                     continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
@@ -1421,37 +1417,15 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             # jerk grows along the piece (3 v a kappa with the deceleration)
             # it breaks the ellipse at the end, so the piece is fitted to
             # the ellipse there like every other piece of the pass
-            uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, True,
-                                                  ulo, uhi, d, lim)
-            dd, v1, a1 = _advance(v, a, uf, tf)
-            if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
-                s += dd
-                v = v1
-                a = a1
-                t += tf
-                if m >= cap:
-                    return ERR_CAPACITY, m, i
-                ot[m] = t
-                os_[m] = s
-                ov[m] = v
-                oa[m] = a
-                m += 1
-                continue
-            if at_sample:
-                u = uf
-                tau = tf
-            _, v, a = _advance(v, a, u, tau)
-            s = S[i + 1]
+            cut, s, v, a, tau = _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d,
+                                              lim)
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            ot[m] = t
-            os_[m] = s
-            ov[m] = v
-            oa[m] = a
-            m += 1
-            i += 1
-            vs[i] = v
+            m = _push(ot, os_, ov, oa, m, t, s, v, a)
+            if not cut:
+                i += 1
+                vs[i] = v
             continue
         if st == 2:
             tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
