@@ -66,7 +66,8 @@ class QuinticBezier:
     Newton's method on that integral.
     """
 
-    __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length", "_uniform")
+    __slots__ = ("_points", "_coef", "_lam_knots", "_s_knots", "_length", "_uniform",
+                 "_critical")
 
     def __init__(self, control_points: ArrayLike) -> None:
         pts = as_array(control_points, "the control points of a quintic Bézier curve", (6, 2))
@@ -78,6 +79,7 @@ class QuinticBezier:
         self._points.setflags(write=False)
         self._coef = np.ascontiguousarray(_TO_POWER @ pts)
         self._uniform: dict = {}
+        self._critical: np.ndarray | None = None
         self._build_length_table()
         self._refuse_cusp()
 
@@ -294,8 +296,12 @@ class QuinticBezier:
 
         Every local minimum of the parametric speed is among them; a
         near-cusp (a curvature spike far narrower than any sampling) is one.
+        The curve is immutable, so they are found once (a search's corridor
+        check and its step check both ask).
         """
-        return kernels.speed_squared_critical(self._coef)[0].copy()
+        if self._critical is None:
+            self._critical = kernels.speed_squared_critical(self._coef)[0]
+        return self._critical.copy()
 
     def uniform_samples(self, n: int):
         """Local arc lengths of `n` equal steps over the curve (m) and

@@ -186,12 +186,14 @@ class _SegmentMemo:
         """Raise OutsideBuildableRegion, carrying `path` (whose slacks
         include the follow slacks), if the search step cannot follow one
         of `segments` (built by this memo unchecked)."""
-        worst = float(np.min(self.follow_slacks(segments))) if len(segments) else 0.0
-        if worst < 0.0:
-            bad = next(seg for seg in segments if self.follow[id(seg)] == worst)
+        if not len(segments):
+            return
+        follow = self.follow_slacks(segments)
+        bad = int(np.argmin(follow))
+        if follow[bad] < 0.0:
             raise OutsideBuildableRegion(
-                f"the search step cannot follow curve {segments.index(bad)} of the window "
-                f"(follow slack {worst:.3g} m)", shortfall=-worst, path=path)
+                f"the search step cannot follow curve {bad} of the window "
+                f"(follow slack {follow[bad]:.3g} m)", shortfall=-float(follow[bad]), path=path)
 
     def segment(self, i: int, a: Joint, b: Joint, d1: float, d5: float, check: bool = True):
         """Segment i from joint `a` to `b`; `check`: refuse it where the

@@ -483,6 +483,22 @@ def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     return aL
 
 
+@njit((V, I, F), cache=True, error_model="numpy")
+def _cone_bracket(cs, nc, s):
+    """The cone's knot interval around arc length s (m): (lo, lo + 1) with
+    cs[lo] <= s < cs[lo + 1] where s lies inside the cone's knots, by
+    bisection over its nc knots (arc lengths cs, increasing)."""
+    lo = 0
+    hi = nc - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if cs[mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
 @njit((V, V, V, V, I, F), cache=True, error_model="numpy")
 def _cone_state(cs, ct, cv, ca, nc, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
@@ -490,14 +506,7 @@ def _cone_state(cs, ct, cv, ca, nc, s):
         return ct[0], cv[0], ca[0]
     if s >= cs[nc - 1]:
         return ct[nc - 1], cv[nc - 1], ca[nc - 1]
-    lo = 0
-    hi = nc - 1
-    while hi - lo > 1:
-        m = (lo + hi) // 2
-        if cs[m] <= s:
-            lo = m
-        else:
-            hi = m
+    lo, _ = _cone_bracket(cs, nc, s)
     h = ct[lo + 1] - ct[lo]
     if h <= 0.0:
         return ct[lo], cv[lo], ca[lo]
@@ -978,14 +987,7 @@ def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
     cap = ot.shape[0]
     # first cone knot strictly after s
-    lo = 0
-    hi = nc - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if cs[mid] <= s:
-            lo = mid
-        else:
-            hi = mid
+    lo, hi = _cone_bracket(cs, nc, s)
     first = hi if cs[lo] <= s else lo
     if m > 0 and os_[m - 1] < s:
         if m >= cap:
