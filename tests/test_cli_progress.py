@@ -6,7 +6,7 @@ import sys
 
 import numba
 
-from mintraj.cli._progress import CompileNotice, Progress
+from mintraj.cli.progress import CompileNotice, Progress
 
 
 def _terminal(monkeypatch, yes: bool = True):
@@ -54,6 +54,6 @@ def test_stages_count_when_they_end(monkeypatch, capsys):
     with Progress(False, unit="stage", desc="warehouse") as bar:
         for text in ("optimising path F", "optimising path N", "timing the legs"):
             bar.stage(text)
-            assert bar._bar.n == bar._stages - 1  # the running stage is not done yet
+            assert bar.done == bar.stages - 1  # the running stage is not done yet
     err = capsys.readouterr().err
     assert "3stage" in err.replace(" ", "") and "timing the legs" in err

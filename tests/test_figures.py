@@ -30,8 +30,8 @@ def _texts(fig):
         out += [t for t in ax.get_xticklabels() if lo <= t.get_position()[0] <= hi]
         lo, hi = sorted(ax.get_ylim())
         out += [t for t in ax.get_yticklabels() if lo <= t.get_position()[1] <= hi]
-    if fig._suptitle is not None:
-        out.append(fig._suptitle)
+    if fig.get_suptitle():
+        out.append(fig._suptitle)  # matplotlib keeps the title's Text artist only here
     return [t for t in out if t.get_visible() and t.get_text().strip()]
 
 
@@ -68,7 +68,7 @@ def layout_problems(fig) -> list[str]:
                 problems.append(f"axis label {label!r} gives no unit")
         if not ax.get_ylabel():
             problems.append("an axis without a y label")
-        if not ax.get_title() and fig._suptitle is None:
+        if not ax.get_title() and not fig.get_suptitle():
             problems.append("a panel without a title")
     if any(not ax.get_xlabel() for ax in fig.axes) and not any(ax.get_xlabel() for ax in fig.axes):
         problems.append("no x label at all")
@@ -146,9 +146,9 @@ def racetrack_run():
 
 
 def test_racetrack_figures(racetrack_run, tmp_path):
-    from mintraj.plotting.racetrack import _figsize, plot_racetrack_path, save_run_figures
+    from mintraj.plotting.racetrack import track_figure_size, plot_racetrack_path, save_run_figures
 
-    fig = Figure(figsize=_figsize(racetrack_run.track), layout="constrained")
+    fig = Figure(figsize=track_figure_size(racetrack_run.track), layout="constrained")
     plot_racetrack_path(racetrack_run, ax=fig.subplots())
     assert layout_problems(fig) == []
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
@@ -196,4 +196,4 @@ def test_warehouse_figures(warehouse_study):
     fig = Figure(figsize=(11, 2.8 * len(st.dops)))
     plot_route_profiles(warehouse_study, fig=fig)
     assert layout_problems(fig) == []
-    assert "F = full" in fig._suptitle.get_text()
+    assert "F = full" in fig.get_suptitle()

@@ -299,11 +299,10 @@ def _slowest_by_numpy(points: np.ndarray) -> float:
 @example({"p0": (0.0, 0.0), "phi1": 0.0, "turn": 0.1875, "dist": 1.0, "bearing": -1.0,
           "d1f": 0.25, "d5f": 0.25, "kappa0": 1.0, "kappa5": 0.0, "dkappa0": 0.0})
 def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
-    from mintraj.geometry import _kernels as geometry_kernels
-
     curve = build(params)[0]
     pts = curve.control_points
-    value, lam = geometry_kernels.slowest_speed_squared(np.ascontiguousarray(curve._coef))
+    speed, lam = curve.slowest_parametric_speed()
+    value = speed ** 2
     expected = _slowest_by_numpy(pts)
     # the compiled minimum is a true value of the curve, and no grid point is
     # lower; to the power basis' rounding, which grows with the hodograph's
@@ -317,11 +316,9 @@ def test_slowest_parametric_speed_is_the_minimum_over_the_curve(params):
 
 
 def test_straight_evenly_spaced_curve_has_constant_speed_and_is_kept():
-    from mintraj.geometry import _kernels as geometry_kernels
-
     pts = np.column_stack([np.linspace(0.0, 5.0, 6), np.zeros(6)])
-    value, lam = geometry_kernels.slowest_speed_squared(np.ascontiguousarray(QuinticBezier(pts)._coef))
-    assert value == pytest.approx(25.0)
+    speed, _ = QuinticBezier(pts).slowest_parametric_speed()
+    assert speed == pytest.approx(5.0)
 
 
 def test_fold_back_is_refused_with_where():
@@ -334,9 +331,7 @@ def test_fold_back_is_refused_with_where():
 @given(construction)
 @example(NEAR_CUSP)
 def test_speed_lower_bound_is_below_the_minimum(params):
-    from mintraj.geometry import _kernels as geometry_kernels
-
     curve = build(params)[0]
-    pts = np.ascontiguousarray(curve.control_points)
-    bound = geometry_kernels.speed_squared_lower_bound(pts)
+    pts = curve.control_points
+    bound = curve.parametric_speed_lower_bound() ** 2
     assert bound <= _slowest_by_numpy(pts) + 1e-12 * curve.length ** 2

@@ -301,23 +301,24 @@ def test_every_failure_status_has_a_message_naming_the_values(v_end, a_end, name
     """Each status a pass can end with reaches the user as one sentence with
     the values involved (the free end spelt out, never 'None'); an unknown
     status is an internal error, not an infeasibility."""
-    from mintraj.profile import _kernels as kernels
-    from mintraj.profile.core import _raise_status
+    from mintraj.profile import status as codes
 
     s = np.linspace(0.0, 2.5, 11)
     expected = {
-        kernels.ERR_V_START: "v_start = 1.25 m/s", kernels.ERR_V_END: "v_end = 0.5 m/s",
-        kernels.ERR_END_CONE: named, kernels.ERR_END: named,
-        kernels.ERR_START: "a_start = 0.125 m/s^2",
-        kernels.ERR_STALL: "s = 1.25 m", kernels.ERR_STUCK: "s = 1.25 m",
+        codes.ERR_V_START: "v_start = 1.25 m/s", codes.ERR_V_END: "v_end = 0.5 m/s",
+        codes.ERR_END_CONE: named, codes.ERR_END: named,
+        codes.ERR_START: "a_start = 0.125 m/s^2",
+        codes.ERR_STALL: "s = 1.25 m", codes.ERR_STUCK: "s = 1.25 m",
     }
+    assert set(expected) == set(codes.FAILURES)
     for status, text in expected.items():
-        with pytest.raises(InfeasibleProfileError) as info:
-            _raise_status(status, 5, s, 1.25, 0.125, v_end, a_end)
-        assert text in str(info.value) and "None" not in str(info.value)
-    with pytest.raises(MintrajError, match="internal error") as info:
-        _raise_status(kernels.OK, 5, s, 1.25, 0.125, v_end, a_end)
-    assert not isinstance(info.value, InfeasibleProfileError)
+        error = codes.failure(status, 5, s, 1.25, 0.125, v_end, a_end)
+        assert isinstance(error, InfeasibleProfileError)
+        assert text in str(error) and "None" not in str(error)
+    for internal in (codes.OK, codes.ERR_CAPACITY):
+        error = codes.failure(internal, 5, s, 1.25, 0.125, v_end, a_end)
+        assert isinstance(error, MintrajError) and "internal error" in str(error)
+        assert not isinstance(error, InfeasibleProfileError)
 
 
 def test_curvature_jump_names_the_arc_length():
@@ -345,11 +346,9 @@ def test_samples_without_joints_get_both_one_sided_slopes_at_a_kink():
     # the curvature the kernels interpolate has no bulge: its slope never
     # exceeds the true 10 1/m^2 between the samples (without the split it
     # reaches 13.3 next to each joint)
-    from mintraj.profile._kernels import _curvature_at
+    from mintraj.profile.curvature import planned_curvature
 
-    x = np.linspace(0.0, s[-1], 20001)
-    idx = np.clip(np.searchsorted(s, x, side="right") - 1, 0, s.shape[0] - 2)
-    slope = np.array([_curvature_at(s, kappa, dkappa, i, xx)[1] for i, xx in zip(idx, x)])
+    _, slope = planned_curvature(s, kappa, dkappa, np.linspace(0.0, s[-1], 20001))
     assert np.abs(slope).max() <= 10.0 * (1 + 1e-3)
 
 

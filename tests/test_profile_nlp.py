@@ -210,7 +210,7 @@ def test_bezier_paths_limits_hold_between_knots(name):
 def test_nlp_trajectory_respects_limits_densely():
     sampled = sampled_path("demo")
     sol = nlp_reference("demo", "paper")
-    traj = nlp._to_trajectory(sampled, sol, PAPER)
+    traj = nlp.solution_trajectory(sampled, sol, PAPER)
     assert traj.duration == pytest.approx(sol.duration, rel=1e-12)
     assert traj.s[-1] == pytest.approx(sampled.s[-1], abs=1e-12)
     # The Trajectory's own quintic interpolation, evaluated densely on the real
@@ -256,7 +256,7 @@ def test_hermite_bspline_matches_scipy():
     rng = np.random.default_rng(3)
     x = np.concatenate([[0.0], np.sort(rng.uniform(0, 5, 12)), [5.0]])
     y, dy = np.sin(2 * x), 2 * np.cos(2 * x)
-    knots, coef = nlp._hermite_bspline(x, y, dy)
+    knots, coef = nlp.hermite_bspline(x, y, dy)
     f = ca.Function.bspline("f", [knots.tolist()], coef.tolist(), [3], 1, {})
     q = ca.MX.sym("q")
     df = ca.Function("df", [q], [ca.jacobian(f(q), q)])

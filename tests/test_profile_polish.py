@@ -8,7 +8,6 @@ optimum on straight lines (the stage must not get below it).
 
 from __future__ import annotations
 
-import math
 from pathlib import Path as FsPath
 
 import numpy as np
@@ -16,20 +15,12 @@ import pytest
 
 from mintraj import Limits, MintrajError, check_trajectory, min_time_profile
 from mintraj.geometry import Line, Path
-from mintraj.profile import _polish as polish_kernels
+from mintraj.profile.polish import piece_limits, piece_state
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS
 
 from _profile_paths import demo_path, sharp_path
 
 DATA = FsPath(__file__).parent / "data"
-
-
-def _point(S, kappa, dkappa, lim, x, theta, mode, wts):
-    g = np.zeros((3, 5))
-    Hb = np.zeros((5, 5))
-    vals = polish_kernels._point(S, kappa, dkappa, x, theta, lim, mode, np.zeros((4, 5)), g, wts, Hb,
-                     np.zeros((8, 5)), math.nan, 0)
-    return np.array(vals), g, np.tril(Hb) + np.tril(Hb, -1).T
 
 
 @pytest.mark.parametrize("theta", [0.0, 0.375, 1.0])
@@ -41,23 +32,22 @@ def test_derivatives_of_the_limits_match_finite_differences(theta):
     S = np.linspace(0.0, 1.0, 11)
     kappa = rng.normal(size=11) * 2.0
     dkappa = rng.normal(size=11) * 5.0
-    lim = np.array([1.0, 1.2, 2.0, 3.0])
+    lim = Limits(v_max=10.0, a_t_max=1.0, a_r_max=1.2, j_r_max=2.0, j_t_max=3.0)
     x = np.array([0.43, 0.8, 0.3, -1.2, 0.05])
     wts = np.array([0.7, 1.3, -0.4, 0.3, -0.8, 0.5] if theta == 1.0 else [0.7, 1.3, -0.4, 0, 0, 0])
 
     def weighted_gradient(x):
-        _, g, _ = _point(S, kappa, dkappa, lim, x, theta, 1, wts)
-        Jp = np.zeros((4, 5))
-        polish_kernels._state(x, theta, Jp)
-        return wts[0] * g[0] + wts[1] * g[1] + wts[2] * g[2] + wts[3:] @ Jp[:3]
+        _, g, _ = piece_limits(S, kappa, dkappa, lim, x, theta)
+        *_, jacobian = piece_state(x, theta)
+        return wts[0] * g[0] + wts[1] * g[1] + wts[2] * g[2] + wts[3:] @ jacobian[:3]
 
-    vals, g, H = _point(S, kappa, dkappa, lim, x, theta, 2, wts)
+    vals, g, H = piece_limits(S, kappa, dkappa, lim, x, theta, wts)
     eps = 1e-6
     for c in range(5):
         e = np.zeros(5)
         e[c] = eps
-        fd_g = (_point(S, kappa, dkappa, lim, x + e, theta, 0, wts)[0]
-                - _point(S, kappa, dkappa, lim, x - e, theta, 0, wts)[0]) / (2 * eps)
+        fd_g = (piece_limits(S, kappa, dkappa, lim, x + e, theta)[0]
+                - piece_limits(S, kappa, dkappa, lim, x - e, theta)[0]) / (2 * eps)
         fd_H = (weighted_gradient(x + e) - weighted_gradient(x - e)) / (2 * eps)
         np.testing.assert_allclose(g[:, c], fd_g, rtol=1e-6, atol=1e-6)
         np.testing.assert_allclose(H[:, c], fd_H, rtol=1e-6, atol=1e-4 * np.abs(H).max())

@@ -12,7 +12,7 @@ from click.testing import CliRunner
 from mintraj.cli import main
 from mintraj.geometry import Path
 from mintraj.limits import Limits
-from mintraj.optimize.refine import FreeChain, _groups, split_segments
+from mintraj.optimize.refine import FreeChain, gradient_groups, split_segments
 from mintraj.profile import min_time_profile
 from mintraj.scenarios.racetrack.refined import refine_racetrack
 from mintraj.scenarios.racetrack.sampling import motion_steps
@@ -91,7 +91,7 @@ def test_split_and_free_chain_reproduce_the_path():
 @pytest.mark.parametrize("n", [1, 5, 6, 7, 13, 25, 26, 40])
 @pytest.mark.parametrize("closed", [False, True])
 def test_gradient_groups_keep_their_distance(n, closed):
-    groups = _groups(n, closed, 6)
+    groups = gradient_groups(n, closed, 6)
     assert sorted(o for g in groups for o in g) == list(range(n))
     for g in groups:
         for a in g:

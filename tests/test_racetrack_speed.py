@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from mintraj.geometry import Path, QuinticBezier
 from mintraj.limits import Limits
 from mintraj.optimize.gates import Joint
-from mintraj.optimize.receding import _SegmentMemo, build_chain
+from mintraj.optimize.receding import SegmentMemo, build_chain
 from mintraj.scenarios.racetrack.edgegrid import EdgeGrid
 from mintraj.scenarios.racetrack.heuristics import Heuristic
 from mintraj.scenarios.racetrack.sampling import motion_steps
@@ -79,7 +79,7 @@ def test_grid_clearance_is_the_brute_force_exactly(name):
     n = len(seg.gates) - 1
     for i0 in sorted({0, 1, n // 2, n - 1}):
         for h in (1, 3):
-            right, left, poly, grid = slacks._local(i0, h)
+            right, left, poly, grid = slacks.window(i0, h)
             pts = _query_points(rng, right, left, poly)
             expected = _brute_clearance(pts, right, left, poly)
             assert np.array_equal(grid.clearance(pts), expected), (name, i0, h)
@@ -87,7 +87,7 @@ def test_grid_clearance_is_the_brute_force_exactly(name):
 
 def test_grid_clearance_agrees_with_an_independent_check():
     _, _, slacks = _slacks(packaged_track("aut"))
-    right, left, poly, grid = slacks._local(4, 3)
+    right, left, poly, grid = slacks.window(4, 3)
     pts = _query_points(np.random.default_rng(3), right, left, poly, n=2000)
     ref = _independent_clearance(pts, right, left)
     far = np.abs(ref) > 1e-6  # matplotlib's boundary convention differs on the edge
@@ -145,7 +145,7 @@ def test_segment_memo_builds_the_segments_of_build_chain():
     track = packaged_track("aut")
     seg, bounds, _ = _slacks(track)
     heur, joints, d1, d5 = _window_segments(seg, bounds, 0, 3)
-    memo = _SegmentMemo(seg.gates, heur, 0.03)
+    memo = SegmentMemo(seg.gates, heur, 0.03)
     got = memo.chain(0, joints, d1, d5)
     want = build_chain(seg.gates[0:4], joints, d1, d5)
     for a, b in zip(got, want):
@@ -200,15 +200,15 @@ def test_segment_memo_refuses_curves_the_search_step_cannot_follow(width):
     n = max(8, int(np.ceil(curve.length / ds - 1e-9)))
     turn = _peak_turn(curve, n)
     assert abs(turn - 1.0) > 0.1  # clear of the threshold, so the oracle decides
-    memo = _SegmentMemo([], lambda i, joint: None, ds)
-    assert memo._checked(("curve",), lambda: curve, check=False) is curve
+    memo = SegmentMemo([], lambda i, joint: None, ds)
+    assert memo.checked(("curve",), lambda: curve, check=False) is curve
     if turn > 1.0:
         with pytest.raises(GeometryError, match="search step") as refused:
-            memo._checked(("curve",), lambda: curve)
+            memo.checked(("curve",), lambda: curve)
         h = curve.length / n
         assert refused.value.shortfall == pytest.approx(h * (turn - 1.0), rel=1e-3)
     else:
-        assert memo._checked(("curve",), lambda: curve) is curve
+        assert memo.checked(("curve",), lambda: curve) is curve
 
 
 def test_remembered_uniform_samples_are_a_fresh_evaluation():

@@ -24,6 +24,7 @@ from mintraj import ArgumentError, Line, Path as MPath, min_time_profile
 from mintraj.cli import main
 from mintraj.limits import Limits
 from mintraj.scenarios.warehouse import matrix as warehouse_matrix
+from mintraj.scenarios.warehouse.racks import segment_rect_distance
 from mintraj.scenarios.warehouse.floor import default_floor, floor_from_movingai, load_floor
 from mintraj.scenarios.warehouse.lanegraph import build_lane_graph
 
@@ -115,8 +116,8 @@ def test_lines_sampled_at_the_line_step_lose_nothing(runs):
     from mintraj.profile.core import sampled_arrays
 
     res = runs[0]
-    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
-    warehouse_matrix._time_chunk(plan, [(r.origin, r.destination, r.load) for r in res.legs])
+    plan = warehouse_matrix.make_plan(res.graph, res.turns, res.loads, OPTS)
+    warehouse_matrix.time_legs(plan, [(r.origin, r.destination, r.load) for r in res.legs])
     assert len(plan.profiles) >= 10
     for (load, shape), timed in plan.profiles.items():
         lim = plan.limits[load]
@@ -141,7 +142,7 @@ def test_routes_follow_the_one_way_lanes(runs, tiny):
 
 
 def _bare_plan(graph, limits):
-    return warehouse_matrix._Plan(graph=graph, limits=limits, routing={}, curves={}, setbacks={}, shapes={},
+    return warehouse_matrix.MatrixPlan(graph=graph, limits=limits, routing={}, curves={}, setbacks={}, shapes={},
                    curve_clearance={ld: {} for ld in limits}, options=OPTS)
 
 
@@ -149,23 +150,23 @@ def test_a_leg_that_enters_a_rack_is_an_error(tiny):
     plan = _bare_plan(build_lane_graph(tiny), {"loaded": tiny.loaded})
     into_rack = [(np.array([2.0, 2.25]), np.array([2.0, 4.0]))]    # into rack 'middle' at y = 3.5
     with pytest.raises(warehouse_matrix.LegVerificationError, match=r"close to a rack or wall .* less than the margin"):
-        warehouse_matrix._verify_clearance(plan, "S1", "X", "loaded", into_rack, [])
+        warehouse_matrix.verify_clearance(plan, "S1", "X", "loaded", into_rack, [])
     along = [(np.array([2.0, 2.25]), np.array([8.0, 2.25]))]
-    assert warehouse_matrix._verify_clearance(plan, "S1", "S2", "loaded", along, []) == pytest.approx(1.25)
+    assert warehouse_matrix.verify_clearance(plan, "S1", "S2", "loaded", along, []) == pytest.approx(1.25)
 
 
 def test_a_profile_beyond_the_limits_is_an_error(tiny):
     path = MPath([Line((2.0, 2.25), (8.0, 2.25))])
     traj = min_time_profile(path, tiny.loaded)
-    proof, fd = warehouse_matrix._check_profile(traj, tiny.loaded, 5e-3)
+    proof, fd = warehouse_matrix.check_profile(traj, tiny.loaded, 5e-3)
     assert max(proof) <= 1 + 1e-3 and fd[0] <= 1 + 1e-6
     # checked against slower limits, the finite differences see the overspeed
     with pytest.raises(warehouse_matrix.LegVerificationError, match="finite-difference check finds speed"):
-        warehouse_matrix._check_profile(traj, tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max), 5e-3)
+        warehouse_matrix.check_profile(traj, tiny.loaded.replace(v_max=0.5 * tiny.loaded.v_max), 5e-3)
     # a proof that does not reach is an error too
     traj.info = dataclasses.replace(traj.info, bound_jerk=1.01)
     with pytest.raises(warehouse_matrix.LegVerificationError, match="proof bounds"):
-        warehouse_matrix._check_profile(traj, tiny.loaded, 5e-3)
+        warehouse_matrix.check_profile(traj, tiny.loaded, 5e-3)
 
 
 def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
@@ -174,7 +175,7 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
     res = runs[0]
     import networkx as nx
 
-    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
+    plan = warehouse_matrix.make_plan(res.graph, res.turns, res.loads, OPTS)
     s_grid = np.linspace(0.0, 1.0, 997)
     mirrored = 0
     for r in res.legs:
@@ -197,9 +198,9 @@ def test_route_shapes_are_congruent_to_the_routes(runs, tiny):
 
 def test_legs_of_one_shape_share_their_profile_whatever_the_order(runs, tiny):
     res = runs[0]
-    plan = warehouse_matrix._make_plan(res.graph, res.turns, res.loads, OPTS)
+    plan = warehouse_matrix.make_plan(res.graph, res.turns, res.loads, OPTS)
     legs = [(r.origin, r.destination, r.load) for r in res.legs]
-    backwards, work = warehouse_matrix._time_chunk(plan, legs[::-1])
+    backwards, work = warehouse_matrix.time_legs(plan, legs[::-1])
     assert backwards[::-1] == res.legs
     # the tiny floor has congruent routes: fewer profiles than routes
     assert work["profiles"] == len(plan.profiles) < work["routes"]
@@ -310,6 +311,6 @@ def test_exact_line_to_rack_distance_against_dense_sampling():
         t = np.linspace(0.0, 1.0, 20001)[:, None]
         pts = ends[0] + t * (ends[1] - ends[0])
         dense = warehouse_matrix.obstacle_clearance(r[None, :], pts).min()
-        exact = warehouse_matrix._segment_rect_distance(ends, r)
+        exact = segment_rect_distance(ends, r)
         assert exact <= dense + 1e-12
         assert exact == pytest.approx(dense, abs=1e-3)

@@ -49,10 +49,10 @@ def travel_time_function():
 
 def missing_full(case: Case) -> str | None:
     """Why the full profile cannot run on this case, or None."""
-    try:
-        import mintraj  # noqa: F401
-    except ImportError as exc:  # pragma: no cover - src/ not on the path
-        return f"mintraj not importable ({exc})"
+    import importlib.util
+
+    if importlib.util.find_spec("mintraj") is None:  # pragma: no cover - src/ not on the path
+        return "mintraj not importable"
     if full_function() is None:
         return "mintraj.min_time_profile does not exist yet"
     if case.sampled is None:

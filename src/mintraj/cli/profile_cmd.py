@@ -63,7 +63,7 @@ def profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, v
     result is checked by finite differences of its positions at 1 ms; if it
     breaks a limit the command says where and exits with status 1.
     """
-    from ._progress import CompileNotice
+    from .progress import CompileNotice
 
     with CompileNotice(quiet):
         _profile(path_file, limits_file, v_max, a_r_max, a_t_max, j_r_max, j_t_max, v_start,

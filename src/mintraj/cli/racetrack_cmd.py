@@ -49,7 +49,7 @@ def racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, co
     what and where and exits with status 1, writing nothing unless
     --keep-infeasible is given.
     """
-    from ._progress import CompileNotice
+    from .progress import CompileNotice
 
     with CompileNotice(quiet):
         _racetrack(track_file, n_seg, int(n_free), limits_file, margin, out_dir, table,
@@ -67,7 +67,7 @@ def _racetrack(track_file, n_seg, n_free, limits_file, margin, out_dir, table, c
         PAPER_LIMITS, TABLE_RUNS, default_bounds, run_continued, run_racetrack, run_table,
     )
     from ..scenarios.racetrack.track import load_track
-    from ._progress import Progress
+    from .progress import Progress
 
     # every input first: a bad value must neither cost the run nor leave a folder
     if not (math.isfinite(margin) and margin >= 0.0):

@@ -38,7 +38,7 @@ def warehouse(ctx: click.Context, layout_file: str | None, out_dir: str, max_eva
     """
     if ctx.invoked_subcommand is not None:
         return
-    from ._progress import CompileNotice
+    from .progress import CompileNotice
 
     with CompileNotice(quiet):
         _warehouse(layout_file, out_dir, max_evaluations, grid, free_joint_curvature,
@@ -52,7 +52,7 @@ def _warehouse(layout_file, out_dir, max_evaluations, grid, free_joint_curvature
     from ..scenarios.warehouse import (
         default_layout, load_layout, run_study, table3_markdown, write_study_outputs,
     )
-    from ._progress import Progress
+    from .progress import Progress
 
     # every input first: a bad value must neither cost the run nor leave a folder
     check_output_dir(out_dir)

@@ -27,7 +27,7 @@ from ..limits import Limits
 from .gates import Gate, Joint
 from .travel_time import OutsideBuildableRegion, TravelTimeProblem, minimize_travel_time
 
-__all__ = ["ChainBounds", "ChainResult", "build_chain", "optimize_chain", "WindowReport"]
+__all__ = ["ChainBounds", "ChainResult", "SegmentMemo", "build_chain", "optimize_chain", "WindowReport"]
 
 #: guess(i, joint_i) -> (joint_{i+1}, d1_i, d5_i): a heuristic for segment i.
 Guess = Callable[[int, Joint], tuple[Joint, float, float]]
@@ -137,7 +137,7 @@ def _lookahead_segment(gates: Sequence[Gate], guess: Guess, i: int, joint: Joint
     return build_chain(gates[i:i + 2], [joint, nxt], [g1], [g5])[0]
 
 
-class _SegmentMemo:
+class SegmentMemo:
     """The segments a window's search has built, by their parameters.
 
     A finite-difference gradient perturbs one parameter at a time, which
@@ -164,7 +164,10 @@ class _SegmentMemo:
         self.built: dict[tuple, object] = {}
         self.follow: dict[int, float] = {}
 
-    def _checked(self, key, make, check: bool = True):
+    def checked(self, key: tuple, make: Callable[[], object], check: bool = True):
+        """The curve remembered under `key` (built by `make` the first
+        time); `check`: raise OutsideBuildableRegion if the search step
+        cannot follow it."""
         got = self.built.get(key)
         if got is None:
             seg = make()
@@ -199,7 +202,7 @@ class _SegmentMemo:
         """Segment i from joint `a` to `b`; `check`: refuse it where the
         search step cannot follow it (the kept segment of a window is
         taken as the search left it, checked densely later)."""
-        return self._checked((i, a, b, float(d1), float(d5)),
+        return self.checked((i, a, b, float(d1), float(d5)),
                              lambda: build_chain(self.gates[i:i + 2], [a, b], [d1], [d5])[0],
                              check)
 
@@ -209,7 +212,7 @@ class _SegmentMemo:
                 for w in range(len(joints) - 1)]
 
     def lookahead(self, i: int, joint: Joint, check: bool = True):
-        return self._checked(("lookahead", i, joint),
+        return self.checked(("lookahead", i, joint),
                              lambda: _lookahead_segment(self.gates, self.guess, i, joint), check)
 
 
@@ -404,7 +407,7 @@ def optimize_chain(
                     js.append(heur[w][0])
             return js, a1, a5
 
-        memo = _SegmentMemo(gates, guess, ds)
+        memo = SegmentMemo(gates, guess, ds)
 
         def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
                   lo=lo, hi=hi, memo=memo):

@@ -45,7 +45,7 @@ from scipy.optimize import minimize
 
 from ..errors import GeometryError, InfeasibleProfileError, MintrajError
 
-__all__ = ["FreeChain", "RefineResult", "refine_chain", "split_segments"]
+__all__ = ["FreeChain", "RefineResult", "gradient_groups", "refine_chain", "split_segments"]
 
 #: How far inside its slack bound SLSQP is asked to stay (slack units: m).
 CONSTRAINT_BUFFER = 1e-3
@@ -192,9 +192,23 @@ class RefineResult:
     failures: dict = field(default_factory=dict)
 
 
-def _groups(n: int, closed: bool, spacing: int) -> list[list[int]]:
-    """Owners 0..n-1 coloured so that two of one colour are at least `spacing`
-    apart (around the lap when `closed`); greedy, in order."""
+def gradient_groups(n: int, closed: bool, spacing: int) -> list[list[int]]:
+    """Segments that share a finite-difference evaluation of the gradient.
+
+    Parameters
+    ----------
+    n : int
+        Number of segments (owners of parameters), 0 .. n-1.
+    closed : bool
+        Whether the chain is a closed lap (distance counted around it).
+    spacing : int
+        Least distance, in segments, between two members of one group.
+
+    Returns
+    -------
+    list of list of int
+        Every segment in exactly one group; greedy colouring, in order.
+    """
     colour: list[list[int]] = []
     for o in range(n):
         for members in colour:
@@ -266,8 +280,6 @@ def refine_chain(
     -------
     RefineResult
     """
-    from ..geometry import Path  # noqa: F401  (the timer builds paths)
-
     t_begin = time.perf_counter()
     n = chain.n_segments
     if closed and not np.allclose(chain.joints[0, [0, 1, 3]], chain.joints[-1, [0, 1, 3]],
@@ -368,7 +380,7 @@ def refine_chain(
     per_seg = sl0.size // n
     penalty = 2.0 * t_start
     scale = t_start
-    groups = _groups(n, closed, group_spacing)
+    groups = gradient_groups(n, closed, group_spacing)
     # credit[g][j]: the member of group g nearest to segment j
     credit = []
     for members in groups:

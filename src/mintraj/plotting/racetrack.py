@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_track", "plot_racetrack_path", "save_run_figures"]
+__all__ = ["plot_track", "plot_racetrack_path", "save_run_figures", "track_figure_size"]
 
 
 def _gate_label_positions(gates, closed: bool):
@@ -43,7 +43,7 @@ def plot_track(track, segmentation=None, ax=None, *, gates: bool = True):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=_figsize(track), layout="constrained")
+        _, ax = plt.subplots(figsize=track_figure_size(track), layout="constrained")
     close = (lambda a: np.vstack([a, a[:1]])) if track.closed else (lambda a: a)
     for k, edge in enumerate((track.right_boundary, track.left_boundary)):
         e = close(edge)
@@ -66,9 +66,9 @@ def plot_track(track, segmentation=None, ax=None, *, gates: bool = True):
     return ax
 
 
-def _figsize(track, width: float = 9.0) -> tuple[float, float]:
-    """A figure size that fits the track's aspect ratio (little white space),
-    with room below for the legend."""
+def track_figure_size(track, width: float = 9.0) -> tuple[float, float]:
+    """A figure size (inches) that fits `track`'s aspect ratio (little white
+    space), with room below for the legend; `width` in inches."""
     pts = np.vstack([track.right_boundary, track.left_boundary])
     span = np.ptp(pts, axis=0) + 1e-9
     height = float(np.clip(width * span[1] / span[0], 2.5, 9.0))
@@ -85,7 +85,7 @@ def plot_racetrack_path(result, ax=None, *, control_points: bool = True):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=_figsize(result.track), layout="constrained")
+        _, ax = plt.subplots(figsize=track_figure_size(result.track), layout="constrained")
     plot_track(result.track, result.segmentation, ax=ax)
     sp = result.path.sample(0.01)
     ax.plot(sp.x, sp.y, color="tab:blue", lw=1.8, label="optimised path")
@@ -108,7 +108,7 @@ def save_run_figures(result, path_png: str, profile_png: str) -> None:
     from ..io import atomic_write
     from .profile import save_profile_figure
 
-    fig = Figure(figsize=_figsize(result.track), layout="constrained")
+    fig = Figure(figsize=track_figure_size(result.track), layout="constrained")
     plot_racetrack_path(result, ax=fig.subplots())
     with atomic_write(path_png, "wb") as fh:
         fig.savefig(fh, format="png", dpi=130)

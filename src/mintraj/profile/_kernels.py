@@ -48,6 +48,9 @@ from numba.types import boolean as B
 from numba.types import float64 as F
 from numba.types import int64 as I
 
+from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, ERR_STUCK,
+                     ERR_V_END, ERR_V_START, OK)
+
 # Every kernel has an explicit signature (F float, I integer, B flag, V 1-D
 # float array), so it is compiled once, at import (or loaded from numba's
 # cache).  Without one, numba types a constant argument of a call between
@@ -56,13 +59,6 @@ from numba.types import int64 as I
 # A kernel must therefore be defined after the kernels it calls.
 V = F[::1]
 
-# Status codes shared with the Python wrapper.
-OK = 0
-ERR_CAPACITY = 1
-ERR_START = 2  # the start state cannot stay under the envelope
-ERR_END = 3  # the end condition was not met
-ERR_STALL = 4  # speed fell to zero in the interior
-ERR_STUCK = 5  # no progress (numerical trouble)
 
 _BISECT = 48
 # Longest run of greedy steps between two braking tests (see greedy()):
@@ -1444,9 +1440,6 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
 
 
 # ------------------------------------------------------------------- driver
-ERR_V_START = 6  # v_start cannot be braked for the curvature/end ahead (step 1)
-ERR_V_END = 7  # v_end cannot be reached (step 1)
-ERR_END_CONE = 8  # the end state cannot be reached backwards
 
 
 @njit((V, V, V, V, V, V, V, V, I, V, I, F, F, B), cache=True, error_model="numpy")

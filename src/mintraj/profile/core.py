@@ -52,6 +52,7 @@ from . import _bound
 from . import _kernels as kernels
 from . import _samples as sample_kernels
 from . import polish as polish_stage
+from . import status as pass_status
 from . import tolerances
 from .boundary import END_DEFAULT, BoundaryConditions
 from .diagnostics import Counts, ProfileInfo
@@ -388,9 +389,9 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         st, last, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                               vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
-        if st != kernels.OK:
+        if st != pass_status.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
-                _raise_status(st, last, s, v_start, a_start, v_end, a_end)
+                raise pass_status.failure(st, last, s, v_start, a_start, v_end, a_end)
             # The pass could not follow the envelope through a dip (it
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
@@ -450,7 +451,7 @@ def _radial_jerk_costs_time(s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, 
     env[2] *= _LIFT
     st, _, ot, _, _, _ = _one_pass(s, kappa, dkappa, fwd, env, v_max, np.ones(s.shape[0]),
                                    v_start, a_start, v_end, a_end)
-    if st != kernels.OK:
+    if st != pass_status.OK:
         return True
     return duration > float(ot[-1]) * (1.0 + _RADIAL_JERK_COST)
 
@@ -522,7 +523,7 @@ def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_s
         st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                            trial_scale, v_start, a_start, v_end, a_end)
         counts.relax_passes += 1
-        if (st == kernels.OK and ot[-1] < best[0][-1]
+        if (st == pass_status.OK and ot[-1] < best[0][-1]
                 and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
                            counts, strict=False)):
             best = (ot, os_, ov, oa)
@@ -607,7 +608,7 @@ def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
 
 # Failures of a pass that a locally lower limit curve can cure, and how
 # many such retries a profile gets (each widens and deepens the dent).
-_RECOVERABLE = (kernels.ERR_STALL, kernels.ERR_END_CONE, kernels.ERR_END, kernels.ERR_STUCK)
+_RECOVERABLE = (pass_status.ERR_STALL, pass_status.ERR_END_CONE, pass_status.ERR_END, pass_status.ERR_STUCK)
 _RECOVER_MAX = 12
 _RECOVER_LOCAL = 4
 _RECOVER_GLOBAL = 0.97
@@ -627,45 +628,6 @@ def _lower_around(s, vscale, k, attempt):
         vscale *= _RECOVER_GLOBAL
 
 
-# What each failure status of the kernels means to the user; the fields are
-# filled in by _raise_status.
-_STATUS_MESSAGES = {
-    kernels.ERR_V_START: "v_start = {v_start!r} m/s cannot be braked down in time for the end "
-                   "condition or the curvature ahead on this {L:.6g} m path",
-    kernels.ERR_V_END: "v_end = {v_end!r} m/s cannot be reached on this {L:.6g} m path from "
-                 "v_start = {v_start!r} m/s within the limits",
-    kernels.ERR_END_CONE: "the end condition {end} cannot be met on this {L:.6g} m path within "
-                    "the limits",
-    kernels.ERR_START: "from v_start = {v_start!r} m/s, a_start = {a_start!r} m/s^2 the limits "
-                 "cannot be kept: the path is too short to brake for the end condition or "
-                 "the curvature ahead",
-    kernels.ERR_END: "the end condition {end} cannot be met on this {L:.6g} m path from "
-               "v_start = {v_start!r} m/s (too short to brake or to reach it with the jerk "
-               "limits)",
-    kernels.ERR_STALL: "the speed falls to zero at s = {s_last:.6g} m; the limits cannot be kept "
-                 "beyond it",
-    kernels.ERR_STUCK: "the speed profile makes no progress near s = {s_last:.6g} m (the limits "
-                 "leave no room to follow the path there at the sampling used; a finer ds "
-                 "may help)",
-}
-
-
-def _raise_status(st, last, s, v_start, a_start, v_end, a_end):
-    """The error for a failed pass (status codes of _kernels)."""
-    message = _STATUS_MESSAGES.get(st)
-    if message is None:
-        raise MintrajError(f"internal error: speed profile status {st}")
-    if v_end is None:
-        end = "(free end)"
-    elif a_end is None:
-        end = f"v_end = {v_end!r} m/s (free acceleration)"
-    else:
-        end = f"v_end = {v_end!r} m/s, a_end = {a_end!r} m/s^2"
-    raise InfeasibleProfileError(message.format(
-        v_start=v_start, a_start=a_start, v_end=v_end, end=end, L=float(s[-1]),
-        s_last=float(s[min(last, s.shape[0] - 1)])))
-
-
 def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
               v_end, a_end):
     """One run of the kernels; returns (status, last sample, t, s, v, a)."""
@@ -675,7 +637,7 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
         v_end is not None, 0.0 if v_end is None else v_end,
         a_end is not None, 0.0 if a_end is None else a_end,
     )
-    if st != kernels.OK:
+    if st != pass_status.OK:
         return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
     ot, os_, ov, oa = _tidy(ot, os_, ov, oa, L, v_end, a_end)
     return st, last, ot, os_, ov, oa

@@ -57,7 +57,8 @@ from ..errors import ArgumentError, InfeasibleProfileError, MintrajError, NlpUna
 from ..limits import Limits
 from .boundary import END_DEFAULT, BoundaryConditions
 
-__all__ = ["NlpSolution", "solve_nlp_profile", "solve_nlp_knots"]
+__all__ = ["NlpSolution", "hermite_bspline", "solution_trajectory", "solve_nlp_profile",
+           "solve_nlp_knots"]
 
 _INSTALL_HINT = "pip install 'mintraj[nlp]'"
 
@@ -181,7 +182,7 @@ def _check_end_state(
 # curvature interpolant
 
 
-def _hermite_bspline(x: np.ndarray, y: np.ndarray, dy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def hermite_bspline(x: np.ndarray, y: np.ndarray, dy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Knots and coefficients of the cubic B-spline equal to the C1 Hermite cubic.
 
     On ``[x_i, x_i+1]`` the Bernstein coefficients of the Hermite cubic are
@@ -209,7 +210,7 @@ def _curvature_functions(ca: Any, s: np.ndarray, kappa: np.ndarray, dkappa: np.n
     x = np.concatenate([[-pad], s, [length + pad]])
     y = np.concatenate([[kappa[0] - pad * dkappa[0]], kappa, [kappa[-1] + pad * dkappa[-1]]])
     dy = np.concatenate([[dkappa[0]], dkappa, [dkappa[-1]]])
-    knots, coef = _hermite_bspline(x, y, dy)
+    knots, coef = hermite_bspline(x, y, dy)
     f = ca.Function.bspline("kappa", [knots.tolist()], coef.tolist(), [3], 1, {})
     sym = ca.MX.sym("s")
     df = ca.Function("dkappa", [sym], [ca.jacobian(f(sym), sym)])
@@ -757,10 +758,12 @@ def solve_nlp_profile(
         a_end=a_end,
         n_intervals=n_intervals,
     )
-    return _to_trajectory(sampled, sol, limits)
+    return solution_trajectory(sampled, sol, limits)
 
 
-def _to_trajectory(sampled: Any, sol: NlpSolution, limits: Limits) -> Any:
+def solution_trajectory(sampled: Any, sol: NlpSolution, limits: Limits) -> Any:
+    """The :class:`mintraj.Trajectory` of an NLP solution `sol` on `sampled`
+    (a SampledPath, or a Path whose samples it was solved on) under `limits`."""
     from ..trajectory import Trajectory  # noqa: PLC0415  (profile -> trajectory, lazy)
 
     from ..geometry import SampledPath  # noqa: PLC0415

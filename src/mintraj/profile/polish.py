@@ -24,7 +24,7 @@ from ..limits import Limits
 from . import _polish as polish_kernels
 from . import tolerances
 
-__all__ = ["polish_knots"]
+__all__ = ["piece_limits", "piece_state", "polish_knots"]
 
 # Pieces of the optimisation: the greedy's knots, merged so that a piece
 # lasts at least _MERGE times their median duration (this drops the greedy's
@@ -51,6 +51,79 @@ _MU0 = 1e-6
 _MAX_CORRECTION = 1e-3
 _MAX_ITER = 100
 _TOL = 1e-9
+
+
+def piece_state(x: np.ndarray, theta: float) -> tuple[float, float, float, np.ndarray]:
+    """The state at a point of one piece of the optimisation, with its derivatives.
+
+    Parameters
+    ----------
+    x : array_like, shape (5,)
+        The piece's variables (s0 m, v0 m/s, a0 m/s^2, u m/s^3, h s): start
+        state, constant jerk and duration.
+    theta : float
+        Where in the piece, as a share of its duration (0 to 1).
+
+    Returns
+    -------
+    s, v, a : float
+        Arc length (m), speed (m/s) and tangential acceleration (m/s^2) at
+        ``theta * h``.
+    jacobian : ndarray, shape (4, 5)
+        Derivatives of s, v, a and u in x.
+    """
+    x = np.ascontiguousarray(x, dtype=float)
+    jacobian = np.zeros((4, 5))
+    s, v, a = polish_kernels._state(x, float(theta), jacobian)
+    return float(s), float(v), float(a), jacobian
+
+
+def piece_limits(s: np.ndarray, kappa: np.ndarray, dkappa: np.ndarray, lim: Limits,
+                 x: np.ndarray, theta: float, weights: np.ndarray | None = None,
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The optimisation's limit functions at a point of a piece, with the
+    derivatives the interior-point method uses (exposed so that they can be
+    checked against finite differences).
+
+    Parameters
+    ----------
+    s, kappa, dkappa : ndarray, shape (n,)
+        Samples of the path: arc length (m), curvature (1/m) and its
+        derivative (1/m^2), interpolated as the profile does.
+    lim : Limits
+        The limits (``v_max`` is not used: the speed is returned as it is).
+    x : array_like, shape (5,)
+        The piece's variables, as in :func:`piece_state`.
+    theta : float
+        Where in the piece, as a share of its duration (0 to 1).
+    weights : array_like, shape (6,), optional
+        Multipliers of the three limit functions and, at ``theta = 1``, of
+        the three continuity residuals (s, v, a at the piece's end minus the
+        next piece's start); the Hessian returned is the weighted sum of
+        theirs.  Without them, no Hessian is computed (zeros).
+
+    Returns
+    -------
+    values : ndarray, shape (3,)
+        The squared acceleration-ellipse value, the squared jerk-ellipse
+        value (1 = at the limit) and the speed (m/s).
+    gradient : ndarray, shape (3, 5)
+        Their gradients in x.
+    hessian : ndarray, shape (5, 5)
+        The weighted Hessian (symmetric).
+    """
+    x = np.ascontiguousarray(x, dtype=float)
+    order = 1 if weights is None else 2
+    w = np.zeros(6) if weights is None else np.ascontiguousarray(weights, dtype=float)
+    gradient = np.zeros((3, 5))
+    lower = np.zeros((5, 5))
+    values = polish_kernels._point(
+        np.ascontiguousarray(s, dtype=float), np.ascontiguousarray(kappa, dtype=float),
+        np.ascontiguousarray(dkappa, dtype=float), x, float(theta),
+        np.array([lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max]), order,
+        np.zeros((4, 5)), gradient, w, lower, np.zeros((8, 5)), np.nan, 0)
+    hessian = np.tril(lower) + np.tril(lower, -1).T
+    return np.array(values, dtype=float), gradient, hessian
 
 
 def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,

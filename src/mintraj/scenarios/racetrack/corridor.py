@@ -129,7 +129,10 @@ class CorridorSlacks:
             np.minimum.at(out, chunk, 0.1 * (1.0 - spike[cusp] / self.kappa_max))
         return out
 
-    def _local(self, i0: int, h: int):
+    def window(self, i0: int, h: int) -> tuple:
+        """The corridor of the window of `h` segments from gate `i0`: the
+        right and left edge stretches ((n, 2) arrays, m), the polygon they
+        bound (end caps pushed out 0.1 mm) and its EdgeGrid; built once."""
         key = (i0, h)
         if key not in self._windows:
             tr = self.track
@@ -159,7 +162,7 @@ class CorridorSlacks:
 
     def clearance(self, i0: int, segments) -> np.ndarray:
         """Signed clearance of all sample points of the segments, m."""
-        grid = self._local(i0, len(segments))[3]
+        grid = self.window(i0, len(segments))[3]
         pts = np.ascontiguousarray(np.vstack(self.points(i0, segments)))
         return grid.clearance(pts)
 
@@ -174,7 +177,7 @@ class CorridorSlacks:
             self._memo.move_to_end(key)
             return got
         m = self.n_points[i0 + w]
-        grid = self._local(i0, h)[3]
+        grid = self.window(i0, h)[3]
         c = grid.clearance(np.ascontiguousarray(self._basis_for(m) @ cp))
         got = (c.reshape(self.chunks, -1).min(axis=1),
                self._kappa_slacks(m, cp, segment) if self.kappa_chunks else np.zeros(0))
@@ -210,5 +213,5 @@ class CorridorSlacks:
         m = max(50, int(math.ceil(top / spacing)) + 1)
         lam = np.linspace(0.0, 1.0, m)
         pts = np.ascontiguousarray(segment.curve(lam))
-        grid = self._local(i, 1)[3]
+        grid = self.window(i, 1)[3]
         return float(grid.clearance(pts).min() - self.user_margin)

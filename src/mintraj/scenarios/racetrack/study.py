@@ -434,6 +434,19 @@ TABLE_MAX_ITER = 30
 TABLE_FTOL = 1e-6
 
 
+def _window_progress(progress: Callable[[str], None] | None, n_seg: int, n_free: int):
+    """The receding horizon's per-window callback that reports through `progress`."""
+    if progress is None:
+        return None
+
+    def report(finished: int, total: int, best: float) -> None:
+        timed = (f"window time {best:.3f} s" if math.isfinite(best)
+                 else "the window's profile failed")
+        progress(f"N_seg={n_seg} N_free={n_free}: segment {finished}/{total}, {timed}")
+
+    return report
+
+
 def run_table(
     track: Track,
     limits: Limits = PAPER_LIMITS,
@@ -464,12 +477,7 @@ def run_table(
     out = []
     done: dict[tuple[int, int], RacetrackResult] = {}
     for n_seg, n_free in runs:
-        cb = None
-        if progress is not None:
-            def cb(finished, total, best, n_seg=n_seg, n_free=n_free):
-                timed = (f"window time {best:.3f} s" if math.isfinite(best)
-                         else "the window's profile failed")
-                progress(f"N_seg={n_seg} N_free={n_free}: segment {finished}/{total}, {timed}")
+        cb = _window_progress(progress, n_seg, n_free)
         previous = done.get((n_seg - 1, n_free)) if continuation else None
         res = run_racetrack(track, limits, n_seg=n_seg, n_free=n_free, margin=margin,
                             segmentation=seg, progress=cb, max_iter=max_iter, ftol=ftol,
@@ -509,12 +517,7 @@ def run_continued(
     search.update((k, kwargs[k]) for k in list(search) + ["max_iter", "ftol", "segmentation",
                                                           "start"] if k in kwargs)
     for k in range(1, n_seg + 1):
-        cb = None
-        if progress is not None:
-            def cb(finished, total, best, k=k):
-                timed = (f"window time {best:.3f} s" if math.isfinite(best)
-                         else "the window's profile failed")
-                progress(f"N_seg={k} N_free={n_free}: segment {finished}/{total}, {timed}")
+        cb = _window_progress(progress, k, n_free)
         if k < n_seg:
             search["initial"] = _search_chain(track, limits, n_seg=k, n_free=n_free,
                                               progress=cb, **search)[3]

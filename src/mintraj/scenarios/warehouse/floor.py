@@ -65,7 +65,8 @@ from ...limits import Limits
 from ...io import read_text
 from ...validation import as_positive
 from .layout import LOADED_LIMITS, UNLOADED_LIMITS
-from .racks import Rack, Rect, check_racks, check_unique_names, obstacle_clearance
+from .racks import (Rack, Rect, check_racks, check_unique_names, obstacle_clearance,
+                    segment_rect_distance)
 from .tomlfields import (check_keys, document_name, limits_tables, number,
                          pair, read_file, read_packaged, rect_bounds, station_name,
                          table_list)
@@ -253,16 +254,6 @@ class FloorPlan:
 # --------------------------------------------------------------------------
 
 
-def _segment_rect_distance(lane: Lane, r: np.ndarray) -> float:
-    """Exact distance of an axis-parallel lane to an axis-aligned rectangle, m."""
-    (x0, y0), (x1, y1) = lane.start, lane.end
-    xa, xb = min(x0, x1), max(x0, x1)
-    ya, yb = min(y0, y1), max(y0, y1)
-    dx = max(0.0, r[0] - xb, xa - r[2])
-    dy = max(0.0, r[1] - yb, ya - r[3])
-    return math.hypot(dx, dy)
-
-
 def _validate(plan: FloorPlan) -> None:
     for what, v, ok in (("AGV half_width", plan.half_width, plan.half_width > 0),
                         ("AGV clearance", plan.clearance, plan.clearance >= 0)):
@@ -289,7 +280,8 @@ def _validate(plan: FloorPlan) -> None:
                     raise LayoutError(f"{a.describe()} and {b.describe()} overlap on the same line")
     names = [r.name for r in plan.racks] + ["a wall"] * (len(plan.obstacles) - len(plan.racks))
     for ln in plan.lanes:
-        d = [_segment_rect_distance(ln, r) for r in plan.obstacles]
+        d = [segment_rect_distance(np.array([ln.start, ln.end], dtype=float), r)
+             for r in plan.obstacles]
         k = int(np.argmin(d))
         if d[k] < plan.margin - CLEARANCE_TOL:
             who = f"rack {names[k]!r} {plan.obstacles[k].tolist()}" if k < len(plan.racks) else "a wall"

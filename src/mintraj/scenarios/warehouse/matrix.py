@@ -23,7 +23,7 @@
    (:class:`LegVerificationError`), never a quiet result: its profile's
    proof (upper bounds of speed and both ellipses over the whole continuous
    motion, ``Trajectory.info``) and the finite-difference check
-   :func:`mintraj.check_trajectory` every 5 ms (see :func:`_check_profile`);
+   :func:`mintraj.check_trajectory` every 5 ms (see :func:`check_profile`);
    the clearance of the winner to every rack and wall, exact on its lines
    and every 5 mm of arc length on its curves (each turn's curves measured
    once).
@@ -50,6 +50,7 @@ from ...limits import Limits
 from ...validation import as_count, as_positive, require_instance
 from .corner import CornerTurn, adopt_corner, optimize_corner
 from .floor import CLEARANCE_TOL, FloorPlan, obstacle_clearance
+from .racks import segment_rect_distance
 from .lanegraph import HEADINGS, LaneGraph, TurnSite, build_lane_graph, pieces_path
 
 __all__ = [
@@ -64,6 +65,11 @@ __all__ = [
     "shape_path",
     "line_step",
     "compute_matrix",
+    "MatrixPlan",
+    "make_plan",
+    "time_legs",
+    "check_profile",
+    "verify_clearance",
 ]
 
 LOADS = ("loaded", "unloaded")
@@ -203,8 +209,12 @@ class LegResult:
 
 
 @dataclass
-class _Plan:
-    """What every worker needs; scattered once."""
+class MatrixPlan:
+    """What every worker needs to time legs (:func:`time_legs`); scattered once.
+
+    Built by :func:`make_plan`; the routing graphs, the turn curves per load
+    and turn site, and the caches each worker fills.
+    """
 
     graph: LaneGraph
     limits: dict[str, Limits]
@@ -393,8 +403,22 @@ def _optimize_turns(runner: "_Runner", graph: LaneGraph, jobs: list[tuple]) -> t
     return dict(sorted(turns.items(), key=lambda kv: order[kv[0]])), len(first) + len(rest)
 
 
-def _make_plan(graph: LaneGraph, turns: dict[tuple[int, str], CornerTurn], loads: Sequence[str],
-               options: MatrixOptions) -> _Plan:
+def make_plan(graph: LaneGraph, turns: dict[tuple[int, str], CornerTurn], loads: Sequence[str],
+              options: MatrixOptions) -> MatrixPlan:
+    """The plan the workers share: per load, the routing graph and the
+    optimised turn curves placed at every turn site.
+
+    Parameters
+    ----------
+    graph : LaneGraph
+        The floor's lane graph.
+    turns : dict
+        (turn geometry, load) -> its optimised :class:`CornerTurn`.
+    loads : sequence of str
+        The loads to plan for (of :data:`LOADS`).
+    options : MatrixOptions
+        The matrix's options.
+    """
     routing, curves, shapes, setbacks, clearance = {}, {}, {}, {}, {}
     floor = graph.plan
     for load in loads:
@@ -409,7 +433,7 @@ def _make_plan(graph: LaneGraph, turns: dict[tuple[int, str], CornerTurn], loads
         setbacks[load] = {key: v[0] for key, v in cur.items()}
         clearance[load] = clear
         shapes[load] = {i: (t.e, t.control_points) for (i, ld), t in turns.items() if ld == load}
-    return _Plan(graph=graph, limits={ld: graph.plan.limits(ld) for ld in loads},
+    return MatrixPlan(graph=graph, limits={ld: graph.plan.limits(ld) for ld in loads},
                  routing=routing, curves=curves, setbacks=setbacks, shapes=shapes,
                  curve_clearance=clearance, options=options)
 
@@ -487,7 +511,7 @@ class _Timed:
     fd: tuple[float, float, float]
 
 
-def _time_shape(plan: _Plan, load: str, shape: tuple, work: dict) -> _Timed:
+def _time_shape(plan: MatrixPlan, load: str, shape: tuple, work: dict) -> _Timed:
     """The verified profile of a route shape (computed once per worker)."""
     key = (load, shape)
     hit = plan.profiles.get(key)
@@ -502,7 +526,7 @@ def _time_shape(plan: _Plan, load: str, shape: tuple, work: dict) -> _Timed:
     sampled = sampled_arrays(path, line_ds=line_step(lim), curvature_tol=curvature_tolerance(lim))[0]
     traj = min_time_profile(sampled, lim, polish=plan.options.polish)
     t1 = time.perf_counter()
-    proof, fd = _check_profile(traj, lim, plan.options.check_dt)
+    proof, fd = check_profile(traj, lim, plan.options.check_dt)
     work["profile"] += t1 - t0
     work["check"] += time.perf_counter() - t1
     work["profiles"] += 1
@@ -512,7 +536,7 @@ def _time_shape(plan: _Plan, load: str, shape: tuple, work: dict) -> _Timed:
     return timed
 
 
-def _check_profile(traj, lim: Limits, dt: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def check_profile(traj, lim: Limits, dt: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """The two limit checks of a profile: its own proof and finite differences.
 
     The proof (``traj.info``: upper bounds over the whole continuous motion,
@@ -550,7 +574,7 @@ def _curves_clearance(floor: FloorPlan, curves, ds: float) -> tuple[float, np.nd
     return _clearance(floor, Path(list(curves)), ds)
 
 
-def _route_clearance(plan: _Plan, load: str, lines, sites) -> tuple[float, np.ndarray]:
+def _route_clearance(plan: MatrixPlan, load: str, lines, sites) -> tuple[float, np.ndarray]:
     """Least distance of a route to a rack or wall, and where: its lines exactly, its
     turns' curves from the plan (sampled every clearance_ds once per turn)."""
     best, where = CLEARANCE_WINDOW, np.asarray(lines[0][0], dtype=float)
@@ -591,7 +615,7 @@ def _clearance(floor: FloorPlan, path, ds: float) -> tuple[float, np.ndarray]:
         if not len(near):
             continue
         if isinstance(seg, Line):
-            d = np.array([_segment_rect_distance(pts, r) for r in near])
+            d = np.array([segment_rect_distance(pts, r) for r in near])
             k = int(np.argmin(d))
             if d[k] < best:
                 best, where = float(d[k]), _nearest_on_segment(pts, near[k])
@@ -603,45 +627,16 @@ def _clearance(floor: FloorPlan, path, ds: float) -> tuple[float, np.ndarray]:
     return best, where
 
 
-def _segment_rect_distance(ends: np.ndarray, r: np.ndarray) -> float:
-    """Exact distance between a straight segment and an axis-aligned rectangle, m."""
-    p, q = ends
-    if _segment_hits_rect(p, q, r):
-        return 0.0
-    # otherwise the nearest pair has an end of the segment or a rectangle corner in it
-    d = float(obstacle_clearance(r[None, :], ends).min())
-    corners = np.array([[r[0], r[1]], [r[2], r[1]], [r[0], r[3]], [r[2], r[3]]])
-    u = q - p
-    L2 = float(u @ u)
-    t = np.clip(((corners - p) @ u) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(4)
-    foot = p + t[:, None] * u
-    return min(d, float(np.min(np.hypot(*(corners - foot).T))))
-
-
-def _segment_hits_rect(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> bool:
-    # Liang-Barsky clipping of the segment against the rectangle
-    t0, t1 = 0.0, 1.0
-    d = q - p
-    for dp, lo, hi, p0 in ((d[0], r[0], r[2], p[0]), (d[1], r[1], r[3], p[1])):
-        if dp == 0.0:
-            if p0 < lo or p0 > hi:
-                return False
-            continue
-        a, b = (lo - p0) / dp, (hi - p0) / dp
-        a, b = min(a, b), max(a, b)
-        t0, t1 = max(t0, a), min(t1, b)
-        if t0 > t1:
-            return False
-    return True
-
-
 def _nearest_on_segment(ends: np.ndarray, r: np.ndarray) -> np.ndarray:
     n = 2001
     pts = ends[0] + np.linspace(0.0, 1.0, n)[:, None] * (ends[1] - ends[0])
     return pts[int(np.argmin(obstacle_clearance(r[None, :], pts)))]
 
 
-def _verify_clearance(plan: _Plan, origin: str, dest: str, load: str, lines, sites) -> float:
+def verify_clearance(plan: MatrixPlan, origin: str, dest: str, load: str, lines, sites) -> float:
+    """The least clearance (m) of a leg's straight pieces `lines` (pairs of
+    end points) and turn curves at `sites` to every rack and wall; raises
+    LegVerificationError if it is below the floor's margin."""
     clearance, where = _route_clearance(plan, load, lines, sites)
     margin = plan.graph.plan.margin
     if clearance < margin - CLEARANCE_TOL:
@@ -651,7 +646,7 @@ def _verify_clearance(plan: _Plan, origin: str, dest: str, load: str, lines, sit
     return clearance
 
 
-def _time_leg(plan: _Plan, origin: str, dest: str, load: str, work: dict) -> LegResult:
+def _time_leg(plan: MatrixPlan, origin: str, dest: str, load: str, work: dict) -> LegResult:
     import networkx as nx
 
     lim = plan.limits[load]
@@ -684,14 +679,18 @@ def _time_leg(plan: _Plan, origin: str, dest: str, load: str, work: dict) -> Leg
         t0 = time.perf_counter()
     got, rank, lines, sites, passed = best
     t1 = time.perf_counter()
-    clearance = _verify_clearance(plan, origin, dest, load, lines, sites)
+    clearance = verify_clearance(plan, origin, dest, load, lines, sites)
     work["check"] += time.perf_counter() - t1
     length = pieces_path(lines, sites, plan.curves[load]).length
     return LegResult(origin, dest, load, got.duration, float(length), tuple(passed), len(sites),
                      rank, timed, float(first_time), *got.proof, *got.fd, clearance)
 
 
-def _time_chunk(plan: _Plan, legs: Sequence[tuple[str, str, str]]) -> tuple[list[LegResult], dict]:
+def time_legs(plan: MatrixPlan, legs: Sequence[tuple[str, str, str]]) -> tuple[list[LegResult], dict]:
+    """Route, time and check `legs` ((origin, destination, load) each): one
+    worker's task.  Returns the legs' results and the work done (counts and
+    seconds, keys :data:`WORK_KEYS`); a leg that fails a check raises
+    LegVerificationError."""
     work = dict.fromkeys(WORK_KEYS, 0.0)
     t0, c0 = time.perf_counter(), time.process_time()
     out = [_time_leg(plan, a, b, load, work) for a, b, load in legs]
@@ -790,7 +789,7 @@ def _warm_up(floor: FloorPlan, options: MatrixOptions) -> None:
     check_trajectory(traj, lim, dt=options.check_dt)
 
 
-def _by_shape(plan: _Plan, legs: Sequence[tuple[str, str, str]]) -> list[int]:
+def _by_shape(plan: MatrixPlan, legs: Sequence[tuple[str, str, str]]) -> list[int]:
     """The legs' indices ordered by the shape of their shortest route.
 
     Legs of one shape then share a task, and with it the worker that times
@@ -887,13 +886,13 @@ def compute_matrix(
         turns, searched = _optimize_turns(runner, graph, jobs)
         seconds["turns"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        plan = _make_plan(graph, turns, loads, options)
+        plan = make_plan(graph, turns, loads, options)
         order = _by_shape(plan, legs)
         shared = runner.share(plan)
         size = options.chunk or max(1, min(50, math.ceil(len(legs) / (8 * max(runner.workers, 1)))))
         chunks = _chunks([legs[i] for i in order], size)
         say(f"timing {len(legs)} legs in {len(chunks)} tasks of up to {size} legs")
-        parts = runner.run(_time_chunk, [(shared, c) for c in chunks])
+        parts = runner.run(time_legs, [(shared, c) for c in chunks])
         seconds["matrix"] = time.perf_counter() - t0
     finally:
         runner.close()

@@ -11,7 +11,8 @@ import numpy as np
 
 from ...errors import LayoutError
 
-__all__ = ["Rack", "Rect", "check_racks", "check_unique_names", "obstacle_clearance"]
+__all__ = ["Rack", "Rect", "check_racks", "check_unique_names", "obstacle_clearance",
+           "segment_rect_distance"]
 
 
 @dataclass(frozen=True)
@@ -88,3 +89,37 @@ def check_racks(racks: Sequence[Rack], floor: Rect | None) -> None:
         if f is not None and (r.rect.x_min < f.x_min or r.rect.y_min < f.y_min
                               or r.rect.x_max > f.x_max or r.rect.y_max > f.y_max):
             raise LayoutError(f"rack {r.name!r} {r.rect.as_list()} lies outside the floor {f.as_list()}")
+
+
+def segment_rect_distance(ends: np.ndarray, r: np.ndarray) -> float:
+    """Exact distance between a straight segment (`ends`, shape (2, 2), m) and
+    an axis-aligned rectangle `r` = (x_min, y_min, x_max, y_max), m; 0 where
+    they meet."""
+    p, q = ends
+    if _segment_hits_rect(p, q, r):
+        return 0.0
+    # otherwise the nearest pair has an end of the segment or a rectangle corner in it
+    d = float(obstacle_clearance(r[None, :], ends).min())
+    corners = np.array([[r[0], r[1]], [r[2], r[1]], [r[0], r[3]], [r[2], r[3]]])
+    u = q - p
+    L2 = float(u @ u)
+    t = np.clip(((corners - p) @ u) / L2, 0.0, 1.0) if L2 > 0 else np.zeros(4)
+    foot = p + t[:, None] * u
+    return min(d, float(np.min(np.hypot(*(corners - foot).T))))
+
+
+def _segment_hits_rect(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> bool:
+    # Liang-Barsky clipping of the segment against the rectangle
+    t0, t1 = 0.0, 1.0
+    d = q - p
+    for dp, lo, hi, p0 in ((d[0], r[0], r[2], p[0]), (d[1], r[1], r[3], p[1])):
+        if dp == 0.0:
+            if p0 < lo or p0 > hi:
+                return False
+            continue
+        a, b = (lo - p0) / dp, (hi - p0) / dp
+        a, b = min(a, b), max(a, b)
+        t0, t1 = max(t0, a), min(t1, b)
+        if t0 > t1:
+            return False
+    return True

@@ -39,6 +39,16 @@ class Progress:
             self._bar = tqdm(total=total, unit=unit, desc=desc, file=sys.stderr,
                              dynamic_ncols=True, leave=True)
 
+    @property
+    def stages(self) -> int:
+        """Stages begun so far (:meth:`stage`)."""
+        return self._stages
+
+    @property
+    def done(self) -> int:
+        """Steps the bar counts as done (0 when there is no bar)."""
+        return 0 if self._bar is None else int(self._bar.n)
+
     def step(self, text: str | None = None, n: int = 1) -> None:
         """Advance by `n` steps; `text` replaces the text after the bar."""
         if self._bar is not None:
