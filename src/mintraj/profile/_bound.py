@@ -231,14 +231,14 @@ def _part_bound(S0, hs, c0, c1, c2, c3, s0, v0, a0, u, ta, tb, lim):
 @njit("UniTuple(float64, 2)(float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
       "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64)",
       cache=True, error_model="numpy")
-def piece_bounds(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j, target):
+def piece_bounds(S, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim, e_v, e_a, e_j, target):
     """Upper bounds of the normalised speed and ellipse values.
 
     Parameters
     ----------
     S, kappa, dkappa : arrays (n,)
         Samples: arc length (m), curvature (1/m), dkappa/ds (1/m^2).
-    ot, os_, ov, oa : arrays (m,)
+    knot_t, knot_s, knot_v, knot_a : arrays (m,)
         Knots: time (s), arc length (m), speed (m/s), acceleration (m/s^2);
         the input is constant between two knots.
     lim : array (5,)
@@ -257,7 +257,7 @@ def piece_bounds(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j, target):
         The largest ellipse bound and the largest v / v_max bound.
     """
     n = S.shape[0]
-    m = ot.shape[0]
+    m = knot_t.shape[0]
     v_max = lim[0]
     for q in range(n):
         e_v[q] = 0.0
@@ -270,13 +270,13 @@ def piece_bounds(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j, target):
     stack_d = np.empty(_MAX_DEPTH + 2, dtype=np.int64)
     i = 0
     for p in range(m - 1):
-        h = ot[p + 1] - ot[p]
+        h = knot_t[p + 1] - knot_t[p]
         if not h > 0.0:
             continue
-        s0 = os_[p]
-        v0 = ov[p]
-        a0 = oa[p]
-        u = (oa[p + 1] - a0) / h
+        s0 = knot_s[p]
+        v0 = knot_v[p]
+        a0 = knot_a[p]
+        u = (knot_a[p + 1] - a0) / h
         while i > 0 and s0 < S[i]:
             i -= 1
         while i < n - 2 and s0 >= S[i + 1]:
@@ -286,7 +286,7 @@ def piece_bounds(S, kappa, dkappa, ot, os_, ov, oa, lim, e_v, e_a, e_j, target):
             tb = h
             last = True
             # most pieces end at or before the next sample (no root to find)
-            if i < n - 2 and os_[p + 1] > S[i + 1]:
+            if i < n - 2 and knot_s[p + 1] > S[i + 1]:
                 tc = time_for_distance(v0, a0, u, S[i + 1] - s0)
                 if 0.0 <= tc < h:
                     tb = tc

@@ -54,7 +54,7 @@ from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, 
 # Every kernel has an explicit signature (F float, I integer, B flag, V 1-D
 # float array), so it is compiled once, at import (or loaded from numba's
 # cache).  Without one, numba types a constant argument of a call between
-# kernels (nc=0, commit=True, stop=False, ...) as a literal and compiles the
+# kernels (n_cone=0, commit=True, stop=False, ...) as a literal and compiles the
 # callee, and everything it calls, once more for every such constant.
 # A kernel must therefore be defined after the kernels it calls.
 V = F[::1]
@@ -178,7 +178,7 @@ def input_bounds(v, a, k, dk, j_r, j_t):
 
 # Limit curve: share of the (already reserved) radial jerk that the
 # acceleration window of accel_bounds must leave open at the limit speed.
-_LC_JR = 0.95
+_LIMIT_CURVE_JR = 0.95
 
 
 @njit((F, F, F, F, F, F), cache=True, error_model="numpy")
@@ -210,7 +210,7 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
     """
     n = kappa.shape[0]
     out = np.empty(n)
-    jr = 0.95 * _LC_JR * j_r
+    jr = 0.95 * _LIMIT_CURVE_JR * j_r
     for i in range(n):
         v = v_max
         k = abs(kappa[i])
@@ -404,7 +404,7 @@ def time_for_distance(v, a, u, d):
 
 # ----------------------------------------------------------------- envelope
 @njit((V, V, V, V, F, F, F, F), cache=True, error_model="numpy")
-def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
+def follow_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
     """At every sample: the largest acceleration from which a state on the
     envelope can still bend down fast enough to stay under it later
     (linear between samples, so the threshold is continuous in s).
@@ -417,38 +417,38 @@ def follow_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     for where to start braking; the limits themselves are checked by the
     braking test and the verification pass)."""
     n = S.shape[0]
-    aF = np.empty(n)
-    aE = np.empty(n)
+    a_follow = np.empty(n)
+    a_env = np.empty(n)
     for i in range(n):
         lo = i - 1 if i > 0 else 0
         hi = i + 1 if i < n - 1 else n - 1
-        aE[i] = (wE[hi] - wE[lo]) / (2.0 * (S[hi] - S[lo]))
+        a_env[i] = (w_env[hi] - w_env[lo]) / (2.0 * (S[hi] - S[lo]))
         if hi > i:
             # not more than the slope ahead: where the envelope runs into a
             # plateau (v_max), a state on it must end with a <= 0, else the
             # greedy switches again and again by rounding amounts
-            fwd = (wE[hi] - wE[i]) / (2.0 * (S[hi] - S[i]))
-            if fwd < aE[i]:
-                aE[i] = fwd
-    aF[n - 1] = aE[n - 1]
+            fwd = (w_env[hi] - w_env[i]) / (2.0 * (S[hi] - S[i]))
+            if fwd < a_env[i]:
+                a_env[i] = fwd
+    a_follow[n - 1] = a_env[n - 1]
     for i in range(n - 2, -1, -1):
         ds = S[i + 1] - S[i]
-        vm = 0.5 * (math.sqrt(wE[i]) + math.sqrt(wE[i + 1]))
-        lo, hi = input_bounds(vm, aE[i], kappa[i], dkappa[i], j_r, j_t)
+        vm = 0.5 * (math.sqrt(w_env[i]) + math.sqrt(w_env[i + 1]))
+        lo, hi = input_bounds(vm, a_env[i], kappa[i], dkappa[i], j_r, j_t)
         jb = -lo
         if jb < 0.0:
             jb = 0.0
         tau = ds / vm if vm > 1e-9 else 1e9
-        nxt = aF[i + 1] + jb * tau
-        aF[i] = aE[i] if aE[i] < nxt else nxt
-        _, ahi = accel_bounds(math.sqrt(wE[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
-        if ahi < aF[i]:
-            aF[i] = ahi
-    return aF
+        nxt = a_follow[i + 1] + jb * tau
+        a_follow[i] = a_env[i] if a_env[i] < nxt else nxt
+        _, ahi = accel_bounds(math.sqrt(w_env[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        if ahi < a_follow[i]:
+            a_follow[i] = ahi
+    return a_follow
 
 
 @njit((V, V, V, V, F, F, F, F), cache=True, error_model="numpy")
-def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
+def floor_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
     """At every sample: the least acceleration from which a state on the
     envelope can still rise above the deceleration floor ahead in time
     (linear between samples).
@@ -464,31 +464,31 @@ def floor_threshold(S, kappa, dkappa, wE, a_t, a_r, j_r, j_t):
     profile_knots puts a cone there."""
     n = S.shape[0]
     aL = np.empty(n)
-    lo, _ = accel_bounds(math.sqrt(wE[n - 1]), kappa[n - 1], dkappa[n - 1], a_t, a_r, j_r)
+    lo, _ = accel_bounds(math.sqrt(w_env[n - 1]), kappa[n - 1], dkappa[n - 1], a_t, a_r, j_r)
     aL[n - 1] = lo
     for i in range(n - 2, -1, -1):
         ds = S[i + 1] - S[i]
-        vm = 0.5 * (math.sqrt(wE[i]) + math.sqrt(wE[i + 1]))
+        vm = 0.5 * (math.sqrt(w_env[i]) + math.sqrt(w_env[i + 1]))
         _, up = input_bounds(vm, aL[i + 1], kappa[i], dkappa[i], j_r, j_t)
         if up < 0.0:
             up = 0.0
         tau = ds / vm if vm > 1e-9 else 1e9
-        lo, _ = accel_bounds(math.sqrt(wE[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
+        lo, _ = accel_bounds(math.sqrt(w_env[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
         prev = aL[i + 1] - up * tau
         aL[i] = lo if lo > prev else prev
     return aL
 
 
 @njit((V, I, F), cache=True, error_model="numpy")
-def _cone_bracket(cs, nc, s):
+def _cone_bracket(cone_s, n_cone, s):
     """The cone's knot interval around arc length s (m): (lo, lo + 1) with
-    cs[lo] <= s < cs[lo + 1] where s lies inside the cone's knots, by
-    bisection over its nc knots (arc lengths cs, increasing)."""
+    cone_s[lo] <= s < cone_s[lo + 1] where s lies inside the cone's knots, by
+    bisection over its n_cone knots (arc lengths cone_s, increasing)."""
     lo = 0
-    hi = nc - 1
+    hi = n_cone - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if cs[mid] <= s:
+        if cone_s[mid] <= s:
             lo = mid
         else:
             hi = mid
@@ -496,37 +496,37 @@ def _cone_bracket(cs, nc, s):
 
 
 @njit((V, V, V, V, I, F), cache=True, error_model="numpy")
-def _cone_state(cs, ct, cv, ca, nc, s):
+def _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
-    if s <= cs[0]:
-        return ct[0], cv[0], ca[0]
-    if s >= cs[nc - 1]:
-        return ct[nc - 1], cv[nc - 1], ca[nc - 1]
-    lo, _ = _cone_bracket(cs, nc, s)
-    h = ct[lo + 1] - ct[lo]
+    if s <= cone_s[0]:
+        return cone_t[0], cone_v[0], cone_a[0]
+    if s >= cone_s[n_cone - 1]:
+        return cone_t[n_cone - 1], cone_v[n_cone - 1], cone_a[n_cone - 1]
+    lo, _ = _cone_bracket(cone_s, n_cone, s)
+    h = cone_t[lo + 1] - cone_t[lo]
     if h <= 0.0:
-        return ct[lo], cv[lo], ca[lo]
-    u = (ca[lo + 1] - ca[lo]) / h
-    tau = time_for_distance(cv[lo], ca[lo], u, s - cs[lo])
+        return cone_t[lo], cone_v[lo], cone_a[lo]
+    u = (cone_a[lo + 1] - cone_a[lo]) / h
+    tau = time_for_distance(cone_v[lo], cone_a[lo], u, s - cone_s[lo])
     if tau < 0.0:
         tau = h
     if tau > h:
         tau = h
-    _, v, a = _advance(cv[lo], ca[lo], u, tau)
-    return ct[lo] + tau, v, a
+    _, v, a = _advance(cone_v[lo], cone_a[lo], u, tau)
+    return cone_t[lo] + tau, v, a
 
 
 @njit((V, V, V, V, V, V, I, F, I, F), cache=True, error_model="numpy")
-def _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, s):
-    if nc > 0 and s >= cone_s0:
-        _, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+def _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i, s):
+    if n_cone > 0 and s >= cone_s0:
+        _, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
         return acn
-    return _interp(S, aF, i, s)
+    return _interp(S, a_follow, i, s)
 
 
 @njit((V, V, I, F), cache=True, error_model="numpy")
-def _env_v(S, wE, i, s):
-    return math.sqrt(max(_interp(S, wE, i, s), 0.0))
+def _env_v(S, w_env, i, s):
+    return math.sqrt(max(_interp(S, w_env, i, s), 0.0))
 
 
 @njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
@@ -643,13 +643,13 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
 
 
 @njit((V, V, V, V, I, F, F, F, F), cache=True, error_model="numpy")
-def _push(ot, os_, ov, oa, m, t, s, v, a):
+def _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a):
     """Write the knot (t s, s m, v m/s, a m/s^2) at index m of the output
     buffers (the caller has checked their capacity); returns m + 1."""
-    ot[m] = t
-    os_[m] = s
-    ov[m] = v
-    oa[m] = a
+    knot_t[m] = t
+    knot_s[m] = s
+    knot_v[m] = v
+    knot_a[m] = a
     return m + 1
 
 
@@ -751,8 +751,8 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 # ------------------------------------------------------------------ braking
 @njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, B, V, V, V, V, I),
       cache=True, error_model="numpy")
-def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
-           lim, s, v, a, t, i, commit, ot, os_, ov, oa, m):
+def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
+           lim, s, v, a, t, i, commit, knot_t, knot_s, knot_v, knot_a, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
     Returns (status, s, v, a, t, i, m) with status
@@ -763,7 +763,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     """
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
-    cap = ot.shape[0]
+    cap = knot_t.shape[0]
     # The sample where the committed manoeuvre came closest to the envelope
     # (its binding point).  The switch to braking was timed for that point;
     # braking on past it is not needed to stay under the envelope (the
@@ -776,12 +776,12 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
     b_s, b_v, b_a, b_t, b_i = s, v, a, t, i
     for _ in range(100000):
         k, dk = _curvature_at(S, kappa, dkappa, i, s)
-        in_cone = nc > 0 and s >= cone_s0
+        in_cone = n_cone > 0 and s >= cone_s0
         vc = 0.0
         if in_cone:
-            _, vc, thr = _cone_state(cs, ct, cv, ca, nc, s)
+            _, vc, thr = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
         else:
-            thr = _interp(S, aF, i, s)
+            thr = _interp(S, a_follow, i, s)
         if a <= thr + 1e-12:
             if in_cone:
                 if v > vc + 1e-12 * (1.0 + vc):
@@ -789,7 +789,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                 if v >= vc - 1e-12 * (1.0 + vc):
                     return 2, s, v, a, t, i, m, v - vc
                 return 0, s, v, a, t, i, m, v - vc
-            ve = _env_v(S, wE, i, s) * (1.0 + tol) + 1e-12
+            ve = _env_v(S, w_env, i, s) * (1.0 + tol) + 1e-12
             if v > ve:
                 return 1, s, v, a, t, i, m, v - ve
             if commit and b_m >= 0 and b_gap < ve - v:
@@ -864,7 +864,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if not hold:
             dd, v1, a1 = _advance(v, a, u, tau)
             s1 = s + dd if not reached else S[i + 1]
-            th1 = _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i, min(s1, S[n - 1]))
+            th1 = _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i, min(s1, S[n - 1]))
             if a1 <= th1 + 1e-12:
                 # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
                 tl = 0.0
@@ -877,7 +877,7 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
                     if not (tm > tl and tm < th):
                         tm = 0.5 * (tl + th)
                     dd, vm_, am_ = _advance(v, a, u, tm)
-                    gm = am_ - _threshold(S, aF, cs, ct, cv, ca, nc, cone_s0, i,
+                    gm = am_ - _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i,
                                           min(s + dd, S[i + 1]))
                     if gm <= 0.0:
                         th = tm
@@ -926,19 +926,19 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
         if commit:
             if m >= cap:
                 return -1, s, v, a, t, i, m, 0.0
-            ot[m] = t
-            os_[m] = s
-            ov[m] = v
-            oa[m] = a
+            knot_t[m] = t
+            knot_s[m] = s
+            knot_v[m] = v
+            knot_a[m] = a
             m += 1
         if reached:
             i += 1
             if i >= n - 1:
-                if nc > 0 and v > cv[nc - 1] + 1e-12 * (1.0 + cv[nc - 1]):
+                if n_cone > 0 and v > cone_v[n_cone - 1] + 1e-12 * (1.0 + cone_v[n_cone - 1]):
                     # overshooting the end condition
-                    return 1, s, v, a, t, i, m, v - cv[nc - 1]
+                    return 1, s, v, a, t, i, m, v - cone_v[n_cone - 1]
                 return 3, s, v, a, t, i, m, -1e3
-            ve = math.sqrt(wE[i]) * (1.0 + tol) + 1e-12
+            ve = math.sqrt(w_env[i]) * (1.0 + tol) + 1e-12
             if v > ve:
                 return 1, s, v, a, t, i, m, v - ve
             if commit and ve - v < b_gap:
@@ -948,20 +948,20 @@ def _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
 
 
 @njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
-def _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+def _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
           dummy):
     """Whether the braking test passes, and the samples its manoeuvre spans."""
-    st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
+    st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone,
                                           cone_s0, lim, s, v, a, t, i, False, dummy, dummy,
                                           dummy, dummy, 0)
     return st != 1, i_end - i
 
 
 @njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
-def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+def _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
             dummy):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
-    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
                                       lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
     if st == 1:
         return mg if mg > 1e-300 else 1e-300
@@ -969,69 +969,69 @@ def _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a,
 
 
 @njit((V, V, V, I, I, I, V), cache=True, error_model="numpy")
-def _fill_samples(S, os_, ov, m, i_from, i_to, vs):
+def _fill_samples(S, knot_s, knot_v, m, i_from, i_to, vs):
     q = m - 1
     for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
-        while q > 0 and os_[q] > S[idx] + 1e-12:
+        while q > 0 and knot_s[q] > S[idx] + 1e-12:
             q -= 1
-        if abs(os_[q] - S[idx]) <= 1e-12 * (1.0 + S[idx]):
-            vs[idx] = ov[q]
+        if abs(knot_s[q] - S[idx]) <= 1e-12 * (1.0 + S[idx]):
+            vs[idx] = knot_v[q]
 
 
 @njit((V, V, V, V, I, F, F, F, F, F, V, V, V, V, I, I, I), cache=True, error_model="numpy")
-def _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n):
+def _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
-    cap = ot.shape[0]
+    cap = knot_t.shape[0]
     # first cone knot strictly after s
-    lo, hi = _cone_bracket(cs, nc, s)
-    first = hi if cs[lo] <= s else lo
-    if m > 0 and os_[m - 1] < s:
+    lo, hi = _cone_bracket(cone_s, n_cone, s)
+    first = hi if cone_s[lo] <= s else lo
+    if m > 0 and knot_s[m - 1] < s:
         if m >= cap:
             return ERR_CAPACITY, m, i
-        m = _push(ot, os_, ov, oa, m, t, s, v, a)
+        m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
     shift = t - tc
-    for q in range(first, nc):
-        if ct[q] + shift <= ot[m - 1] + 1e-13:
+    for q in range(first, n_cone):
+        if cone_t[q] + shift <= knot_t[m - 1] + 1e-13:
             continue
         if m >= cap:
             return ERR_CAPACITY, m, i
-        ot[m] = ct[q] + shift
-        os_[m] = cs[q]
-        ov[m] = cv[q]
-        oa[m] = ca[q]
+        knot_t[m] = cone_t[q] + shift
+        knot_s[m] = cone_s[q]
+        knot_v[m] = cone_v[q]
+        knot_a[m] = cone_a[q]
         m += 1
     return OK, m, n - 1
 
 
 # ------------------------------------------------------------------- greedy
 @njit((V, V, V, V, V, V, V, V, V, I, V, I, F, F, B, V, V, V, V, V), cache=True, error_model="numpy")
-def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
-           i0, v0, a0, stop_on_envelope, ot, os_, ov, oa, vs):
+def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, lim,
+           i0, v0, a0, stop_on_envelope, knot_t, knot_s, knot_v, knot_a, vs):
     """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
 
     Writes knots (t, s, v, a) and the speed at every sample reached into vs.
     With stop_on_envelope it stops once the pass runs on the envelope (used
-    for cones).  A cone (nc > 0, knots in driving order) is spliced on when
+    for cones).  A cone (n_cone > 0, knots in driving order) is spliced on when
     reached tangentially.  Returns (status, number of knots, last sample).
     """
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
-    cap = ot.shape[0]
+    cap = knot_t.shape[0]
     dummy = np.empty(0)
-    cone_s0 = cs[0] if nc > 0 else 1e300
+    cone_s0 = cone_s[0] if n_cone > 0 else 1e300
     s = S[i0]
     v = v0
     a = a0
     t = 0.0
     i = i0
     m = 0
-    ot[0] = t
-    os_[0] = s
-    ov[0] = v
-    oa[0] = a
+    knot_t[0] = t
+    knot_s[0] = s
+    knot_v[0] = v
+    knot_a[0] = a
     m = 1
     vs[i0] = v
-    if not _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim, s, v, a, t, i,
+    if not _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
                  dummy)[0]:
         return ERR_START, m, i
     on_count = 0
@@ -1081,12 +1081,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             stuck = 0
             s_prev = s
         # splice when the state coincides with the cone
-        in_cone = nc > 0 and s >= cone_s0
+        in_cone = n_cone > 0 and s >= cone_s0
         if in_cone:
-            tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+            tc, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
             if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
-                return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
+                return _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n)
         k, dk = _curvature_at(S, kappa, dkappa, i, s)
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
@@ -1094,7 +1094,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # tracking input: land on the envelope two samples ahead
         j = i + 2 if i + 2 < n else n - 1
         D = S[j] - s
-        vt = math.sqrt(wE[j]) * (1.0 - 2e-6)
+        vt = math.sqrt(w_env[j]) * (1.0 - 2e-6)
         b = (2.0 * v + vt) / 3.0
         disc = b * b + 2.0 * a * D / 3.0
         if disc > 0.0:
@@ -1104,12 +1104,12 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             upd = uhi
         # track only when already on the envelope; below it, accelerate
         # fully and let the braking test find the tangent join
-        if not in_cone and v > 1e-9 and v >= _env_v(S, wE, i, s) * (1.0 - 1e-4):
+        if not in_cone and v > 1e-9 and v >= _env_v(S, w_env, i, s) * (1.0 - 1e-4):
             u = uhi if uhi < upd else upd
             if u < 0.0 and a > 0.0:
                 # the speed peaks inside the piece (at a = 0): keep the peak
                 # under the envelope there, not only at the samples
-                vcap = min(math.sqrt(wE[i]), math.sqrt(wE[i + 1])) * (1.0 + tol)
+                vcap = min(math.sqrt(w_env[i]), math.sqrt(w_env[i + 1])) * (1.0 + tol)
                 if vcap > v:
                     ucap = -a * a / (2.0 * (vcap - v))
                     if ucap < u:
@@ -1200,7 +1200,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     and not (stop_on_envelope and on_count > 0))
             if lazy:
                 # the checks the braking test makes at its very first state
-                ve1 = _env_v(S, wE, i1, s1) * (1.0 + tol) + 1e-12
+                ve1 = _env_v(S, w_env, i1, s1) * (1.0 + tol) + 1e-12
                 k1, dk1 = _curvature_at(S, kappa, dkappa, i1, s1)
                 _, ahi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
                 lazy = v1 <= ve1 and a1 <= ahi1
@@ -1208,7 +1208,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                 ok = True
                 pending += 1
             else:
-                ok, reach = _safe(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                ok, reach = _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
                                   s1, v1, a1, t + tau, i1, dummy)
                 if ok:
                     pending = 0
@@ -1251,16 +1251,16 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             s = s1
             v = v1
             a = a1
-            ot[m] = t
-            os_[m] = s
-            ov[m] = v
-            oa[m] = a
+            knot_t[m] = t
+            knot_s[m] = s
+            knot_v[m] = v
+            knot_a[m] = a
             m += 1
             if reached:
                 i += 1
                 vs[i] = v
                 if stop_on_envelope:
-                    if v >= math.sqrt(wE[i]) * (1.0 - 1e-5):
+                    if v >= math.sqrt(w_env[i]) * (1.0 - 1e-5):
                         on_count += 1
                         if on_count >= 3:
                             return OK, m, i
@@ -1270,9 +1270,9 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
         # switch to braking inside this piece: latest safe switch time
         tl = 0.0
         th = tau
-        fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+        fl = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
                      s, v, a, t, i, dummy)
-        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+        fh = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
                      s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
         if fl > 0.0:
             th = 0.0
@@ -1284,7 +1284,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             if not (tm > tl and tm < th) or fl < -1e2:
                 tm = 0.5 * (tl + th)
             dd, vm, am = _advance(v, a, u, tm)
-            fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+            fm = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
                          min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
             if fm <= 0.0:
                 tl = tm
@@ -1308,14 +1308,14 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             ie = i + 1 if i + 1 < n - 1 else n - 2
             if tau_l > 0.0:
                 _, vl, al = _advance(v, a, ul, tau_l)
-                fl = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0, lim,
+                fl = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
                              S[i + 1], vl, al, t + tau_l, ie, dummy)
                 if fl <= 0.0:
                     th_ = time_for_distance(v, a, uh, d)
                     fh = 1.0
                     if th_ > 0.0:
                         _, vh, ah = _advance(v, a, uh, th_)
-                        fh = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                        fh = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
                                      lim, S[i + 1], vh, ah, t + th_, ie, dummy)
                     if fh <= 0.0:
                         ul = uh
@@ -1331,7 +1331,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                             ul = um
                             continue
                         _, vm, am = _advance(v, a, um, tm)
-                        fm = _margin(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, cone_s0,
+                        fm = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
                                      lim, S[i + 1], vm, am, t + tm, ie, dummy)
                         if fm <= 0.0:
                             ul = um
@@ -1358,7 +1358,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                         t += tau_l
                         if m >= cap:
                             return ERR_CAPACITY, m, i
-                        m = _push(ot, os_, ov, oa, m, t, s, v, a)
+                        m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
                         if not cut:
                             i += 1
                             vs[i] = v
@@ -1369,14 +1369,14 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            m = _push(ot, os_, ov, oa, m, t, s, v, a)
+            m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
         i_before = i
         s_before = s
-        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc,
-                                           cone_s0, lim, s, v, a, t, i, True, ot, os_, ov,
-                                           oa, m)
+        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone,
+                                           cone_s0, lim, s, v, a, t, i, True, knot_t, knot_s, knot_v,
+                                           knot_a, m)
         # record speeds at the samples passed while braking
-        _fill_samples(S, os_, ov, m, i_before, i, vs)
+        _fill_samples(S, knot_s, knot_v, m, i_before, i, vs)
         if st == -1:
             return ERR_CAPACITY, m, i
         if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
@@ -1406,7 +1406,7 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
                     t += te
                     if m >= cap:
                         return ERR_CAPACITY, m, i
-                    m = _push(ot, os_, ov, oa, m, t, s, v, a)
+                    m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
                     continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
@@ -1420,21 +1420,21 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            m = _push(ot, os_, ov, oa, m, t, s, v, a)
+            m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
             if not cut:
                 i += 1
                 vs[i] = v
             continue
         if st == 2:
-            tc, vc, acn = _cone_state(cs, ct, cv, ca, nc, s)
+            tc, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
             if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
                 continue
-            return _splice(cs, ct, cv, ca, nc, s, v, a, t, tc, ot, os_, ov, oa, m, i, n)
+            return _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n)
         if st == 3:
             break
-        if stop_on_envelope and i < n - 1 and v >= math.sqrt(wE[i]) * (1.0 - 1e-7):
+        if stop_on_envelope and i < n - 1 and v >= math.sqrt(w_env[i]) * (1.0 - 1e-7):
             on_count += 1
-    if nc > 0:
+    if n_cone > 0:
         return ERR_END, m, i
     return OK, m, n - 1
 
@@ -1443,22 +1443,22 @@ def greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
 
 
 @njit((V, V, V, V, V, V, V, V, I, V, I, F, F, B), cache=True, error_model="numpy")
-def _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc, lim, i0, v0, a0, stop):
+def _run_greedy(S, kappa, dkappa, w_env, cone_s, cone_t, cone_v, cone_a, n_cone, lim, i0, v0, a0, stop):
     n = S.shape[0]
-    aF = follow_threshold(S, kappa, dkappa, wE, lim[0], lim[1], lim[2], lim[3])
+    a_follow = follow_threshold(S, kappa, dkappa, w_env, lim[0], lim[1], lim[2], lim[3])
     cap = 4 * n + 64
     while True:
-        ot = np.empty(cap)
-        os_ = np.empty(cap)
-        ov = np.empty(cap)
-        oa = np.empty(cap)
+        knot_t = np.empty(cap)
+        knot_s = np.empty(cap)
+        knot_v = np.empty(cap)
+        knot_a = np.empty(cap)
         vs = np.full(n, np.inf)
-        st, m, last = greedy(S, kappa, dkappa, wE, aF, cs, ct, cv, ca, nc, lim,
-                             i0, v0, a0, stop, ot, os_, ov, oa, vs)
+        st, m, last = greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, lim,
+                             i0, v0, a0, stop, knot_t, knot_s, knot_v, knot_a, vs)
         if st == ERR_CAPACITY and cap < 200 * n + 10000:
             cap *= 4
             continue
-        return st, ot[:m], os_[:m], ov[:m], oa[:m], vs, last
+        return st, knot_t[:m], knot_s[:m], knot_v[:m], knot_a[:m], vs, last
 
 
 @njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy")
@@ -1503,7 +1503,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         Sr[q] = L - S[n - 1 - q]
         Kr[q] = -kappa[n - 1 - q]
         DKr[q] = dkappa[n - 1 - q]
-    wE = U.copy()
+    w_env = U.copy()
     wr = np.empty(n)
     # Cones from the minima of U, last first: where U touches the limit
     # curve, and where its slope turns from falling to rising faster than
@@ -1521,15 +1521,15 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
                 and not floor0[c + 1] > follow0[c + 1] + _KINK_TOL * a_t)
         if kink and not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
             for q in range(n):
-                wr[q] = wE[n - 1 - q]
+                wr[q] = w_env[n - 1 - q]
             st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
                                                 lim_env, n - 1 - c, math.sqrt(U[c]),
                                                 -floor0[c], True)
             if st == OK:
                 for q in range(n):
                     x = vs[n - 1 - q]
-                    if x < math.inf and x * x < wE[q]:
-                        wE[q] = x * x
+                    if x < math.inf and x * x < w_env[q]:
+                        w_env[q] = x * x
             continue
         if not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
             continue
@@ -1544,55 +1544,55 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
             if (a_h - a_l) / (S[h_] - S[l_]) * vc < _CONE_SHARP * j_t:
                 continue
         for q in range(n):
-            wr[q] = wE[n - 1 - q]
+            wr[q] = w_env[n - 1 - q]
         st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
                                             lim_env, n - 1 - c, vc, 0.0, True)
         if st == OK:
             for q in range(n):
                 x = vs[n - 1 - q]
-                if x < math.inf and x * x < wE[q]:
-                    wE[q] = x * x
-        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, wE, empty, empty, empty, empty,
+                if x < math.inf and x * x < w_env[q]:
+                    w_env[q] = x * x
+        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, w_env, empty, empty, empty, empty,
                                             0, lim_env, c, vc, 0.0, True)
         if st == OK:
             for q in range(n):
                 x = vs[q]
-                if x < math.inf and x * x < wE[q]:
-                    wE[q] = x * x
-    cs = empty
-    ct = empty
-    cv = empty
-    ca = empty
-    nc = 0
+                if x < math.inf and x * x < w_env[q]:
+                    w_env[q] = x * x
+    cone_s = empty
+    cone_t = empty
+    cone_v = empty
+    cone_a = empty
+    n_cone = 0
     if has_end:
         for q in range(n):
-            wr[q] = wE[n - 1 - q]
+            wr[q] = w_env[n - 1 - q]
         if has_a_end:
             a_rev = -a_end
         else:
             lo, hi = accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
             a_rev = hi
-        st, ot, os_, ov, oa, vs, last_rev = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty,
+        st, knot_t, knot_s, knot_v, knot_a, vs, last_rev = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty,
                                                         empty, 0, lim_env, 0, v_end, a_rev, True)
         if st != OK:
             # the sample where the backward pass gave up, in driving order
             return ERR_END_CONE, empty, empty, empty, empty, max(n - 1 - last_rev, 0)
-        nc = ot.shape[0]
-        T = ot[nc - 1]
-        cs = np.empty(nc)
-        ct = np.empty(nc)
-        cv = np.empty(nc)
-        ca = np.empty(nc)
-        for q in range(nc):
-            r = nc - 1 - q
-            cs[q] = L - os_[r]
-            ct[q] = T - ot[r]
-            cv[q] = ov[r]
-            ca[q] = -oa[r]
+        n_cone = knot_t.shape[0]
+        T = knot_t[n_cone - 1]
+        cone_s = np.empty(n_cone)
+        cone_t = np.empty(n_cone)
+        cone_v = np.empty(n_cone)
+        cone_a = np.empty(n_cone)
+        for q in range(n_cone):
+            r = n_cone - 1 - q
+            cone_s[q] = L - knot_s[r]
+            cone_t[q] = T - knot_t[r]
+            cone_v[q] = knot_v[r]
+            cone_a[q] = -knot_a[r]
         for q in range(n):
             x = vs[n - 1 - q]
-            if x < math.inf and x * x < wE[q]:
-                wE[q] = x * x
-    st, ot, os_, ov, oa, vs, last = _run_greedy(S, kappa, dkappa, wE, cs, ct, cv, ca, nc,
+            if x < math.inf and x * x < w_env[q]:
+                w_env[q] = x * x
+    st, knot_t, knot_s, knot_v, knot_a, vs, last = _run_greedy(S, kappa, dkappa, w_env, cone_s, cone_t, cone_v, cone_a, n_cone,
                                                 lim_fwd, 0, v_start, a_start, False)
-    return st, ot, os_, ov, oa, last
+    return st, knot_t, knot_s, knot_v, knot_a, last

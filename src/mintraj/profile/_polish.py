@@ -601,8 +601,8 @@ def _errors(X, W, Z, N, mu, cI, gI, cE, JE, active, fixed):
     prev = np.zeros(3)
     for k in range(N + 1):
         b = k * _STRIDE
-        nc = _NX if k < N else 3
-        for c in range(nc):
+        n_continuity = _NX if k < N else 3
+        for c in range(n_continuity):
             gd = 1.0 if c == 4 else 0.0
             if c < 3:
                 gd -= prev[c]
@@ -1021,44 +1021,44 @@ def _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
 
 
 @njit(cache=True, error_model="numpy")
-def split_at(ot, os_, ov, oa, s_at):
+def split_at(knot_t, knot_s, knot_v, knot_a, s_at):
     """Knots with one more at arc length s_at (m), inside the piece that
     crosses it (exact: the piece's cubic is evaluated where it reaches
     s_at).  Returns new (t, s, v, a) arrays; the same ones if a knot is
     already there."""
-    m = ot.shape[0]
-    p = np.searchsorted(os_, s_at) - 1
-    if p < 0 or p >= m - 1 or abs(os_[p] - s_at) <= 1e-12 or abs(os_[p + 1] - s_at) <= 1e-12:
-        return ot, os_, ov, oa
-    h = ot[p + 1] - ot[p]
-    u = (oa[p + 1] - oa[p]) / h
+    m = knot_t.shape[0]
+    p = np.searchsorted(knot_s, s_at) - 1
+    if p < 0 or p >= m - 1 or abs(knot_s[p] - s_at) <= 1e-12 or abs(knot_s[p + 1] - s_at) <= 1e-12:
+        return knot_t, knot_s, knot_v, knot_a
+    h = knot_t[p + 1] - knot_t[p]
+    u = (knot_a[p + 1] - knot_a[p]) / h
     lo = 0.0
     hi = h
     for _ in range(200):
         tau = 0.5 * (lo + hi)
-        if os_[p] + tau * (ov[p] + tau * (0.5 * oa[p] + tau * u / 6.0)) < s_at:
+        if knot_s[p] + tau * (knot_v[p] + tau * (0.5 * knot_a[p] + tau * u / 6.0)) < s_at:
             lo = tau
         else:
             hi = tau
-        if hi - lo <= 1e-15 * max(1.0, ot[p]):
+        if hi - lo <= 1e-15 * max(1.0, knot_t[p]):
             break
     tau = 0.5 * (lo + hi)
     nt = np.empty(m + 1)
     ns = np.empty(m + 1)
     nv = np.empty(m + 1)
     na = np.empty(m + 1)
-    nt[:p + 1] = ot[:p + 1]
-    ns[:p + 1] = os_[:p + 1]
-    nv[:p + 1] = ov[:p + 1]
-    na[:p + 1] = oa[:p + 1]
-    nt[p + 1] = ot[p] + tau
+    nt[:p + 1] = knot_t[:p + 1]
+    ns[:p + 1] = knot_s[:p + 1]
+    nv[:p + 1] = knot_v[:p + 1]
+    na[:p + 1] = knot_a[:p + 1]
+    nt[p + 1] = knot_t[p] + tau
     ns[p + 1] = s_at
-    nv[p + 1] = ov[p] + tau * (oa[p] + 0.5 * u * tau)
-    na[p + 1] = oa[p] + u * tau
-    nt[p + 2:] = ot[p + 1:]
-    ns[p + 2:] = os_[p + 1:]
-    nv[p + 2:] = ov[p + 1:]
-    na[p + 2:] = oa[p + 1:]
+    nv[p + 1] = knot_v[p] + tau * (knot_a[p] + 0.5 * u * tau)
+    na[p + 1] = knot_a[p] + u * tau
+    nt[p + 2:] = knot_t[p + 1:]
+    ns[p + 2:] = knot_s[p + 1:]
+    nv[p + 2:] = knot_v[p + 1:]
+    na[p + 2:] = knot_a[p + 1:]
     return nt, ns, nv, na
 
 

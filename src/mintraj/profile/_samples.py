@@ -85,18 +85,18 @@ def insert_after(s, kappa, dkappa, at, left, right, eps):
 
 
 @njit(cache=True, error_model="numpy")
-def tidy_knots(ot, os_, ov, oa, L):
+def tidy_knots(knot_t, knot_s, knot_v, knot_a, L):
     """The kernels' knots without those closer than rounding in time, with
     s non-decreasing and within [0, L] (ends at L) and v >= 0.
 
     Returns new (t, s, v, a) arrays.
     """
-    m = ot.shape[0]
-    tol = 1e-12 * max(1.0, ot[m - 1])
+    m = knot_t.shape[0]
+    tol = 1e-12 * max(1.0, knot_t[m - 1])
     keep = np.empty(m, dtype=np.bool_)
     keep[0] = True
     for q in range(1, m):
-        keep[q] = ot[q] - ot[q - 1] > tol
+        keep[q] = knot_t[q] - knot_t[q - 1] > tol
     if not keep[m - 1]:
         # the last knot is the end state: drop the one before it instead
         keep[m - 1] = True
@@ -115,12 +115,12 @@ def tidy_knots(ot, os_, ov, oa, L):
     for q in range(m):
         if not keep[q]:
             continue
-        if os_[q] > s_run:
-            s_run = os_[q]
-        t2[r] = ot[q]
+        if knot_s[q] > s_run:
+            s_run = knot_s[q]
+        t2[r] = knot_t[q]
         s2[r] = s_run if s_run < L else L
-        v2[r] = ov[q] if ov[q] > 0.0 else 0.0
-        a2[r] = oa[q]
+        v2[r] = knot_v[q] if knot_v[q] > 0.0 else 0.0
+        a2[r] = knot_a[q]
         r += 1
     s2[k - 1] = L
     return t2, s2, v2, a2

@@ -386,7 +386,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     stuck = 0
     for it in range(_REPAIR_MAX):
-        st, last, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
+        st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                               vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
         if st != pass_status.OK:
@@ -400,18 +400,18 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             _lower_around(s, vscale, last, stuck)
             continue
         if repairs is not None and it - stuck >= repairs:
-            return ot, os_, ov, oa
-        if _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts):
+            return knot_t, knot_s, knot_v, knot_a
+        if _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts):
             full = repairs is None or repairs >= _REPAIR_MAX
             if it > 0 and full:
-                ot, os_, ov, oa = _relax_dents(
+                knot_t, knot_s, knot_v, knot_a = _relax_dents(
                     s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
-                    v_end, a_end, lim_true, (ot, os_, ov, oa), counts)
-            knots = (ot, os_, ov, oa)
+                    v_end, a_end, lim_true, (knot_t, knot_s, knot_v, knot_a), counts)
+            knots = (knot_t, knot_s, knot_v, knot_a)
             if full and polish is not False:
                 worth = polish is True or _radial_jerk_costs_time(
                     s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, a_start, v_end, a_end,
-                    float(ot[-1]))
+                    float(knot_t[-1]))
                 if worth:
                     knots = _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true,
                                       counts=counts)
@@ -421,7 +421,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
             vlim = kernels.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0])
-        _lower(s, vlim, vscale, os_, ov, bad, over, it >= _REPAIR_SCALED)
+        _lower(s, vlim, vscale, knot_s, knot_v, bad, over, it >= _REPAIR_SCALED)
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
         f"the speed profile could not be brought within the limits near arc length "
@@ -449,11 +449,11 @@ def _radial_jerk_costs_time(s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, 
     env = lim_env.copy()
     fwd[2] *= _LIFT
     env[2] *= _LIFT
-    st, _, ot, _, _, _ = _one_pass(s, kappa, dkappa, fwd, env, v_max, np.ones(s.shape[0]),
+    st, _, knot_t, _, _, _ = _one_pass(s, kappa, dkappa, fwd, env, v_max, np.ones(s.shape[0]),
                                    v_start, a_start, v_end, a_end)
     if st != pass_status.OK:
         return True
-    return duration > float(ot[-1]) * (1.0 + _RADIAL_JERK_COST)
+    return duration > float(knot_t[-1]) * (1.0 + _RADIAL_JERK_COST)
 
 
 def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, counts: Counts):
@@ -466,25 +466,25 @@ def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, counts: Coun
         return knots
     n = s.shape[0]
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
-    ot, os_, ov, oa = _tidy(*better, float(s[-1]), v_end, a_end)
-    if not _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts,
+    knot_t, knot_s, knot_v, knot_a = _tidy(*better, float(s[-1]), v_end, a_end)
+    if not _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts,
                   strict=False):
         return knots
     counts.polish_kept = True
-    return ot, os_, ov, oa
+    return knot_t, knot_s, knot_v, knot_a
 
 
-def _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j, counts: Counts,
+def _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts: Counts,
            strict: bool = True) -> bool:
     """Whether the proof (:mod:`mintraj.profile._bound`) bounds every limit
     of a pass within its tolerance over the whole motion; fills the
     per-sample bound arrays e_v, e_a, e_j, and, if so, the bounds in
     `counts` (every caller keeps a pass found clean).  A non-finite knot is
     an internal error with `strict`, else only not clean."""
-    worst, worst_v = _bound.piece_bounds(s, kappa, dkappa, ot, os_, ov, oa, lim_true,
+    worst, worst_v = _bound.piece_bounds(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true,
                                          e_v, e_a, e_j, 1.0 + _REPAIR_TOL)
     if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
-        if not math.isfinite(ot[-1] + os_[-1] + ov.sum() + oa.sum() + worst + worst_v):
+        if not math.isfinite(knot_t[-1] + knot_s[-1] + knot_v.sum() + knot_a.sum() + worst + worst_v):
             if strict:
                 raise MintrajError("internal error: the speed profile has a non-finite knot")
             return False
@@ -520,13 +520,13 @@ def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_s
 
     def attempt(trial_scale):
         nonlocal best, best_scale
-        st, _, ot, os_, ov, oa = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
+        st, _, knot_t, knot_s, knot_v, knot_a = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
                                            trial_scale, v_start, a_start, v_end, a_end)
         counts.relax_passes += 1
-        if (st == pass_status.OK and ot[-1] < best[0][-1]
-                and _clean(s, kappa, dkappa, ot, os_, ov, oa, lim_true, e_v, e_a, e_j,
+        if (st == pass_status.OK and knot_t[-1] < best[0][-1]
+                and _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j,
                            counts, strict=False)):
-            best = (ot, os_, ov, oa)
+            best = (knot_t, knot_s, knot_v, knot_a)
             best_scale = trial_scale
             return True
         return False
@@ -581,13 +581,13 @@ _REPAIR_HALF_WIDTH = 0.015
 _REPAIR_SCALED = 12
 
 
-def _lower(s, vlim, vscale, os_, ov, bad, over, flat):
+def _lower(s, vlim, vscale, knot_s, knot_v, bad, over, flat):
     """Lower the limit curve around the bad sample intervals (within
     _REPAIR_HALF_WIDTH), below the speed the pass actually had there.
 
     First a scaled copy of the pass's own speed (cheap in time); if that
     keeps finding new violations nearby, a flat cap (robust)."""
-    v_here = np.interp(s, os_, ov)
+    v_here = np.interp(s, knot_s, knot_v)
     idx = np.flatnonzero(bad)
     f = 1.0 - np.clip(0.5 * over[idx], 0.002, 0.05)
     target = np.full(s.shape[0], np.inf)
@@ -632,26 +632,26 @@ def _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_star
               v_end, a_end):
     """One run of the kernels; returns (status, last sample, t, s, v, a)."""
     L = float(s[-1])
-    st, ot, os_, ov, oa, last = kernels.profile_knots(
+    st, knot_t, knot_s, knot_v, knot_a, last = kernels.profile_knots(
         s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
         v_end is not None, 0.0 if v_end is None else v_end,
         a_end is not None, 0.0 if a_end is None else a_end,
     )
     if st != pass_status.OK:
-        return st, min(int(last), s.shape[0] - 1), ot, os_, ov, oa
-    ot, os_, ov, oa = _tidy(ot, os_, ov, oa, L, v_end, a_end)
-    return st, last, ot, os_, ov, oa
+        return st, min(int(last), s.shape[0] - 1), knot_t, knot_s, knot_v, knot_a
+    knot_t, knot_s, knot_v, knot_a = _tidy(knot_t, knot_s, knot_v, knot_a, L, v_end, a_end)
+    return st, last, knot_t, knot_s, knot_v, knot_a
 
 
-def _tidy(ot, os_, ov, oa, L, v_end, a_end):
+def _tidy(knot_t, knot_s, knot_v, knot_a, L, v_end, a_end):
     """Knots tidied (see _samples.tidy_knots), ending exactly in the end
     state asked for."""
-    ot, os_, ov, oa = sample_kernels.tidy_knots(ot, os_, ov, oa, L)
+    knot_t, knot_s, knot_v, knot_a = sample_kernels.tidy_knots(knot_t, knot_s, knot_v, knot_a, L)
     if v_end is not None:
-        ov[-1] = v_end
+        knot_v[-1] = v_end
         if a_end is not None:
-            oa[-1] = a_end
-    return ot, os_, ov, oa
+            knot_a[-1] = a_end
+    return knot_t, knot_s, knot_v, knot_a
 
 
 def _prepare(path, lim: Limits, ds, v_start, a_start, v_end, a_end, refine: bool = True):

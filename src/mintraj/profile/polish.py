@@ -152,33 +152,33 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     iterations : int
         Interior-point iterations run.
     """
-    ot, os_, ov, oa = (np.ascontiguousarray(a, dtype=np.float64) for a in knots)
+    knot_t, knot_s, knot_v, knot_a = (np.ascontiguousarray(a, dtype=np.float64) for a in knots)
     # Joints where dkappa/ds jumps (with the extra sample 1 um after them): a
     # knot pinned to each, so that no evaluation point crosses the jump; the
     # piece from it covers the extra interval at once (a piece that short
     # would be dropped from the output, and its neighbours' jerk with it).
     joints = np.flatnonzero(np.diff(s) < tolerances.JOINT_INTERVAL)
     for j in joints:
-        ot, os_, ov, oa = polish_kernels.split_at(ot, os_, ov, oa, float(s[j]))
-    pinned = np.zeros(ot.shape[0], dtype=bool)
-    inside = np.zeros(ot.shape[0], dtype=bool)
+        knot_t, knot_s, knot_v, knot_a = polish_kernels.split_at(knot_t, knot_s, knot_v, knot_a, float(s[j]))
+    pinned = np.zeros(knot_t.shape[0], dtype=bool)
+    inside = np.zeros(knot_t.shape[0], dtype=bool)
     for j in joints:
-        pinned |= np.abs(os_ - s[j]) <= 1e-12
-        inside |= (os_ > s[j] + 1e-12) & (os_ <= s[j + 1] + 1e-12)
-    keep = _merged(ot, pinned) & ~inside
+        pinned |= np.abs(knot_s - s[j]) <= 1e-12
+        inside |= (knot_s > s[j] + 1e-12) & (knot_s <= s[j + 1] + 1e-12)
+    keep = _merged(knot_t, pinned) & ~inside
     keep[-1] = True
-    ot, os_, ov, oa, pinned = ot[keep], os_[keep], ov[keep], oa[keep], pinned[keep]
-    N = ot.shape[0] - 1
+    knot_t, knot_s, knot_v, knot_a, pinned = knot_t[keep], knot_s[keep], knot_v[keep], knot_a[keep], pinned[keep]
+    N = knot_t.shape[0] - 1
     if N < 2:
         return None, 0
-    h = np.diff(ot)
+    h = np.diff(knot_t)
     X0 = np.zeros(8 * N + 3)
-    X0[0:8 * N:8] = os_[:-1]
-    X0[1:8 * N:8] = ov[:-1]
-    X0[2:8 * N:8] = oa[:-1]
-    X0[3:8 * N:8] = np.diff(oa) / h
+    X0[0:8 * N:8] = knot_s[:-1]
+    X0[1:8 * N:8] = knot_v[:-1]
+    X0[2:8 * N:8] = knot_a[:-1]
+    X0[3:8 * N:8] = np.diff(knot_a) / h
     X0[4:8 * N:8] = h
-    X0[8 * N:] = os_[-1], ov[-1], oa[-1]
+    X0[8 * N:] = knot_s[-1], knot_v[-1], knot_a[-1]
     fixed = np.zeros(8 * N + 3, dtype=np.bool_)
     fixed[0:3] = True  # the start state
     fixed[8 * N] = True  # the end of the path
@@ -192,9 +192,9 @@ def polish_knots(s, kappa, dkappa, knots, lim: Limits, v_end, a_end,
     scale[4:8 * N:8] = h
     l4 = np.array([lim.a_t_max, lim.a_r_max, lim.j_r_max, lim.j_t_max])
     caps = np.array([_CAP_ACC, _CAP_JERK, lim.v_max * _CAP_SPEED, _H_LO, _H_HI])
-    span = _SPAN * np.maximum(np.diff(os_), _sample_spacing(s, os_[:-1]))
-    s_joint = np.where(pinned[1:], os_[1:], np.nan)
-    at_rest = ov[0] == 0.0 and oa[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
+    span = _SPAN * np.maximum(np.diff(knot_s), _sample_spacing(s, knot_s[:-1]))
+    s_joint = np.where(pinned[1:], knot_s[1:], np.nan)
+    at_rest = knot_v[0] == 0.0 and knot_a[0] == 0.0 and v_end in (None, 0.0) and a_end in (None, 0.0)
     _, X, iterations, found, _ = polish_kernels.polish(
         s, kappa, dkappa, l4, caps, X0, N, fixed, scale, span, s_joint, bool(at_rest), _MU0,
         int(_MAX_ITER if max_iter is None else max_iter), _TOL)
@@ -221,20 +221,20 @@ def _sample_spacing(s, at):
     return gaps[i]
 
 
-def _merged(ot, pinned):
+def _merged(knot_t, pinned):
     """Knots kept for the optimisation: the ends, the pinned ones, and
     others at least _MERGE median piece durations apart."""
-    m = ot.shape[0]
+    m = knot_t.shape[0]
     keep = np.zeros(m, dtype=bool)
     keep[0] = keep[-1] = True
     keep |= pinned
-    gap = _MERGE * float(np.median(np.diff(ot)))
-    last = ot[0]
-    end = ot[-1]
+    gap = _MERGE * float(np.median(np.diff(knot_t)))
+    last = knot_t[0]
+    end = knot_t[-1]
     for q in range(1, m - 1):
         if keep[q]:
-            last = ot[q]
-        elif ot[q] - last >= gap and end - ot[q] >= gap:
+            last = knot_t[q]
+        elif knot_t[q] - last >= gap and end - knot_t[q] >= gap:
             keep[q] = True
-            last = ot[q]
+            last = knot_t[q]
     return keep

@@ -84,13 +84,13 @@ def search_travel_time(
     if repairs is None:
         # None would mean the proven profile to profile_knots
         raise ArgumentError("repairs must be an integer >= 0, got None")
-    ot = profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
+    knot_t = profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
                        a_end=a_end, ds=ds, repairs=repairs)[0]
-    return _duration(ot)
+    return _duration(knot_t)
 
 
-def _duration(ot) -> float:
-    t = float(ot[-1])
+def _duration(knot_t) -> float:
+    t = float(knot_t[-1])
     if not math.isfinite(t):
         raise InfeasibleProfileError("the search profile's travel time is not finite")
     return t
