@@ -256,6 +256,7 @@ class Trajectory:
         if self._cubic:
             tau = tq - t[k]
             u = (a[k + 1] - a[k]) / (t[k + 1] - t[k])
+            # the constant-jerk piece of profile._kernels._advance, over arrays
             sq = s[k] + tau * (v[k] + tau * (0.5 * a[k] + tau * u / 6.0))
             vq = v[k] + tau * (a[k] + 0.5 * u * tau)
             aq = a[k] + u * tau

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import time_for_distance
+from ._kernels import _advance, time_for_distance
 
 # Bisections of one part of a piece before its bound is taken as it is
 # (2^_MAX_DEPTH sub-parts at most; near the limits a few levels suffice).
@@ -117,9 +117,8 @@ def _quad_range(c0, c1, c2, xa, xb):
 
 @njit(cache=True, error_model="numpy")
 def _state(s0, v0, a0, u, tau):
-    s = s0 + tau * (v0 + tau * (0.5 * a0 + tau * u / 6.0))
-    v = v0 + tau * (a0 + 0.5 * u * tau)
-    return s, v, a0 + u * tau
+    ds, v, a = _advance(v0, a0, u, tau)
+    return s0 + ds, v, a
 
 
 @njit(cache=True, error_model="numpy")

@@ -50,7 +50,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import _curvature_at
+from ._kernels import _advance, _curvature_at
 
 # Status codes.
 CONVERGED = 0
@@ -1036,7 +1036,7 @@ def split_at(knot_t, knot_s, knot_v, knot_a, s_at):
     hi = h
     for _ in range(200):
         tau = 0.5 * (lo + hi)
-        if knot_s[p] + tau * (knot_v[p] + tau * (0.5 * knot_a[p] + tau * u / 6.0)) < s_at:
+        if knot_s[p] + _advance(knot_v[p], knot_a[p], u, tau)[0] < s_at:
             lo = tau
         else:
             hi = tau
@@ -1053,8 +1053,9 @@ def split_at(knot_t, knot_s, knot_v, knot_a, s_at):
     na[:p + 1] = knot_a[:p + 1]
     nt[p + 1] = knot_t[p] + tau
     ns[p + 1] = s_at
-    nv[p + 1] = knot_v[p] + tau * (knot_a[p] + 0.5 * u * tau)
-    na[p + 1] = knot_a[p] + u * tau
+    _, v_at, a_at = _advance(knot_v[p], knot_a[p], u, tau)
+    nv[p + 1] = v_at
+    na[p + 1] = a_at
     nt[p + 2:] = knot_t[p + 1:]
     ns[p + 2:] = knot_s[p + 1:]
     nv[p + 2:] = knot_v[p + 1:]
