@@ -425,7 +425,8 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
         f"the speed profile could not be brought within the limits near arc length "
-        f"s = {s[k]:.6g} m (acceleration ellipse {e_a[k]:.6g}, jerk ellipse {e_j[k]:.6g} "
+        f"s = {s[k]:.6g} m (speed {e_v[k]:.6g} v_max, acceleration ellipse "
+        f"{math.sqrt(max(e_a[k], 0.0)):.6g}, jerk ellipse {math.sqrt(max(e_j[k], 0.0)):.6g} "
         f"after {_REPAIR_MAX} repairs)"
     )
 
