@@ -36,6 +36,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+from mintraj.errors import MintrajError  # noqa: E402
 from mintraj.limits import Limits  # noqa: E402
 from mintraj.scenarios.racetrack.lap import time_lap  # noqa: E402
 from mintraj.scenarios.racetrack.refined import refine_racetrack  # noqa: E402
@@ -90,11 +91,20 @@ def main() -> None:
             paper = run_continued(track, limits)
             t_paper = time.perf_counter() - t0
             t0 = time.perf_counter()
-            ref = refine_racetrack(paper)
+            try:
+                ref = refine_racetrack(paper)
+            except MintrajError as exc:  # reported in its row, the other rows still run
+                ref, ref_txt = None, f"failed: {exc}"
             t_ref = time.perf_counter() - t0
-            ref_ok = ref.check.ok() and ref.inside
             mc_txt, t_mc, starts = "n/a", None, []
-            starts.append(("refined", offsets_of(track, 0.0, spacing, ref.path.sample(0.02).points)))
+            if ref is not None:
+                ref_txt = (f"{ref.total_time_s:.3f} s ({t_ref:.0f} s)"
+                           + ("" if ref.check.ok() and ref.inside else " INVALID"))
+                starts.append(("refined", offsets_of(track, 0.0, spacing,
+                                                     ref.path.sample(0.02).points)))
+            else:
+                starts.append(("paper", offsets_of(track, 0.0, spacing,
+                                                   paper.path.sample(0.02).points)))
             if not args.no_tph:
                 try:
                     mc_path, _ = min_curvature_line(track, 0.0)
@@ -113,11 +123,12 @@ def main() -> None:
                 if ok and clear >= 0.0 and (best is None or t_ff < best[0]):
                     best = (t_ff, label, info["runtime_s"])
             ff_txt = "n/a" if best is None else f"{best[0]:.3f} s (from {best[1]}, {best[2]:.0f} s)"
-            gap_ff = "" if best is None else f"{100 * (ref.total_time_s - best[0]) / best[0]:+.2f} %"
-            gap_mc = "" if t_mc is None else f"{100 * (ref.total_time_s - t_mc) / t_mc:+.2f} %"
+            t_lap = None if ref is None else ref.total_time_s
+            gap_ff = ("" if best is None or t_lap is None
+                      else f"{100 * (t_lap - best[0]) / best[0]:+.2f} %")
+            gap_mc = "" if t_mc is None or t_lap is None else f"{100 * (t_lap - t_mc) / t_mc:+.2f} %"
             print(f"| {name} | {lim_name} | {paper.total_time_s:.3f} s ({t_paper:.0f} s) | "
-                  f"{ref.total_time_s:.3f} s ({t_ref:.0f} s){'' if ref_ok else ' INVALID'} | "
-                  f"{mc_txt} | {ff_txt} | {gap_ff} | {gap_mc} |", flush=True)
+                  f"{ref_txt} | {mc_txt} | {ff_txt} | {gap_ff} | {gap_mc} |", flush=True)
 
 
 if __name__ == "__main__":
