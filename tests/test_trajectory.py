@@ -102,7 +102,9 @@ def test_geometry_arrays_on_a_curved_path():
     x, y, hd, k, dk = path.evaluate(s)
     assert np.allclose(traj.x, x) and np.allclose(traj.heading, hd)
     assert np.allclose(traj.a_r, traj.v**2 * k)
-    assert traj.accel_active.dtype == bool and traj.jerk_active.shape == (3,)
+    # the active flags from the knots' own ellipse values, computed here
+    ellipse = np.hypot(traj.a_r / LIM.a_r_max, traj.a_t / LIM.a_t_max)
+    np.testing.assert_array_equal(traj.accel_active, ellipse >= 0.99)
 
 
 def test_to_csv_full_precision(tmp_path):
