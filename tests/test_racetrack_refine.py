@@ -129,7 +129,7 @@ def test_flying_lap_is_the_middle_lap_of_three_from_rest(loop_run):
     segs = list(loop_run.path.segments)
     # both with the two-step profile alone (the optimisation stage, run on
     # paths of different lengths, would compare two different polishes)
-    fly, _, _ = flying_lap(segs, PAPER_LIMITS, ds=0.01, polish=False)
+    fly, _, _ = flying_lap(segs, PAPER_LIMITS, ds=0.01)
     three = Path(segs * 3)
     traj = min_time_profile(three, PAPER_LIMITS, ds=0.01, polish=False)
     lap = loop_run.path.length

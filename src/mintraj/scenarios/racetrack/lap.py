@@ -9,7 +9,8 @@ with the public profile API as follows.
 1. Time a lead-in (the lap's last segments, at least ``v_max^2 / a_t_max``
    long: twice the distance needed to reach or leave top speed), the lap and
    a lead-out (its first segments again, as long) as one path, from rest
-   with a free end.
+   with a free end, with the two-step profile (its passes are local; the
+   optimisation stage is not, see :func:`flying_lap`).
 2. Wherever the profile reaches a limit within the lead-in (a turn where
    the speed is at the curvature's limit, or the speed limit), everything
    after that point no longer depends on the rest start; and the lead-out
@@ -131,8 +132,15 @@ def lead_in(segments, limits) -> list:
     return _reach(segments, limits, reverse=True)
 
 
-def flying_lap(segments, limits, *, ds: float, polish: bool | None = False):
+def flying_lap(segments, limits, *, ds: float):
     """The flying lap of a closed lap (see the module notes).
+
+    The profile is the two-step profile (``polish=False``).  Its passes are
+    local, which the lap's periodicity rests on: once a pass meets a limit
+    in the lead-in, nothing after it depends on the rest start.  The
+    optimisation stage optimises the whole lead-in, lap and lead-out from
+    rest, so it moves the line state of the lap's two ends apart (by about
+    3e-5 v_max on a 24 m loop).
 
     Parameters
     ----------
@@ -141,8 +149,6 @@ def flying_lap(segments, limits, *, ds: float, polish: bool | None = False):
     limits : Limits
     ds : float
         Profile step, m.
-    polish : bool or None
-        The profile's optimisation stage (see :func:`mintraj.min_time_profile`).
 
     Returns
     -------
@@ -168,7 +174,7 @@ def flying_lap(segments, limits, *, ds: float, polish: bool | None = False):
     s_a = float(sum(float(sg.length) for sg in before))
     s_b = s_a + float(lap_path.length)
     whole = min_time_profile(whole_path, limits, v_start=0.0, a_start=0.0, v_end=None,
-                             a_end=None, ds=ds, polish=polish)
+                             a_end=None, ds=ds, polish=False)
     traj = _piece(whole, lap_path, s_a, s_b, limits)
     dv = abs(float(traj.v[-1]) - float(traj.v[0]))
     da = abs(float(traj.a_t[-1]) - float(traj.a_t[0]))
@@ -196,7 +202,8 @@ def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0
     v_end : float or None
         End speed of a standing start (m/s, at zero acceleration; None: free).
     polish : bool or None
-        As :func:`mintraj.min_time_profile`.
+        As :func:`mintraj.min_time_profile`, for a standing start; a flying
+        lap is always the two-step profile (see :func:`flying_lap`).
     closed : bool
         Whether the lap ends where it starts.
 
@@ -227,7 +234,7 @@ def time_lap(segments, limits, *, start: str, ds: float, v_end: float | None = 0
     cross = float(t0[0] * t1[1] - t0[1] * t1[0]) / float(np.hypot(*t0) * np.hypot(*t1))
     if abs(cross) > 1e-9 or float(t0 @ t1) <= 0.0:
         raise GeometryError("a flying lap's path must keep its heading across the line")
-    traj, _, _ = flying_lap(path.segments, limits, ds=ds, polish=polish)
+    traj, _, _ = flying_lap(path.segments, limits, ds=ds)
     v0, a0 = float(traj.v[0]), float(traj.a_t[0])
     v1, a1 = float(traj.v[-1]), float(traj.a_t[-1])
     return traj, LapTiming("flying", v0, a0, v1, a1)
