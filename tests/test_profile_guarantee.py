@@ -272,8 +272,8 @@ def test_the_nlp_solves_the_formerly_refused_problems(case_file):
 
 # A feasible problem the profile still refuses at some sampling steps (the
 # file's "found" says why): at the steps where it is solved the result is
-# proven and within 1 % of the NLP's optimum; at the other a strict xfail
-# until the greedy's follow threshold sees a forced rise of a between samples.
+# proven and within 1 % of the NLP's optimum; at the others a strict xfail
+# until the greedy's follow threshold accounts for a forced rise of a.
 _COARSE_DS_CASE = FsPath(__file__).parent / "data" / "refused_at_coarse_ds" / "default_track_loaded_split.json"
 
 
@@ -291,7 +291,7 @@ def test_the_split_loaded_lap_is_solved_and_near_the_nlp(ds):
 
 
 @pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="refused: a forced rise of a between the samples (see the file)")
+                   reason="refused: the follow threshold ignores a forced rise of a (see the file)")
 @pytest.mark.parametrize("ds", json.loads(_COARSE_DS_CASE.read_text())["refused_ds"])
 def test_the_split_loaded_lap_is_not_refused_at_coarse_steps(ds):
     case, path, lim = _coarse_ds_case()

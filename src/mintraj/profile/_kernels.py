@@ -402,11 +402,6 @@ def time_for_distance(v, a, u, d):
     return _time_for_distance_robust(v, a, u, d)
 
 
-# A stretch of the envelope between two samples counts as flat where its
-# squared speed changes by less than this share.
-_FLAT_ENVELOPE = 1e-12
-
-
 # ----------------------------------------------------------------- envelope
 @njit((V, V, V, V, F, F, F, F), cache=True, error_model="numpy")
 def follow_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
@@ -441,14 +436,7 @@ def follow_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
         vm = 0.5 * (math.sqrt(w_env[i]) + math.sqrt(w_env[i + 1]))
         lo, hi = input_bounds(vm, a_env[i], kappa[i], dkappa[i], j_r, j_t)
         jb = -lo
-        # -lo < 0 where the jerk ellipse forces a to rise (a tightening turn
-        # near the envelope speed: u >= v^3 kappa^2 - j_T).  On a flat
-        # stretch of the envelope (v_max, or an arc at its radial limit) a
-        # state must hold its speed, and a forced rise would carry it above
-        # the envelope: there the threshold comes down ahead of the rise.
-        # Where the envelope moves, a state passes such a stretch below it
-        # with a rising (the optimum does), and the braking test decides.
-        if jb < 0.0 and abs(w_env[i + 1] - w_env[i]) > _FLAT_ENVELOPE * w_env[i]:
+        if jb < 0.0:
             jb = 0.0
         tau = ds / vm if vm > 1e-9 else 1e9
         nxt = a_follow[i + 1] + jb * tau
