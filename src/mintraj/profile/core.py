@@ -386,8 +386,8 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     stuck = 0
     for it in range(_REPAIR_MAX):
-        st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
-                                              vscale, v_start, a_start, v_end, a_end)
+        st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(
+            s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
         if st != pass_status.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
@@ -401,7 +401,8 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             continue
         if repairs is not None and it - stuck >= repairs:
             return knot_t, knot_s, knot_v, knot_a
-        if _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts):
+        if _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j,
+                  counts):
             full = repairs is None or repairs >= _REPAIR_MAX
             if it > 0 and full:
                 knot_t, knot_s, knot_v, knot_a = _relax_dents(
@@ -451,7 +452,7 @@ def _radial_jerk_costs_time(s, kappa, dkappa, lim_fwd, lim_env, v_max, v_start, 
     fwd[2] *= _LIFT
     env[2] *= _LIFT
     st, _, knot_t, _, _, _ = _one_pass(s, kappa, dkappa, fwd, env, v_max, np.ones(s.shape[0]),
-                                   v_start, a_start, v_end, a_end)
+                                       v_start, a_start, v_end, a_end)
     if st != pass_status.OK:
         return True
     return duration > float(knot_t[-1]) * (1.0 + _RADIAL_JERK_COST)
@@ -468,24 +469,25 @@ def _polished(s, kappa, dkappa, lim, knots, v_end, a_end, lim_true, counts: Coun
     n = s.shape[0]
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     knot_t, knot_s, knot_v, knot_a = _tidy(*better, float(s[-1]), v_end, a_end)
-    if not _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts,
-                  strict=False):
+    if not _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j,
+                  counts, strict=False):
         return knots
     counts.polish_kept = True
     return knot_t, knot_s, knot_v, knot_a
 
 
-def _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j, counts: Counts,
-           strict: bool = True) -> bool:
+def _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j,
+           counts: Counts, strict: bool = True) -> bool:
     """Whether the proof (:mod:`mintraj.profile._bound`) bounds every limit
     of a pass within its tolerance over the whole motion; fills the
     per-sample bound arrays e_v, e_a, e_j, and, if so, the bounds in
     `counts` (every caller keeps a pass found clean).  A non-finite knot is
     an internal error with `strict`, else only not clean."""
-    worst, worst_v = _bound.piece_bounds(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true,
-                                         e_v, e_a, e_j, 1.0 + _REPAIR_TOL)
+    worst, worst_v = _bound.piece_bounds(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a,
+                                         lim_true, e_v, e_a, e_j, 1.0 + _REPAIR_TOL)
     if worst <= 1.0 + _REPAIR_TOL and worst_v <= 1.0 + _REPAIR_SPEED_TOL:
-        if not math.isfinite(knot_t[-1] + knot_s[-1] + knot_v.sum() + knot_a.sum() + worst + worst_v):
+        if not math.isfinite(knot_t[-1] + knot_s[-1] + knot_v.sum() + knot_a.sum() + worst
+                             + worst_v):
             if strict:
                 raise MintrajError("internal error: the speed profile has a non-finite knot")
             return False
@@ -521,12 +523,13 @@ def _relax_dents(s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_s
 
     def attempt(trial_scale):
         nonlocal best, best_scale
-        st, _, knot_t, knot_s, knot_v, knot_a = _one_pass(s, kappa, dkappa, lim_fwd, lim_env, v_max,
-                                           trial_scale, v_start, a_start, v_end, a_end)
+        st, _, knot_t, knot_s, knot_v, knot_a = _one_pass(
+            s, kappa, dkappa, lim_fwd, lim_env, v_max, trial_scale, v_start, a_start, v_end,
+            a_end)
         counts.relax_passes += 1
         if (st == pass_status.OK and knot_t[-1] < best[0][-1]
-                and _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v, e_a, e_j,
-                           counts, strict=False)):
+                and _clean(s, kappa, dkappa, knot_t, knot_s, knot_v, knot_a, lim_true, e_v,
+                           e_a, e_j, counts, strict=False)):
             best = (knot_t, knot_s, knot_v, knot_a)
             best_scale = trial_scale
             return True
@@ -609,7 +612,8 @@ def _lower(s, vlim, vscale, knot_s, knot_v, bad, over, flat):
 
 # Failures of a pass that a locally lower limit curve can cure, and how
 # many such retries a profile gets (each widens and deepens the dent).
-_RECOVERABLE = (pass_status.ERR_STALL, pass_status.ERR_END_CONE, pass_status.ERR_END, pass_status.ERR_STUCK)
+_RECOVERABLE = (pass_status.ERR_STALL, pass_status.ERR_END_CONE, pass_status.ERR_END,
+                pass_status.ERR_STUCK)
 _RECOVER_MAX = 12
 _RECOVER_LOCAL = 4
 _RECOVER_GLOBAL = 0.97
