@@ -270,10 +270,9 @@ def test_the_nlp_solves_the_formerly_refused_problems(case_file):
     assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
 
 
-# A feasible problem the profile still refuses at some sampling steps (the
-# file's "found" says why): at the steps where it is solved the result is
-# proven and within 1 % of the NLP's optimum; at the others a strict xfail
-# until the greedy's follow threshold accounts for a forced rise of a.
+# A feasible problem the profile refused at two of five sampling steps (the
+# file's "found" says why and what fixed it): at every step the result is
+# proven and within 1 % of the NLP's optimum.
 _COARSE_DS_CASE = FsPath(__file__).parent / "data" / "refused_at_coarse_ds" / "default_track_loaded_split.json"
 
 
@@ -288,15 +287,6 @@ def test_the_split_loaded_lap_is_solved_and_near_the_nlp(ds):
     traj = min_time_profile(path, lim, ds=ds)
     _assert_proven_and_checked(traj, lim)
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
-
-
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="refused: the follow threshold ignores a forced rise of a (see the file)")
-@pytest.mark.parametrize("ds", json.loads(_COARSE_DS_CASE.read_text())["refused_ds"])
-def test_the_split_loaded_lap_is_not_refused_at_coarse_steps(ds):
-    case, path, lim = _coarse_ds_case()
-    traj = min_time_profile(path, lim, ds=ds)
-    _assert_proven_and_checked(traj, lim)
 
 
 @pytest.mark.slow

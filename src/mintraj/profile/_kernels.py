@@ -179,6 +179,10 @@ def input_bounds(v, a, k, dk, j_r, j_t):
 # Limit curve: share of the (already reserved) radial jerk that the
 # acceleration window of accel_bounds must leave open at the limit speed.
 _LIMIT_CURVE_JR = 0.95
+# Where a hard cap of the limit curve (v_max, or the radial acceleration's
+# speed) cannot be held, the largest share of the cap by which the limit
+# comes down to the speed that can be held (see limit_curve).
+_HOLD_SHARE = 0.02
 
 
 @njit((F, F, F, F, F, F), cache=True, error_model="numpy")
@@ -190,8 +194,8 @@ def _window_gap(v, k, dk, a_t, a_r, jr):
     return v * v * v * dk - jr - 3.0 * v * k * A
 
 
-@njit((V, V, F, F, F, F), cache=True, error_model="numpy")
-def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
+@njit((V, V, F, F, F, F, F), cache=True, error_model="numpy")
+def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t):
     """Speed limit from v_max, the radial acceleration and the radial jerk.
 
     Radial jerk j_R = 3 v a kappa + v^3 dkappa/ds: some tangential
@@ -207,10 +211,27 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
     single 90-degree turn with the loaded warehouse limits: 0.63 against
     0.52 m/s at the apex).  Where the motion cannot do that, the greedy's
     braking test and the verification-repair loop keep the limit.
+
+    A hard cap is different: v_max, or the radial acceleration's speed
+    sqrt(a_r / |kappa|) (there a_T = 0), cannot be passed above.  A state
+    held at a cap has a = 0 and needs u = 0, which the jerk ellipse allows
+    only while (v^3 kappa^2 / j_T)^2 + (v^3 dkappa / j_R)^2 <= 1; beyond it
+    u is forced up (input_bounds' lower end is positive), a rises and the
+    speed leaves the cap.  The optimum dips under the cap ahead of such a
+    stretch; the greedy's follow threshold does not see the forced rise (its
+    fall rate is clamped at 0), so a pass held at the cap broke it and the
+    repair loop could not always recover (a feasible lap refused, see
+    tests/data/refused_at_coarse_ds).  Where the speed that can be held lies
+    within _HOLD_SHARE of the cap, it is the limit: that costs at most that
+    share of the speed along the stretch (the optimum's dip is shallower on
+    short stretches).  Further below, the dip is left to the greedy's
+    braking test and the repairs, as before: capping there would forbid
+    passing above the held speed through a short peak, as above.
     """
     n = kappa.shape[0]
     out = np.empty(n)
     jr = 0.95 * _LIMIT_CURVE_JR * j_r
+    jt = 0.95 * _LIMIT_CURVE_JR * j_t
     for i in range(n):
         v = v_max
         k = abs(kappa[i])
@@ -219,6 +240,11 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t):
             if va < v:
                 v = va
         dk = abs(dkappa[i])
+        hold = (k * k / jt) ** 2 + (dk / jr) ** 2
+        if hold > 0.0:
+            vh = hold ** (-1.0 / 6.0)
+            if vh < v and vh >= (1.0 - _HOLD_SHARE) * v:
+                v = vh
         if dk > 0.0 and _window_gap(v, k, dk, a_t, a_r, jr) > 0.0:
             # g(0) = -jr < 0 < g(v): bisect for the largest admissible speed
             lo = 0.0
@@ -1476,7 +1502,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     L = S[n - 1]
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
-    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t)
     for q in range(n):
         vlim[q] *= vscale[q]
     # The boundary speeds passed the hard checks; the radial-jerk part of the
