@@ -41,9 +41,10 @@ except near switches.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 from numba.types import boolean as B
 from numba.types import float64 as F
 from numba.types import int64 as I
@@ -58,6 +59,21 @@ from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, 
 # callee, and everything it calls, once more for every such constant.
 # A kernel must therefore be defined after the kernels it calls.
 V = F[::1]
+
+# The cone the forward pass joins where it reaches it tangentially (the end
+# state's backward pass): knots in driving order, arc length s (m), time t
+# (s), speed v (m/s), acceleration a (m/s^2), the first n of them used, and
+# s0 = s[0] where it begins (1e300 without a cone).
+Cone = namedtuple("Cone", ["s", "t", "v", "a", "n", "s0"])
+ConeType = types.NamedTuple([V, V, V, V, I, F], Cone)
+# The envelope a greedy pass stays under: w = v^2 (m^2/s^2) and the follow
+# threshold (m/s^2, see follow_threshold) at the samples.
+Envelope = namedtuple("Envelope", ["w", "a_follow"])
+EnvelopeType = types.NamedUniTuple(V, 2, Envelope)
+# Output buffers of a pass's knots: time (s), arc length (m), speed (m/s),
+# acceleration (m/s^2); the input is constant between two knots.
+Knots = namedtuple("Knots", ["t", "s", "v", "a"])
+KnotsType = types.NamedUniTuple(V, 4, Knots)
 
 
 _BISECT = 48
@@ -521,9 +537,10 @@ def _cone_bracket(cone_s, n_cone, s):
     return lo, hi
 
 
-@njit((V, V, V, V, I, F), cache=True, error_model="numpy")
-def _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s):
+@njit((ConeType, F), cache=True, error_model="numpy")
+def _cone_state(cone, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
+    cone_s, cone_t, cone_v, cone_a, n_cone, _ = cone
     if s <= cone_s[0]:
         return cone_t[0], cone_v[0], cone_a[0]
     if s >= cone_s[n_cone - 1]:
@@ -542,10 +559,10 @@ def _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s):
     return cone_t[lo] + tau, v, a
 
 
-@njit((V, V, V, V, V, V, I, F, I, F), cache=True, error_model="numpy")
-def _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i, s):
-    if n_cone > 0 and s >= cone_s0:
-        _, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
+@njit((V, V, ConeType, I, F), cache=True, error_model="numpy")
+def _threshold(S, a_follow, cone, i, s):
+    if cone.n > 0 and s >= cone.s0:
+        _, vc, acn = _cone_state(cone, s)
         return acn
     return _interp(S, a_follow, i, s)
 
@@ -668,10 +685,11 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
     return u, tau, reached
 
 
-@njit((V, V, V, V, I, F, F, F, F), cache=True, error_model="numpy")
-def _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a):
+@njit((KnotsType, I, F, F, F, F), cache=True, error_model="numpy")
+def _push(knots, m, t, s, v, a):
     """Write the knot (t s, s m, v m/s, a m/s^2) at index m of the output
     buffers (the caller has checked their capacity); returns m + 1."""
+    knot_t, knot_s, knot_v, knot_a = knots
     knot_t[m] = t
     knot_s[m] = s
     knot_v[m] = v
@@ -775,10 +793,9 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 
 
 # ------------------------------------------------------------------ braking
-@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, B, V, V, V, V, I),
+@njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, B, KnotsType, I),
       cache=True, error_model="numpy")
-def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
-           lim, s, v, a, t, i, commit, knot_t, knot_s, knot_v, knot_a, m):
+def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
     Returns (status, s, v, a, t, i, m) with status
@@ -787,6 +804,9 @@ def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
     2 = ended tangent to the cone (splice here), 3 = reached the path end.
     With commit, the knots are appended to the output arrays.
     """
+    w_env, a_follow = env
+    cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
+    knot_t, knot_s, knot_v, knot_a = knots
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
     cap = knot_t.shape[0]
@@ -805,7 +825,7 @@ def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
         in_cone = n_cone > 0 and s >= cone_s0
         vc = 0.0
         if in_cone:
-            _, vc, thr = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
+            _, vc, thr = _cone_state(cone, s)
         else:
             thr = _interp(S, a_follow, i, s)
         if a <= thr + 1e-12:
@@ -890,7 +910,7 @@ def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
         if not hold:
             dd, v1, a1 = _advance(v, a, u, tau)
             s1 = s + dd if not reached else S[i + 1]
-            th1 = _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i, min(s1, S[n - 1]))
+            th1 = _threshold(S, a_follow, cone, i, min(s1, S[n - 1]))
             if a1 <= th1 + 1e-12:
                 # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
                 tl = 0.0
@@ -903,7 +923,7 @@ def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
                     if not (tm > tl and tm < th):
                         tm = 0.5 * (tl + th)
                     dd, vm_, am_ = _advance(v, a, u, tm)
-                    gm = am_ - _threshold(S, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, i,
+                    gm = am_ - _threshold(S, a_follow, cone, i,
                                           min(s + dd, S[i + 1]))
                     if gm <= 0.0:
                         th = tm
@@ -973,22 +993,21 @@ def _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
     return 1, s, v, a, t, i, m, 1.0
 
 
-@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
-def _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
-          dummy):
+@njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
+      error_model="numpy")
+def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     """Whether the braking test passes, and the samples its manoeuvre spans."""
-    st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone,
-                                          cone_s0, lim, s, v, a, t, i, False, dummy, dummy,
-                                          dummy, dummy, 0)
+    st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
+                                          no_knots, 0)
     return st != 1, i_end - i
 
 
-@njit((V, V, V, V, V, V, V, V, V, I, F, V, F, F, F, F, I, V), cache=True, error_model="numpy")
-def _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
-            dummy):
+@njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
+      error_model="numpy")
+def _margin(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
-    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
-                                      lim, s, v, a, t, i, False, dummy, dummy, dummy, dummy, 0)
+    st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
+                                      no_knots, 0)
     if st == 1:
         return mg if mg > 1e-300 else 1e-300
     return mg if mg <= 0.0 else 0.0
@@ -1004,9 +1023,11 @@ def _fill_samples(S, knot_s, knot_v, m, i_from, i_to, vs):
             vs[idx] = knot_v[q]
 
 
-@njit((V, V, V, V, I, F, F, F, F, F, V, V, V, V, I, I, I), cache=True, error_model="numpy")
-def _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n):
+@njit((ConeType, F, F, F, F, F, KnotsType, I, I, I), cache=True, error_model="numpy")
+def _splice(cone, s, v, a, t, tc, knots, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
+    cone_s, cone_t, cone_v, cone_a, n_cone, _ = cone
+    knot_t, knot_s, knot_v, knot_a = knots
     cap = knot_t.shape[0]
     # first cone knot strictly after s
     lo, hi = _cone_bracket(cone_s, n_cone, s)
@@ -1014,7 +1035,7 @@ def _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot
     if m > 0 and knot_s[m - 1] < s:
         if m >= cap:
             return ERR_CAPACITY, m, i
-        m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
+        m = _push(knots, m, t, s, v, a)
     shift = t - tc
     for q in range(first, n_cone):
         if cone_t[q] + shift <= knot_t[m - 1] + 1e-13:
@@ -1030,9 +1051,133 @@ def _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot
 
 
 # ------------------------------------------------------------------- greedy
-@njit((V, V, V, V, V, V, V, V, V, I, V, I, F, F, B, V, V, V, V, V), cache=True, error_model="numpy")
-def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, lim,
-           i0, v0, a0, stop_on_envelope, knot_t, knot_s, knot_v, knot_a, vs):
+@njit((V, V, V, V, V, I, F, F, F, B), cache=True, error_model="numpy")
+def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
+    """The greedy pass's next piece from (s m, v m/s, a m/s^2) in sample
+    interval i: the largest input the jerk ellipse allows (on the envelope
+    the input that tracks it), cut where it meets the acceleration ceiling,
+    raised to keep the deceleration ceiling, and fitted to the jerk ellipse
+    at the piece's end; the braking test decides afterwards whether it is
+    taken.
+
+    Returns (ok, u, tau, reached, ulo, uhi): the input (m/s^3), the piece's
+    duration (s), whether it ends at sample i + 1, and the jerk ellipse's
+    input bounds at the start; ok is False where the speed would reach zero
+    before the next sample (a stall).
+    """
+    a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
+    n = S.shape[0]
+    k, dk = _curvature_at(S, kappa, dkappa, i, s)
+    ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+    alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+    d = S[i + 1] - s
+    # tracking input: land on the envelope two samples ahead
+    j = i + 2 if i + 2 < n else n - 1
+    D = S[j] - s
+    vt = math.sqrt(w_env[j]) * (1.0 - 2e-6)
+    b = (2.0 * v + vt) / 3.0
+    disc = b * b + 2.0 * a * D / 3.0
+    if disc > 0.0:
+        tt = 2.0 * D / (b + math.sqrt(disc))
+        upd = 2.0 * (vt - v - a * tt) / (tt * tt)
+    else:
+        upd = uhi
+    # track only when already on the envelope; below it, accelerate
+    # fully and let the braking test find the tangent join
+    if not in_cone and v > 1e-9 and v >= _env_v(S, w_env, i, s) * (1.0 - 1e-4):
+        u = uhi if uhi < upd else upd
+        if u < 0.0 and a > 0.0:
+            # the speed peaks inside the piece (at a = 0): keep the peak
+            # under the envelope there, not only at the samples
+            vcap = min(math.sqrt(w_env[i]), math.sqrt(w_env[i + 1])) * (1.0 + tol)
+            if vcap > v:
+                ucap = -a * a / (2.0 * (vcap - v))
+                if ucap < u:
+                    tp = -a / ucap
+                    dp, _, _ = _advance(v, a, ucap, tp)
+                    if dp < d:
+                        u = ucap
+    else:
+        u = uhi
+    if u < ulo:
+        u = ulo
+    tau = time_for_distance(v, a, u, d)
+    if tau < 0.0:
+        u = uhi
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return False, u, tau, False, ulo, uhi
+    # tighten with the input bound at the end of the piece
+    lo1, hi1 = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t)
+    if hi1 < u:
+        u = hi1 if hi1 > ulo else ulo
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return False, u, tau, False, ulo, uhi
+    elif lo1 > u and lo1 < uhi:
+        u = lo1
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return False, u, tau, False, ulo, uhi
+    reached = True
+    # acceleration ceiling
+    _, v1, a1 = _advance(v, a, u, tau)
+    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+    if a1 > ahi1:
+        te = -1.0
+        if u > 0.0 and a < ahi - 1e-12:
+            te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, True)
+        if te > 1e-9 * tau and te < tau:
+            tau = te
+            reached = False
+        else:
+            # on the ceiling: hold it (start from the constant-a piece)
+            tau0 = time_for_distance(v, a, 0.0, d)
+            if tau0 > 0.0:
+                tau = tau0
+                _, v1, _ = _advance(v, a, 0.0, tau)
+                _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                       a_t, a_r, j_r)
+            for _it in range(2):
+                u2 = (ahi1 - a) / tau
+                if u2 < ulo:
+                    u2 = ulo
+                if u2 < u:
+                    u = u2
+                tau = time_for_distance(v, a, u, d)
+                if tau < 0.0:
+                    return False, u, tau, False, ulo, uhi
+                _, v1, _ = _advance(v, a, u, tau)
+                _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                       a_t, a_r, j_r)
+    if reached:
+        # the deceleration ceiling (tracking may ask for more braking)
+        _, v1, a1 = _advance(v, a, u, tau)
+        alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        if a1 < alo1:
+            for _it in range(2):
+                u2 = (alo1 - a) / tau
+                if u2 > uhi:
+                    u2 = uhi
+                if u2 > u:
+                    u = u2
+                tau = time_for_distance(v, a, u, d)
+                if tau < 0.0:
+                    return False, u, tau, False, ulo, uhi
+                _, v1, _ = _advance(v, a, u, tau)
+                alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                                       a_t, a_r, j_r)
+    # the ceilings moved u or cut the piece: the jerk ellipse must still
+    # hold where the piece ends (on a ceiling the radial jerk is at its
+    # reserved share and leaves the least tangential jerk)
+    u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached,
+                                        ulo, uhi, d, lim)
+    return True, u, tau, reached, ulo, uhi
+
+
+@njit((V, V, V, EnvelopeType, ConeType, V, I, F, F, B, KnotsType, V), cache=True,
+      error_model="numpy")
+def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots, vs):
     """Greedy jerk-limited pass in time from sample i0 with state (v0, a0).
 
     Writes knots (t, s, v, a) and the speed at every sample reached into vs.
@@ -1042,9 +1187,12 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
     """
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
+    w_env, a_follow = env
+    cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
+    knot_t, knot_s, knot_v, knot_a = knots
     cap = knot_t.shape[0]
     dummy = np.empty(0)
-    cone_s0 = cone_s[0] if n_cone > 0 else 1e300
+    no_knots = Knots(dummy, dummy, dummy, dummy)
     s = S[i0]
     v = v0
     a = a0
@@ -1057,8 +1205,8 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
     knot_a[0] = a
     m = 1
     vs[i0] = v
-    if not _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim, s, v, a, t, i,
-                 dummy)[0]:
+    if not _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i,
+                 no_knots)[0]:
         return ERR_START, m, i
     on_count = 0
     s_prev = -1.0
@@ -1109,115 +1257,15 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
         # splice when the state coincides with the cone
         in_cone = n_cone > 0 and s >= cone_s0
         if in_cone:
-            tc, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
+            tc, vc, acn = _cone_state(cone, s)
             if (v >= vc - 1e-12 * (1.0 + vc) and v <= vc + 1e-10 * (1.0 + vc)
                     and abs(a - acn) <= 1e-6 * (1.0 + abs(acn))):
-                return _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n)
-        k, dk = _curvature_at(S, kappa, dkappa, i, s)
-        ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
-        alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+                return _splice(cone, s, v, a, t, tc, knots, m, i, n)
+        ok, u, tau, reached, ulo, uhi = _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a,
+                                                      in_cone)
+        if not ok:
+            return ERR_STALL, m, i
         d = S[i + 1] - s
-        # tracking input: land on the envelope two samples ahead
-        j = i + 2 if i + 2 < n else n - 1
-        D = S[j] - s
-        vt = math.sqrt(w_env[j]) * (1.0 - 2e-6)
-        b = (2.0 * v + vt) / 3.0
-        disc = b * b + 2.0 * a * D / 3.0
-        if disc > 0.0:
-            tt = 2.0 * D / (b + math.sqrt(disc))
-            upd = 2.0 * (vt - v - a * tt) / (tt * tt)
-        else:
-            upd = uhi
-        # track only when already on the envelope; below it, accelerate
-        # fully and let the braking test find the tangent join
-        if not in_cone and v > 1e-9 and v >= _env_v(S, w_env, i, s) * (1.0 - 1e-4):
-            u = uhi if uhi < upd else upd
-            if u < 0.0 and a > 0.0:
-                # the speed peaks inside the piece (at a = 0): keep the peak
-                # under the envelope there, not only at the samples
-                vcap = min(math.sqrt(w_env[i]), math.sqrt(w_env[i + 1])) * (1.0 + tol)
-                if vcap > v:
-                    ucap = -a * a / (2.0 * (vcap - v))
-                    if ucap < u:
-                        tp = -a / ucap
-                        dp, _, _ = _advance(v, a, ucap, tp)
-                        if dp < d:
-                            u = ucap
-        else:
-            u = uhi
-        if u < ulo:
-            u = ulo
-        tau = time_for_distance(v, a, u, d)
-        if tau < 0.0:
-            u = uhi
-            tau = time_for_distance(v, a, u, d)
-            if tau < 0.0:
-                return ERR_STALL, m, i
-        # tighten with the input bound at the end of the piece
-        lo1, hi1 = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t)
-        if hi1 < u:
-            u = hi1 if hi1 > ulo else ulo
-            tau = time_for_distance(v, a, u, d)
-            if tau < 0.0:
-                return ERR_STALL, m, i
-        elif lo1 > u and lo1 < uhi:
-            u = lo1
-            tau = time_for_distance(v, a, u, d)
-            if tau < 0.0:
-                return ERR_STALL, m, i
-        reached = True
-        # acceleration ceiling
-        _, v1, a1 = _advance(v, a, u, tau)
-        _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
-        if a1 > ahi1:
-            te = -1.0
-            if u > 0.0 and a < ahi - 1e-12:
-                te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, True)
-            if te > 1e-9 * tau and te < tau:
-                tau = te
-                reached = False
-            else:
-                # on the ceiling: hold it (start from the constant-a piece)
-                tau0 = time_for_distance(v, a, 0.0, d)
-                if tau0 > 0.0:
-                    tau = tau0
-                    _, v1, _ = _advance(v, a, 0.0, tau)
-                    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
-                                           a_t, a_r, j_r)
-                for _it in range(2):
-                    u2 = (ahi1 - a) / tau
-                    if u2 < ulo:
-                        u2 = ulo
-                    if u2 < u:
-                        u = u2
-                    tau = time_for_distance(v, a, u, d)
-                    if tau < 0.0:
-                        return ERR_STALL, m, i
-                    _, v1, _ = _advance(v, a, u, tau)
-                    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
-                                           a_t, a_r, j_r)
-        if reached:
-            # the deceleration ceiling (tracking may ask for more braking)
-            _, v1, a1 = _advance(v, a, u, tau)
-            alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
-            if a1 < alo1:
-                for _it in range(2):
-                    u2 = (alo1 - a) / tau
-                    if u2 > uhi:
-                        u2 = uhi
-                    if u2 > u:
-                        u = u2
-                    tau = time_for_distance(v, a, u, d)
-                    if tau < 0.0:
-                        return ERR_STALL, m, i
-                    _, v1, _ = _advance(v, a, u, tau)
-                    alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
-                                           a_t, a_r, j_r)
-        # the ceilings moved u or cut the piece: the jerk ellipse must still
-        # hold where the piece ends (on a ceiling the radial jerk is at its
-        # reserved share and leaves the least tangential jerk)
-        u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached,
-                                            ulo, uhi, d, lim)
         dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
@@ -1234,8 +1282,8 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
                 ok = True
                 pending += 1
             else:
-                ok, reach = _safe(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
-                                  s1, v1, a1, t + tau, i1, dummy)
+                ok, reach = _safe(S, kappa, dkappa, env, cone, lim,
+                                  s1, v1, a1, t + tau, i1, no_knots)
                 if ok:
                     pending = 0
                     # a test costs the samples its manoeuvre spans: test
@@ -1296,10 +1344,10 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
         # switch to braking inside this piece: latest safe switch time
         tl = 0.0
         th = tau
-        fl = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
-                     s, v, a, t, i, dummy)
-        fh = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
-                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, dummy)
+        fl = _margin(S, kappa, dkappa, env, cone, lim,
+                     s, v, a, t, i, no_knots)
+        fh = _margin(S, kappa, dkappa, env, cone, lim,
+                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, no_knots)
         if fl > 0.0:
             th = 0.0
         side = 0
@@ -1310,8 +1358,8 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
             if not (tm > tl and tm < th) or fl < -1e2:
                 tm = 0.5 * (tl + th)
             dd, vm, am = _advance(v, a, u, tm)
-            fm = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
-                         min(s + dd, S[i + 1]), vm, am, t + tm, i, dummy)
+            fm = _margin(S, kappa, dkappa, env, cone, lim,
+                         min(s + dd, S[i + 1]), vm, am, t + tm, i, no_knots)
             if fm <= 0.0:
                 tl = tm
                 fl = fm
@@ -1334,15 +1382,15 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
             ie = i + 1 if i + 1 < n - 1 else n - 2
             if tau_l > 0.0:
                 _, vl, al = _advance(v, a, ul, tau_l)
-                fl = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0, lim,
-                             S[i + 1], vl, al, t + tau_l, ie, dummy)
+                fl = _margin(S, kappa, dkappa, env, cone, lim,
+                             S[i + 1], vl, al, t + tau_l, ie, no_knots)
                 if fl <= 0.0:
                     th_ = time_for_distance(v, a, uh, d)
                     fh = 1.0
                     if th_ > 0.0:
                         _, vh, ah = _advance(v, a, uh, th_)
-                        fh = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
-                                     lim, S[i + 1], vh, ah, t + th_, ie, dummy)
+                        fh = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vh, ah, t + th_,
+                                     ie, no_knots)
                     if fh <= 0.0:
                         ul = uh
                     side = 0
@@ -1357,8 +1405,8 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
                             ul = um
                             continue
                         _, vm, am = _advance(v, a, um, tm)
-                        fm = _margin(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0,
-                                     lim, S[i + 1], vm, am, t + tm, ie, dummy)
+                        fm = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vm, am, t + tm,
+                                     ie, no_knots)
                         if fm <= 0.0:
                             ul = um
                             fl = fm
@@ -1384,7 +1432,7 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
                         t += tau_l
                         if m >= cap:
                             return ERR_CAPACITY, m, i
-                        m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
+                        m = _push(knots, m, t, s, v, a)
                         if not cut:
                             i += 1
                             vs[i] = v
@@ -1395,12 +1443,11 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
             t += tl
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
+            m = _push(knots, m, t, s, v, a)
         i_before = i
         s_before = s
-        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone,
-                                           cone_s0, lim, s, v, a, t, i, True, knot_t, knot_s, knot_v,
-                                           knot_a, m)
+        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, True,
+                                           knots, m)
         # record speeds at the samples passed while braking
         _fill_samples(S, knot_s, knot_v, m, i_before, i, vs)
         if st == -1:
@@ -1432,7 +1479,7 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
                     t += te
                     if m >= cap:
                         return ERR_CAPACITY, m, i
-                    m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
+                    m = _push(knots, m, t, s, v, a)
                     continue
             u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
             if tau < 0.0:
@@ -1446,16 +1493,16 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
-            m = _push(knot_t, knot_s, knot_v, knot_a, m, t, s, v, a)
+            m = _push(knots, m, t, s, v, a)
             if not cut:
                 i += 1
                 vs[i] = v
             continue
         if st == 2:
-            tc, vc, acn = _cone_state(cone_s, cone_t, cone_v, cone_a, n_cone, s)
+            tc, vc, acn = _cone_state(cone, s)
             if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
                 continue
-            return _splice(cone_s, cone_t, cone_v, cone_a, n_cone, s, v, a, t, tc, knot_t, knot_s, knot_v, knot_a, m, i, n)
+            return _splice(cone, s, v, a, t, tc, knots, m, i, n)
         if st == 3:
             break
         if stop_on_envelope and i < n - 1 and v >= math.sqrt(w_env[i]) * (1.0 - 1e-7):
@@ -1468,8 +1515,8 @@ def greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_
 # ------------------------------------------------------------------- driver
 
 
-@njit((V, V, V, V, V, V, V, V, I, V, I, F, F, B), cache=True, error_model="numpy")
-def _run_greedy(S, kappa, dkappa, w_env, cone_s, cone_t, cone_v, cone_a, n_cone, lim, i0, v0, a0, stop):
+@njit((V, V, V, V, ConeType, V, I, F, F, B), cache=True, error_model="numpy")
+def _run_greedy(S, kappa, dkappa, w_env, cone, lim, i0, v0, a0, stop):
     n = S.shape[0]
     a_follow = follow_threshold(S, kappa, dkappa, w_env, lim[0], lim[1], lim[2], lim[3])
     cap = 4 * n + 64
@@ -1479,8 +1526,8 @@ def _run_greedy(S, kappa, dkappa, w_env, cone_s, cone_t, cone_v, cone_a, n_cone,
         knot_v = np.empty(cap)
         knot_a = np.empty(cap)
         vs = np.full(n, np.inf)
-        st, m, last = greedy(S, kappa, dkappa, w_env, a_follow, cone_s, cone_t, cone_v, cone_a, n_cone, lim,
-                             i0, v0, a0, stop, knot_t, knot_s, knot_v, knot_a, vs)
+        st, m, last = greedy(S, kappa, dkappa, Envelope(w_env, a_follow), cone, lim, i0, v0, a0,
+                             stop, Knots(knot_t, knot_s, knot_v, knot_a), vs)
         if st == ERR_CAPACITY and cap < 200 * n + 10000:
             cap *= 4
             continue
@@ -1502,6 +1549,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     L = S[n - 1]
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
+    no_cone = Cone(empty, empty, empty, empty, 0, 1e300)
     vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t)
     for q in range(n):
         vlim[q] *= vscale[q]
@@ -1548,9 +1596,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         if kink and not (U[c] < U[c - 1] and U[c] <= U[c + 1]):
             for q in range(n):
                 wr[q] = w_env[n - 1 - q]
-            st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
-                                                lim_env, n - 1 - c, math.sqrt(U[c]),
-                                                -floor0[c], True)
+            st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, no_cone, lim_env, n - 1 - c,
+                                                math.sqrt(U[c]), -floor0[c], True)
             if st == OK:
                 for q in range(n):
                     x = vs[n - 1 - q]
@@ -1571,15 +1618,15 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
                 continue
         for q in range(n):
             wr[q] = w_env[n - 1 - q]
-        st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty, empty, 0,
-                                            lim_env, n - 1 - c, vc, 0.0, True)
+        st, _, _, _, _, vs, _ = _run_greedy(Sr, Kr, DKr, wr, no_cone, lim_env, n - 1 - c, vc, 0.0,
+                                            True)
         if st == OK:
             for q in range(n):
                 x = vs[n - 1 - q]
                 if x < math.inf and x * x < w_env[q]:
                     w_env[q] = x * x
-        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, w_env, empty, empty, empty, empty,
-                                            0, lim_env, c, vc, 0.0, True)
+        st, _, _, _, _, vs, _ = _run_greedy(S, kappa, dkappa, w_env, no_cone, lim_env, c, vc, 0.0,
+                                            True)
         if st == OK:
             for q in range(n):
                 x = vs[q]
@@ -1598,8 +1645,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         else:
             lo, hi = accel_bounds(v_end, Kr[0], DKr[0], a_t, a_r, j_r)
             a_rev = hi
-        st, knot_t, knot_s, knot_v, knot_a, vs, last_rev = _run_greedy(Sr, Kr, DKr, wr, empty, empty, empty,
-                                                        empty, 0, lim_env, 0, v_end, a_rev, True)
+        st, knot_t, knot_s, knot_v, knot_a, vs, last_rev = _run_greedy(
+            Sr, Kr, DKr, wr, no_cone, lim_env, 0, v_end, a_rev, True)
         if st != OK:
             # the sample where the backward pass gave up, in driving order
             return ERR_END_CONE, empty, empty, empty, empty, max(n - 1 - last_rev, 0)
@@ -1619,6 +1666,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
             x = vs[n - 1 - q]
             if x < math.inf and x * x < w_env[q]:
                 w_env[q] = x * x
-    st, knot_t, knot_s, knot_v, knot_a, vs, last = _run_greedy(S, kappa, dkappa, w_env, cone_s, cone_t, cone_v, cone_a, n_cone,
-                                                lim_fwd, 0, v_start, a_start, False)
+    cone_s0 = cone_s[0] if n_cone > 0 else 1e300
+    end_cone = Cone(cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0)
+    st, knot_t, knot_s, knot_v, knot_a, vs, last = _run_greedy(S, kappa, dkappa, w_env, end_cone,
+                                                               lim_fwd, 0, v_start, a_start, False)
     return st, knot_t, knot_s, knot_v, knot_a, last

@@ -46,11 +46,23 @@ profile.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 from ._kernels import _advance, _curvature_at
+
+# What _evaluate needs of the problem, fixed during a solve: the samples (arc
+# length m, curvature 1/m, dkappa/ds 1/m^2), lim (a_t, a_r, j_r, j_t), caps
+# (see polish), each piece's start duration hstart (s), its longest arc
+# length span (m), the joint it ends at s_joint (m, else NaN), and which
+# inequalities are active (N, _NI).
+Problem = namedtuple("Problem", ["S", "kappa", "dkappa", "lim", "caps", "hstart", "span",
+                                 "s_joint", "active"])
+# What _evaluate writes (see there): inequality values cI and gradients gI,
+# continuity residuals cE and Jacobians JE, Hessian blocks Hb.
+Constraints = namedtuple("Constraints", ["cI", "gI", "cE", "JE", "Hb"])
 
 # Status codes.
 CONVERGED = 0
@@ -293,8 +305,7 @@ def _point(S_, kappa, dkappa, x, theta, lim, mode, Jp, g, wts, Hb, R, s_fix, sid
 
 
 @njit(cache=True, error_model="numpy")
-def _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, mode, Z,
-              cI, gI, cE, JE, Hb):
+def _evaluate(prob, X, N, mode, Z, con):
     """Constraint values (mode 0), with gradients (1), and with the Hessian
     blocks of the Lagrangian (2, weighted by Z and the continuity
     multipliers in X).
@@ -305,6 +316,8 @@ def _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active,
     minus knot k + 1); JE (N, 3, 5) their Jacobians (in the next knot's s,
     v, a they are -1); Hb (N, 5, 5) lower triangles.
     """
+    S_, kappa, dkappa, lim, caps, hstart, span, s_joint, active = prob
+    cI, gI, cE, JE, Hb = con
     Jp = np.zeros((4, _NX))
     g = np.zeros((3, _NX))
     R = np.zeros((8, _NX))
@@ -657,14 +670,13 @@ def _keeps_limits(cI, cE, N, active, v_max):
 
 
 @njit(cache=True, error_model="numpy")
-def _project(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint, active, fixed, scale, Z,
-             cI, gI, cE, JE, Hb, B, dx):
+def _project(prob, X, N, m, fixed, scale, Z, con, B, dx):
     """Restore the continuity conditions of X to rounding by Gauss-Newton
     projection (the smallest change in scaled variables, the inequalities
     ignored); returns the largest residual left."""
+    cE, JE = con.cE, con.JE
     for _ in range(_PROJECT_STEPS):
-        _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 1, Z, cI, gI,
-                  cE, JE, Hb)
+        _evaluate(prob, X, N, 1, Z, con)
         worst = 0.0
         for k in range(N):
             for mm in range(3):
@@ -693,8 +705,7 @@ def _project(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint, activ
             for c in range(_NX if k < N else 3):
                 if not fixed[b + c]:
                     X[b + c] += dx[b + c]
-    _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 0, Z, cI, gI, cE,
-              JE, Hb)
+    _evaluate(prob, X, N, 0, Z, con)
     worst = 0.0
     for k in range(N):
         for mm in range(3):
@@ -766,18 +777,18 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
     cE = np.zeros((N, 3))
     JE = np.zeros((N, 3, _NX))
     Hb = np.zeros((N, _NX, _NX))
+    prob = Problem(S_, kappa, dkappa, lim, caps, hstart, span, s_joint, active)
+    con = Constraints(cI, gI, cE, JE, Hb)
     W = np.ones((N, _NI))
     Z = np.zeros((N, _NI))
     mu = mu0
-    _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 1, Z, cI, gI, cE,
-              JE, Hb)
+    _evaluate(prob, X, N, 1, Z, con)
     for k in range(N):
         for j in range(_NI):
             if active[k, j]:
                 W[k, j] = max(-cI[k, j], 1e-4)
                 Z[k, j] = mu / W[k, j]
-    _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 2, Z, cI, gI, cE,
-              JE, Hb)
+    _evaluate(prob, X, N, 2, Z, con)
     best = X0.copy()
     best_T = math.inf
     found = False
@@ -800,6 +811,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
     Wt = np.zeros((N, _NI))
     cIt = np.zeros((N, _NI))
     cEt = np.zeros((N, 3))
+    con_t = Constraints(cIt, gI, cEt, JE, Hb)
     filt = np.zeros((_FILTER_SIZE, 2))
     nf = 0
     theta_start, _ = _infeasibility(X, W, cI, cE, N, mu, active)
@@ -864,8 +876,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
         accepted = False
         for ls in range(_BACKTRACK_MAX):
             _trial(X, W, dx, dW, alpha, N, Xt, Wt)
-            _evaluate(S_, kappa, dkappa, Xt, N, lim, caps, hstart, span, s_joint, active, 0, Z,
-                      cIt, gI, cEt, JE, Hb)
+            _evaluate(prob, Xt, N, 0, Z, con_t)
             theta1, phi1 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
             accepted, ftype = _filter_ok(theta1, phi1, theta0, phi0, dphi, alpha, theta_min,
                                          theta_max, filt, nf)
@@ -885,8 +896,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
                     _step(B, W, Z, N, m, gI, active, fixed, scale, mu, rps, ces, dsoc, dWs)
                     a_soc = _to_boundary(W, dWs, N, active)
                     _trial(X, W, dsoc, dWs, a_soc, N, Xt, Wt)
-                    _evaluate(S_, kappa, dkappa, Xt, N, lim, caps, hstart, span, s_joint, active,
-                              0, Z, cIt, gI, cEt, JE, Hb)
+                    _evaluate(prob, Xt, N, 0, Z, con_t)
                     theta2, phi2 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
                     accepted, ftype = _filter_ok(theta2, phi2, theta0, phi0, dphi, alpha,
                                                  theta_min, theta_max, filt, nf)
@@ -933,8 +943,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
                     Z[k, j] = max(Z[k, j] + alpha_d * dZ[k, j], 1e-20)
         for c in range(3):
             X[N * _STRIDE + c] = Xt[N * _STRIDE + c]
-        _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 2, Z, cI, gI,
-                  cE, JE, Hb)
+        _evaluate(prob, X, N, 2, Z, con)
         if _keeps_limits(cI, cE, N, active, v_max):
             T = 0.0
             for k in range(N):
@@ -946,11 +955,9 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
         elif it % _PROJECT_EVERY == 0 and it >= _PROJECT_FROM and it < max_iter:
             # the iterates keep the limits only near convergence: a copy
             # with its continuity restored may already
-            best_T, found = _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span,
-                                           s_joint, active, fixed, scale, v_max, dilatable, best,
-                                           best_T, found, Xt, cIt, gI, cEt, JE, Hb, B, dsoc)
-            _evaluate(S_, kappa, dkappa, X, N, lim, caps, hstart, span, s_joint, active, 2, Z, cI,
-                      gI, cE, JE, Hb)
+            best_T, found = _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T,
+                                           found, Xt, con_t, B, dsoc)
+            _evaluate(prob, X, N, 2, Z, con)
         if it % _PROJECT_EVERY == 0 and it >= _PROJECT_FROM:
             # converged in effect: the iterates' duration moved by less than
             # _STALL_GAIN over the last _PROJECT_EVERY iterations, and the
@@ -963,22 +970,22 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
                 status = STALLED
                 break
             checked_T = T
-    best_T, found = _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
-                                   active, fixed, scale, v_max, dilatable, best, best_T, found, Xt,
-                                   cIt, gI, cEt, JE, Hb, B, dsoc)
+    best_T, found = _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T, found,
+                                   Xt, con_t, B, dsoc)
     return status, best, it, found, X
 
 
 @njit(cache=True, error_model="numpy")
-def _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint, active, fixed,
-                   scale, v_max, dilatable, best, best_T, found, Xp, cI, gI, cE, JE, Hb, B, dx):
+def _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T, found, Xp, con, B, dx):
     """Project a copy of X onto the continuity conditions; if it then keeps
     the limits and is faster than the best so far, make it the best.  The
     work arrays are overwritten."""
+    caps, active = prob.caps, prob.active
+    cI, cE = con.cI, con.cE
+    v_max = caps[2]
     Xp[:] = X
     Z = np.zeros((N, _NI))
-    if _project(S_, kappa, dkappa, Xp, N, m, lim, caps, hstart, span, s_joint, active, fixed,
-                scale, Z, cI, gI, cE, JE, Hb, B, dx) > _FEAS_CONTINUITY:
+    if _project(prob, Xp, N, m, fixed, scale, Z, con, B, dx) > _FEAS_CONTINUITY:
         return best_T, found
     if not _keeps_limits(cI, cE, N, active, v_max):
         if not dilatable:
@@ -1007,8 +1014,7 @@ def _try_projected(S_, kappa, dkappa, X, N, m, lim, caps, hstart, span, s_joint,
             if k < N:
                 Xp[b + 3] /= lam * lam * lam
                 Xp[b + 4] *= lam
-        _evaluate(S_, kappa, dkappa, Xp, N, lim, caps, hstart, span, s_joint, active, 0, Z, cI, gI,
-                  cE, JE, Hb)
+        _evaluate(prob, Xp, N, 0, Z, con)
         if not _keeps_limits(cI, cE, N, active, v_max):
             return best_T, found
     T = 0.0
