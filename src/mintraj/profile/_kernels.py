@@ -210,8 +210,8 @@ def _window_gap(v, k, dk, a_t, a_r, jr):
     return v * v * v * dk - jr - 3.0 * v * k * A
 
 
-@njit((V, V, F, F, F, F, F), cache=True, error_model="numpy")
-def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t):
+@njit((V, V, F, F, F, F, F, F), cache=True, error_model="numpy")
+def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, hold_share):
     """Speed limit from v_max, the radial acceleration and the radial jerk.
 
     Radial jerk j_R = 3 v a kappa + v^3 dkappa/ds: some tangential
@@ -238,7 +238,9 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t):
     fall rate is clamped at 0), so a pass held at the cap broke it and the
     repair loop could not always recover (a feasible lap refused, see
     tests/data/refused_at_coarse_ds).  Where the speed that can be held lies
-    within _HOLD_SHARE of the cap, it is the limit: that costs at most that
+    within hold_share of the cap (_HOLD_SHARE for the jerk-limited profile;
+    0 for step 1 alone, which has no tangential jerk), it is the limit: that
+    costs at most that
     share of the speed along the stretch (the optimum's dip is shallower on
     short stretches).  Further below, the dip is left to the greedy's
     braking test and the repairs, as before: capping there would forbid
@@ -259,7 +261,7 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t):
         hold = (k * k / jt) ** 2 + (dk / jr) ** 2
         if hold > 0.0:
             vh = hold ** (-1.0 / 6.0)
-            if vh < v and vh >= (1.0 - _HOLD_SHARE) * v:
+            if vh < v and vh >= (1.0 - hold_share) * v:
                 v = vh
         if dk > 0.0 and _window_gap(v, k, dk, a_t, a_r, jr) > 0.0:
             # g(0) = -jr < 0 < g(v): bisect for the largest admissible speed
@@ -1550,7 +1552,7 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
     no_cone = Cone(empty, empty, empty, empty, 0, 1e300)
-    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t)
+    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, _HOLD_SHARE)
     for q in range(n):
         vlim[q] *= vscale[q]
     # The boundary speeds passed the hard checks; the radial-jerk part of the

@@ -422,7 +422,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
             vlim = kernels.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0],
-                                           lim_env[3])
+                                           lim_env[3], kernels._HOLD_SHARE)
         _lower(s, vlim, vscale, knot_s, knot_v, bad, over, it >= _REPAIR_SCALED)
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
@@ -936,7 +936,7 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
     sampled, s, kappa, dkappa = sampled_arrays(path, ds, split_joints=False)
     ends.check_speeds(lim, float(kappa[0]), float(kappa[-1]))
     v_max, a_t, a_r, j_r, j_t = _internal(lim)
-    vlim = kernels.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t)
+    vlim = kernels.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, 0.0)
     vlim[0] = max(vlim[0], ends.v_start)
     w_end = -1.0 if ends.v_end is None else ends.v_end ** 2
     w = kernels.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r)
