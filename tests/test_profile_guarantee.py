@@ -270,6 +270,36 @@ def test_the_nlp_solves_the_formerly_refused_problems(case_file):
     assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
 
 
+# Problems the profile solves, proven, but far slower than the NLP's optimum
+# (each file's "found" says how it was found and what is known): a strict
+# xfail until the profile comes within 1 %, and the NLP's optimum checked
+# live in the slow run.
+_FAR_FROM_OPTIMUM = sorted((FsPath(__file__).parent / "data" / "far_from_optimum").glob("*.json"))
+
+
+@pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
+def test_far_from_optimum_problems_are_proven(case_file):
+    case, lim, traj = _formerly_refused(case_file)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration >= case["nlp_s"] * 0.99
+
+
+@pytest.mark.xfail(strict=True, reason="far slower than the NLP's optimum (see the file's found)")
+@pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
+def test_far_from_optimum_problems_are_within_1_percent_of_the_nlp(case_file):
+    case, lim, traj = _formerly_refused(case_file)
+    assert traj.duration <= case["nlp_s"] * 1.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
+def test_the_nlp_solves_the_far_from_optimum_problems(case_file):
+    pytest.importorskip("casadi")
+    case = json.loads(case_file.read_text())
+    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
+    assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
+
+
 # A feasible problem the profile refused at two of five sampling steps (the
 # file's "found" says why and what fixed it): at every step the result is
 # proven and within 1 % of the NLP's optimum.
