@@ -240,11 +240,11 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, hold_share):
     tests/data/refused_at_coarse_ds).  Where the speed that can be held lies
     within hold_share of the cap (_HOLD_SHARE for the jerk-limited profile;
     0 for step 1 alone, which has no tangential jerk), it is the limit: that
-    costs at most that
-    share of the speed along the stretch (the optimum's dip is shallower on
-    short stretches).  Further below, the dip is left to the greedy's
-    braking test and the repairs, as before: capping there would forbid
-    passing above the held speed through a short peak, as above.
+    costs at most that share of the speed along the stretch (the optimum's
+    dip is shallower on short stretches).  Further below, the dip is left to
+    the greedy's braking test and the repairs, as before: capping there
+    would forbid passing above the held speed through a short peak, as
+    above.  Both jerk limits enter with the radial jerk's shares.
     """
     n = kappa.shape[0]
     out = np.empty(n)
