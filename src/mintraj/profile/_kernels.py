@@ -241,10 +241,14 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, hold_share):
     within hold_share of the cap (_HOLD_SHARE for the jerk-limited profile;
     0 for step 1 alone, which has no tangential jerk), it is the limit: that
     costs at most that share of the speed along the stretch (the optimum's
-    dip is shallower on short stretches).  Further below, the dip is left to
-    the greedy's braking test and the repairs, as before: capping there
-    would forbid passing above the held speed through a short peak, as
-    above.  Both jerk limits enter with the radial jerk's shares.
+    dip is shallower on short stretches).  Further below, the cap comes down
+    by less, linearly to nothing where the held speed lies twice that share
+    below it, so that the limit curve stays continuous in the path (a jump
+    there makes the travel time jump under the optimisers' finite
+    differences); from there on the dip is left to the greedy's braking test
+    and the repairs, as before: capping there would forbid passing above the
+    held speed through a short peak, as above.  Both jerk limits enter with
+    the radial jerk's shares.
     """
     n = kappa.shape[0]
     out = np.empty(n)
@@ -259,10 +263,16 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, hold_share):
                 v = va
         dk = abs(dkappa[i])
         hold = (k * k / jt) ** 2 + (dk / jr) ** 2
-        if hold > 0.0:
-            vh = hold ** (-1.0 / 6.0)
-            if vh < v and vh >= (1.0 - hold_share) * v:
-                v = vh
+        if hold > 0.0 and hold_share > 0.0:
+            # g: how far below the cap the held speed lies, as a share of
+            # it; the cap comes down by g up to hold_share, then by less, to
+            # nothing at twice that (continuous in the path: the optimisers
+            # difference travel times)
+            g = 1.0 - hold ** (-1.0 / 6.0) / v
+            if g > 0.0:
+                r = g if g <= hold_share else 2.0 * hold_share - g
+                if r > 0.0:
+                    v *= 1.0 - r
         if dk > 0.0 and _window_gap(v, k, dk, a_t, a_r, jr) > 0.0:
             # g(0) = -jr < 0 < g(v): bisect for the largest admissible speed
             lo = 0.0
