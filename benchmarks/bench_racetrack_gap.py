@@ -96,6 +96,9 @@ def main() -> None:
             except MintrajError as exc:  # reported in its row, the other rows still run
                 ref, ref_txt = None, f"failed: {exc}"
             t_ref = time.perf_counter() - t0
+            print(f"  {name} {lim_name}: paper {paper.total_time_s:.3f} s ({t_paper:.0f} s), refined "
+                  + ("failed" if ref is None else f"{ref.total_time_s:.3f} s ({t_ref:.0f} s)"),
+                  file=sys.stderr, flush=True)
             mc_txt, t_mc, starts = "n/a", None, []
             if ref is not None:
                 ref_txt = (f"{ref.total_time_s:.3f} s ({t_ref:.0f} s)"
@@ -115,14 +118,23 @@ def main() -> None:
                                                           mc_path.sample(0.02).points)))
                 except Exception as exc:  # a peer's failure is reported, not fatal
                     mc_txt = f"failed: {type(exc).__name__}: {exc}"
-            best = None
+            best, ff_failed = None, []
             for label, w0 in starts:
                 p, info = optimize_freeform(track, limits, margin=0.0, spacing=spacing,
                                             ds=0.03, w0=w0, max_iter=args.freeform_iter)
-                t_ff, ok, clear = _timed(track, p, limits)
+                try:
+                    t_ff, ok, clear = _timed(track, p, limits)
+                except MintrajError as exc:
+                    # the free-form search ends on a path the lap timing at
+                    # 5 mm refuses (a near-cusp of its spline): that start
+                    # gives no reference, said in the row
+                    ff_failed.append(f"from {label} failed: {exc}")
+                    continue
                 if ok and clear >= 0.0 and (best is None or t_ff < best[0]):
                     best = (t_ff, label, info["runtime_s"])
             ff_txt = "n/a" if best is None else f"{best[0]:.3f} s (from {best[1]}, {best[2]:.0f} s)"
+            if ff_failed:
+                ff_txt += "; " + "; ".join(ff_failed)
             t_lap = None if ref is None else ref.total_time_s
             gap_ff = ("" if best is None or t_lap is None
                       else f"{100 * (t_lap - best[0]) / best[0]:+.2f} %")
