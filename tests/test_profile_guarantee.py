@@ -261,15 +261,6 @@ def test_formerly_refused_problems_are_within_1_percent_of_the_nlp(case_file):
     assert traj.duration <= case["nlp_s"] * 1.01
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
-def test_the_nlp_solves_the_formerly_refused_problems(case_file):
-    pytest.importorskip("casadi")
-    case = json.loads(case_file.read_text())
-    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
-    assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
-
-
 # Problems the profile solves, proven, but far slower than the NLP's optimum
 # (each file's "found" says how it was found and what is known): a strict
 # xfail until the profile comes within 1 %, and the NLP's optimum checked
@@ -292,8 +283,8 @@ def test_far_from_optimum_problems_are_within_1_percent_of_the_nlp(case_file):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
-def test_the_nlp_solves_the_far_from_optimum_problems(case_file):
+@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
+def test_the_nlp_finds_the_stored_optimum(case_file):
     pytest.importorskip("casadi")
     case = json.loads(case_file.read_text())
     nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
