@@ -1063,6 +1063,37 @@ def _splice(cone, s, v, a, t, tc, knots, m, i, n):
 
 
 # ------------------------------------------------------------------- greedy
+@njit((V, V, I, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy")
+def _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
+    """The greedy's input moved so that its piece from (v m/s, a m/s^2),
+    d m long to sample i + 1, ends on the acceleration ceiling (upper) or
+    the deceleration ceiling there: two fixed-point steps from the
+    ceiling's value c1 (m/s^2) at the end of the piece (u m/s^3, tau s) as
+    it was, never beyond the jerk ellipse's [ulo, uhi] and only ever
+    lowering (upper) or raising u.  Returns (u, tau); tau < 0 where the
+    speed would reach zero before the sample (a stall)."""
+    a_t, a_r, j_r = lim[0], lim[1], lim[2]
+    for _it in range(2):
+        u2 = (c1 - a) / tau
+        if upper:
+            if u2 < ulo:
+                u2 = ulo
+            if u2 < u:
+                u = u2
+        else:
+            if u2 > uhi:
+                u2 = uhi
+            if u2 > u:
+                u = u2
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return u, tau
+        _, v1, _ = _advance(v, a, u, tau)
+        lo1, hi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        c1 = hi1 if upper else lo1
+    return u, tau
+
+
 @njit((V, V, V, V, V, I, F, F, F, B), cache=True, error_model="numpy")
 def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
     """The greedy pass's next piece from (s m, v m/s, a m/s^2) in sample
@@ -1150,35 +1181,17 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
                 _, v1, _ = _advance(v, a, 0.0, tau)
                 _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
                                        a_t, a_r, j_r)
-            for _it in range(2):
-                u2 = (ahi1 - a) / tau
-                if u2 < ulo:
-                    u2 = ulo
-                if u2 < u:
-                    u = u2
-                tau = time_for_distance(v, a, u, d)
-                if tau < 0.0:
-                    return False, u, tau, False, ulo, uhi
-                _, v1, _ = _advance(v, a, u, tau)
-                _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
-                                       a_t, a_r, j_r)
+            u, tau = _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, ahi1, ulo, uhi, lim, True)
+            if tau < 0.0:
+                return False, u, tau, False, ulo, uhi
     if reached:
         # the deceleration ceiling (tracking may ask for more braking)
         _, v1, a1 = _advance(v, a, u, tau)
         alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
         if a1 < alo1:
-            for _it in range(2):
-                u2 = (alo1 - a) / tau
-                if u2 > uhi:
-                    u2 = uhi
-                if u2 > u:
-                    u = u2
-                tau = time_for_distance(v, a, u, d)
-                if tau < 0.0:
-                    return False, u, tau, False, ulo, uhi
-                _, v1, _ = _advance(v, a, u, tau)
-                alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
-                                       a_t, a_r, j_r)
+            u, tau = _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, alo1, ulo, uhi, lim, False)
+            if tau < 0.0:
+                return False, u, tau, False, ulo, uhi
     # the ceilings moved u or cut the piece: the jerk ellipse must still
     # hold where the piece ends (on a ceiling the radial jerk is at its
     # reserved share and leaves the least tangential jerk)

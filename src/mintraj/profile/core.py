@@ -422,7 +422,7 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
             vlim = kernels.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0],
-                                           lim_env[3], kernels._HOLD_SHARE)
+                                       lim_env[3], kernels._HOLD_SHARE)
         _lower(s, vlim, vscale, knot_s, knot_v, bad, over, it >= _REPAIR_SCALED)
     k = int(np.argmax(bad))
     raise InfeasibleProfileError(
