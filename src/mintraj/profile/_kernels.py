@@ -1200,6 +1200,169 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
     return True, u, tau, reached, ulo, uhi
 
 
+@njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, F, F, B), cache=True,
+      error_model="numpy")
+def _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau, reached):
+    """The latest time (s) within the piece (input u for tau from (s, v, a)
+    at time t in interval i; `reached`: it ends on sample i + 1) at which
+    switching to braking still passes the braking test: regula falsi on the
+    test's margin.  0 if the piece's start already fails it."""
+    n = S.shape[0]
+    dummy = np.empty(0)
+    no_knots = Knots(dummy, dummy, dummy, dummy)
+    dd, v1, a1 = _advance(v, a, u, tau)
+    s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
+    i1 = i + 1 if reached else i
+    tl = 0.0
+    th = tau
+    fl = _margin(S, kappa, dkappa, env, cone, lim,
+                 s, v, a, t, i, no_knots)
+    fh = _margin(S, kappa, dkappa, env, cone, lim,
+                 s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, no_knots)
+    if fl > 0.0:
+        th = 0.0
+    side = 0
+    for _b in range(_BISECT):
+        if th <= tl:
+            break
+        tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
+        if not (tm > tl and tm < th) or fl < -1e2:
+            tm = 0.5 * (tl + th)
+        dd, vm, am = _advance(v, a, u, tm)
+        fm = _margin(S, kappa, dkappa, env, cone, lim,
+                     min(s + dd, S[i + 1]), vm, am, t + tm, i, no_knots)
+        if fm <= 0.0:
+            tl = tm
+            fl = fm
+            if side == -1:
+                fh *= 0.5
+            side = -1
+        else:
+            th = tm
+            fh = fm
+            if side == 1:
+                fl *= 0.5
+            side = 1
+        if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
+            break
+    return tl
+
+
+@njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, F, F, F), cache=True,
+      error_model="numpy")
+def _follow_boundary(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uhi):
+    """Where the greedy runs along the boundary of the safe set (its switch
+    to braking would chatter), the largest constant input (between the
+    deceleration ceiling's least input and the greedy's u, m/s^3) whose
+    piece to sample i + 1 still passes the braking test, fitted to the jerk
+    ellipse at its end.
+
+    Returns (taken, cut, s, v, a, tau): taken is False where no such input
+    exists (the greedy brakes instead); cut: the piece ends short of the
+    sample (see _fitted_piece).
+    """
+    a_t, a_r, j_r = lim[0], lim[1], lim[2]
+    n = S.shape[0]
+    dummy = np.empty(0)
+    no_knots = Knots(dummy, dummy, dummy, dummy)
+    d = S[i + 1] - s
+    ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
+    uh = u if u > ul else ul
+    ie = i + 1 if i + 1 < n - 1 else n - 2
+    if tau_l <= 0.0:
+        return False, False, s, v, a, 0.0
+    _, vl, al = _advance(v, a, ul, tau_l)
+    fl = _margin(S, kappa, dkappa, env, cone, lim,
+                 S[i + 1], vl, al, t + tau_l, ie, no_knots)
+    if fl > 0.0:
+        return False, False, s, v, a, 0.0
+    th_ = time_for_distance(v, a, uh, d)
+    fh = 1.0
+    if th_ > 0.0:
+        _, vh, ah = _advance(v, a, uh, th_)
+        fh = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vh, ah, t + th_,
+                     ie, no_knots)
+    if fh <= 0.0:
+        ul = uh
+    side = 0
+    for _b in range(40):
+        if uh - ul <= 1e-12 * (1.0 + abs(uh)):
+            break
+        um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
+        if not (um > ul and um < uh) or fl < -1e2:
+            um = 0.5 * (ul + uh)
+        tm = time_for_distance(v, a, um, d)
+        if tm < 0.0:
+            ul = um
+            continue
+        _, vm, am = _advance(v, a, um, tm)
+        fm = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vm, am, t + tm,
+                     ie, no_knots)
+        if fm <= 0.0:
+            ul = um
+            fl = fm
+            if side == -1:
+                fh *= 0.5
+            side = -1
+            if fm > -1e-13:
+                break
+        else:
+            uh = um
+            fh = fm
+            if side == 1:
+                fl *= 0.5
+            side = 1
+    tau_l = time_for_distance(v, a, ul, d)
+    if tau_l <= 0.0:
+        return False, False, s, v, a, 0.0
+    # the bisection kept the braking test, not the jerk ellipse at the
+    # piece's end: fit it there (where the safe input leaves the ellipse,
+    # the piece ends there and the pass decides again)
+    cut, s1, v1, a1, tau_l = _fitted_piece(S, kappa, dkappa, i, s, v, a, ul, tau_l, ulo, uhi, d,
+                                           lim)
+    return True, cut, s1, v1, a1, tau_l
+
+
+@njit((V, V, V, V, F, F, F, I), cache=True, error_model="numpy")
+def _recover(S, kappa, dkappa, lim, s, v, a, i):
+    """The greedy's next piece from a state (s m, v m/s, a m/s^2 in interval
+    i) whose braking manoeuvre failed, i.e. already (slightly) above the
+    envelope (it was built with a little less authority than the pass has):
+    brake as hard as the jerk ellipse allows down to the deceleration
+    ceiling, or, on it, hold it to the next sample.
+
+    Returns (ok, at_sample, s, v, a, tau): ok is False where the speed would
+    reach zero first (a stall); at_sample: the piece ends on sample i + 1.
+    """
+    a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3]
+    d = S[i + 1] - s
+    k, dk = _curvature_at(S, kappa, dkappa, i, s)
+    ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
+    alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
+    if a > alo + 1e-12 and ulo < 0.0:
+        # brake down to the deceleration ceiling first
+        te = (alo - a) / ulo
+        # the ceiling rises along the piece when the curvature grows: stop
+        # where a meets it, not where it was at the start
+        te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, ulo, te, a_t, a_r, j_r, False)
+        if te2 > 0.0 and te2 < te:
+            te = te2
+        ub, te, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ulo, te, False,
+                                              ulo, uhi, d, lim)
+        dd, v1, a1 = _advance(v, a, ub, te)
+        if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
+            return True, False, s + dd, v1, a1, te
+    u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
+    if tau < 0.0:
+        return False, False, s, v, a, tau
+    # ulo is the jerk ellipse's bound at the start; where the radial jerk
+    # grows along the piece (3 v a kappa with the deceleration) it breaks
+    # the ellipse at the end, so the piece is fitted to the ellipse there
+    # like every other piece of the pass
+    cut, s1, v1, a1, tau = _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d, lim)
+    return True, not cut, s1, v1, a1, tau
+
+
 @njit((V, V, V, EnvelopeType, ConeType, V, I, F, F, B, KnotsType, V), cache=True,
       error_model="numpy")
 def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots, vs):
@@ -1210,7 +1373,7 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
     for cones).  A cone (n_cone > 0, knots in driving order) is spliced on when
     reached tangentially.  Returns (status, number of knots, last sample).
     """
-    a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
+    a_t, a_r, j_r, tol = lim[0], lim[1], lim[2], lim[4]
     n = S.shape[0]
     w_env, a_follow = env
     cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
@@ -1290,7 +1453,6 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
                                                       in_cone)
         if not ok:
             return ERR_STALL, m, i
-        d = S[i + 1] - s
         dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
@@ -1366,102 +1528,23 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
                     else:
                         on_count = 0
             continue
-        # switch to braking inside this piece: latest safe switch time
-        tl = 0.0
-        th = tau
-        fl = _margin(S, kappa, dkappa, env, cone, lim,
-                     s, v, a, t, i, no_knots)
-        fh = _margin(S, kappa, dkappa, env, cone, lim,
-                     s1, v1, a1, t + tau, i1 if i1 < n - 1 else n - 2, no_knots)
-        if fl > 0.0:
-            th = 0.0
-        side = 0
-        for _b in range(_BISECT):
-            if th <= tl:
-                break
-            tm = (tl * fh - th * fl) / (fh - fl) if fh != fl else 0.5 * (tl + th)
-            if not (tm > tl and tm < th) or fl < -1e2:
-                tm = 0.5 * (tl + th)
-            dd, vm, am = _advance(v, a, u, tm)
-            fm = _margin(S, kappa, dkappa, env, cone, lim,
-                         min(s + dd, S[i + 1]), vm, am, t + tm, i, no_knots)
-            if fm <= 0.0:
-                tl = tm
-                fl = fm
-                if side == -1:
-                    fh *= 0.5
-                side = -1
-            else:
-                th = tm
-                fh = fm
-                if side == 1:
-                    fl *= 0.5
-                side = 1
-            if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
-                break
+        tl = _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau,
+                                 reached)
         if (tl <= 1e-9 * tau or zeno >= _ZENO or in_interval >= _CHATTER) and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
-            ul, tau_l = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
-            uh = u if u > ul else ul
-            ie = i + 1 if i + 1 < n - 1 else n - 2
-            if tau_l > 0.0:
-                _, vl, al = _advance(v, a, ul, tau_l)
-                fl = _margin(S, kappa, dkappa, env, cone, lim,
-                             S[i + 1], vl, al, t + tau_l, ie, no_knots)
-                if fl <= 0.0:
-                    th_ = time_for_distance(v, a, uh, d)
-                    fh = 1.0
-                    if th_ > 0.0:
-                        _, vh, ah = _advance(v, a, uh, th_)
-                        fh = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vh, ah, t + th_,
-                                     ie, no_knots)
-                    if fh <= 0.0:
-                        ul = uh
-                    side = 0
-                    for _b in range(40):
-                        if uh - ul <= 1e-12 * (1.0 + abs(uh)):
-                            break
-                        um = (ul * fh - uh * fl) / (fh - fl) if fh != fl else 0.5 * (ul + uh)
-                        if not (um > ul and um < uh) or fl < -1e2:
-                            um = 0.5 * (ul + uh)
-                        tm = time_for_distance(v, a, um, d)
-                        if tm < 0.0:
-                            ul = um
-                            continue
-                        _, vm, am = _advance(v, a, um, tm)
-                        fm = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vm, am, t + tm,
-                                     ie, no_knots)
-                        if fm <= 0.0:
-                            ul = um
-                            fl = fm
-                            if side == -1:
-                                fh *= 0.5
-                            side = -1
-                            if fm > -1e-13:
-                                break
-                        else:
-                            uh = um
-                            fh = fm
-                            if side == 1:
-                                fl *= 0.5
-                            side = 1
-                    tau_l = time_for_distance(v, a, ul, d)
-                    if tau_l > 0.0:
-                        # the bisection kept the braking test, not the jerk
-                        # ellipse at the piece's end: fit it there (where
-                        # the safe input leaves the ellipse, the piece ends
-                        # there and the pass decides again)
-                        cut, s, v, a, tau_l = _fitted_piece(S, kappa, dkappa, i, s, v, a, ul,
-                                                            tau_l, ulo, uhi, d, lim)
-                        t += tau_l
-                        if m >= cap:
-                            return ERR_CAPACITY, m, i
-                        m = _push(knots, m, t, s, v, a)
-                        if not cut:
-                            i += 1
-                            vs[i] = v
-                        continue
+            taken, cut, s_b, v_b, a_b, tau_b = _follow_boundary(S, kappa, dkappa, env, cone, lim,
+                                                                s, v, a, t, i, u, ulo, uhi)
+            if taken:
+                s, v, a = s_b, v_b, a_b
+                t += tau_b
+                if m >= cap:
+                    return ERR_CAPACITY, m, i
+                m = _push(knots, m, t, s, v, a)
+                if not cut:
+                    i += 1
+                    vs[i] = v
+                continue
         if tl > 0.0:
             dd, v, a = _advance(v, a, u, tl)
             s = min(s + dd, S[i + 1])
@@ -1478,48 +1561,15 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
         if st == -1:
             return ERR_CAPACITY, m, i
         if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
-            # Already (slightly) above the envelope: brake as hard as the
-            # ceiling allows up to the next sample, and recover from there
-            # (the envelope was built with a little less authority).
-            d = S[i + 1] - s
-            k, dk = _curvature_at(S, kappa, dkappa, i, s)
-            ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
-            alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
-            if a > alo + 1e-12 and ulo < 0.0:
-                # brake down to the deceleration ceiling first
-                te = (alo - a) / ulo
-                # the ceiling rises along the piece when the curvature grows:
-                # stop where a meets it, not where it was at the start
-                te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, ulo, te, a_t, a_r, j_r,
-                                     False)
-                if te2 > 0.0 and te2 < te:
-                    te = te2
-                ub, te, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ulo, te, False,
-                                                ulo, uhi, d, lim)
-                dd, v1, a1 = _advance(v, a, ub, te)
-                if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
-                    s += dd
-                    v = v1
-                    a = a1
-                    t += te
-                    if m >= cap:
-                        return ERR_CAPACITY, m, i
-                    m = _push(knots, m, t, s, v, a)
-                    continue
-            u, tau = _raise_to_floor(S, kappa, dkappa, i, v, a, ulo, uhi, d, a_t, a_r, j_r)
-            if tau < 0.0:
+            # Already (slightly) above the envelope: recover from there.
+            ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
+            if not ok:
                 return ERR_STALL, m, i
-            # ulo is the jerk ellipse's bound at the start; where the radial
-            # jerk grows along the piece (3 v a kappa with the deceleration)
-            # it breaks the ellipse at the end, so the piece is fitted to
-            # the ellipse there like every other piece of the pass
-            cut, s, v, a, tau = _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d,
-                                              lim)
             t += tau
             if m >= cap:
                 return ERR_CAPACITY, m, i
             m = _push(knots, m, t, s, v, a)
-            if not cut:
+            if at_sample:
                 i += 1
                 vs[i] = v
             continue
