@@ -585,33 +585,81 @@ def _env_v(S, w_env, i, s):
 
 
 @njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
+def _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper):
+    """How far (m/s^2) the piece (u for tm from (s, v, a) in interval i) ends
+    beyond the acceleration ceiling (upper: above hi, else below lo); > 0:
+    beyond it."""
+    dd, vm, am = _advance(v, a, u, tm)
+    sm = min(s + dd, S[i + 1])
+    km, dm = _curvature_at(S, kappa, dkappa, i, sm)
+    lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
+    return am - him if upper else lom - am
+
+
+@njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
 def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
-    (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none."""
-    dd, v1, a1 = _advance(v, a, u, tau)
-    s1 = min(s + dd, S[i + 1])
-    k1, d1 = _curvature_at(S, kappa, dkappa, i, s1)
-    lo1, hi1 = accel_bounds(max(v1, 0.0), k1, d1, a_t, a_r, j_r)
-    if upper:
-        if a1 <= hi1:
-            return -1.0
-    else:
-        if a1 >= lo1:
-            return -1.0
+    (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none.
+
+    The time returned lies on the far side of the ceiling, within 1e-14 of
+    the piece in time or 1e-12 a_t,max in acceleration.  The gap to the
+    ceiling is smooth along a piece: Illinois regula falsi finds it in a few
+    evaluations (plain bisection took 47 and was most of the pass's cost on
+    coarse samples, where many pieces end on a ceiling).
+    """
+    gh = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper)
+    if gh <= 0.0:
+        return -1.0
+    gl = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, 0.0, a_t, a_r, j_r, upper)
     tl = 0.0
     th = tau
-    for _b in range(50):
-        tm = 0.5 * (tl + th)
-        dd, vm, am = _advance(v, a, u, tm)
-        sm = min(s + dd, S[i + 1])
-        km, dm = _curvature_at(S, kappa, dkappa, i, sm)
-        lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
-        hit = am >= him if upper else am <= lom
-        if hit:
+    if gl >= 0.0:
+        # on or beyond the ceiling at the start already: the time is the
+        # start's, within 2^-50 of the piece (where the gap stays >= 0 down
+        # to there, which is what bisecting towards the start would find)
+        t_first = tau * 0.5 ** 50
+        if _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, t_first, a_t, a_r, j_r, upper) >= 0.0:
+            return t_first
+        for _b in range(50):
+            tm = 0.5 * (tl + th)
+            if _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper) >= 0.0:
+                th = tm
+            else:
+                tl = tm
+            if th - tl <= 1e-14 * th:
+                break
+        return th
+    # most pieces that meet a ceiling start on it (the pass holds it, and
+    # the ceiling turns away): a probe just after the start brackets those
+    h = 1e-6 * tau
+    gm = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, h, a_t, a_r, j_r, upper)
+    if gm >= 0.0:
+        th = h
+        gh = gm
+    else:
+        tl = h
+        gl = gm
+    side = 0
+    for _b in range(60):
+        tm = (tl * gh - th * gl) / (gh - gl)
+        if not (tm > tl and tm < th):
+            tm = 0.5 * (tl + th)
+        gm = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper)
+        if gm >= 0.0:
             th = tm
+            gh = gm
+            if side == -1:
+                gl *= 0.5
+            side = -1
+            if gm <= 1e-12 * a_t:
+                break
         else:
             tl = tm
-        if th - tl <= 1e-14 * th:
+            gl = gm
+            if side == 1:
+                gh *= 0.5
+            side = 1
+        if th - tl <= 1e-14 * tau:
             break
     return th
 
