@@ -1512,7 +1512,7 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
                 ve1 = _env_v(S, w_env, i1, s1) * (1.0 + tol) + 1e-12
                 k1, dk1 = _curvature_at(S, kappa, dkappa, i1, s1)
                 _, ahi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
-                lazy = v1 <= ve1 and a1 <= ahi1
+                lazy = v1 <= ve1 and a1 <= ahi1 + _CEIL_TOL * a_t
             if lazy:
                 ok = True
                 pending += 1
