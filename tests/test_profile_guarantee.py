@@ -23,6 +23,7 @@ from mintraj import (
     ArgumentError, GeometryError, InfeasibleProfileError, Limits, MintrajError, Line, Path, QuinticBezier, check_trajectory,
     min_time_profile,
 )
+from mintraj.profile import accel_limited_speed
 
 CASES = FsPath(__file__).resolve().parents[2] / "shared" / "cases"
 
@@ -280,6 +281,27 @@ def test_far_from_optimum_problems_are_proven(case_file):
 def test_far_from_optimum_problems_are_within_1_percent_of_the_nlp(case_file):
     case, lim, traj = _formerly_refused(case_file)
     assert traj.duration <= case["nlp_s"] * 1.01
+
+
+# Step 1 keeps only the speed and acceleration limits, so no motion under
+# every limit is faster: its time should lie below every stored NLP optimum
+# (up to the NLP's own discretisation, 1e-3).  Where it does not, its
+# envelope cuts off speeds the optimum uses (see the far_from_optimum case's
+# "found"): a strict xfail until step 1 bounds them.
+_STEP1_ABOVE_OPTIMUM = {"decades_seed1_path152", "decades_seed7_path33"}
+
+
+@pytest.mark.parametrize("case_file", [
+    pytest.param(f, marks=pytest.mark.xfail(
+        strict=True, reason="step 1's envelope lies below the optimum after curvature peaks"))
+    if f.stem in _STEP1_ABOVE_OPTIMUM else f
+    for f in _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM
+    + sorted((FsPath(__file__).parent / "data" / "refused_at_coarse_ds").glob("*.json"))],
+    ids=lambda f: f.stem)
+def test_step1_is_never_slower_than_the_nlp_optimum(case_file):
+    case = json.loads(case_file.read_text())
+    step1 = accel_limited_speed(Path.from_dict(case["path"]), Limits(**case["limits"]))
+    assert step1.duration <= case["nlp_s"] * (1.0 + 1e-3)
 
 
 @pytest.mark.slow

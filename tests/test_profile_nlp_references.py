@@ -19,6 +19,7 @@ import pytest
 
 from _profile_paths import nlp_gap_cases
 from mintraj import min_time_profile, travel_time
+from mintraj.profile import accel_limited_speed
 from mintraj.limits import PAPER_RACETRACK_LIMITS
 from mintraj.scenarios.warehouse.layout import LOADED_LIMITS, UNLOADED_LIMITS
 
@@ -40,6 +41,15 @@ def test_within_one_percent_of_the_nlp(ref):
         fast = travel_time(sampled, lim, polish=None)
     gap = fast / ref["nlp_s"] - 1.0
     assert -5e-3 <= gap <= 1e-2, (fast, ref["nlp_s"])
+
+
+@pytest.mark.parametrize("ref", REFERENCES["cases"],
+                         ids=[f"{c['path']}-{c['limits']}" for c in REFERENCES["cases"]])
+def test_step1_is_never_slower_than_the_nlp(ref):
+    # step 1 keeps only the speed and acceleration limits: no motion under
+    # every limit is faster (up to the NLP's discretisation, 1e-3)
+    step1 = accel_limited_speed(CASES[ref["path"]], LIMITS[ref["limits"]])
+    assert step1.duration <= ref["nlp_s"] * (1.0 + 1e-3)
 
 
 def test_every_case_has_a_reference():
