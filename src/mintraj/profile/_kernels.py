@@ -584,6 +584,28 @@ def _env_v(S, w_env, i, s):
     return math.sqrt(max(_interp(S, w_env, i, s), 0.0))
 
 
+@njit((F, F, F, F, F, F, I, B), cache=True, error_model="numpy")
+def _illinois(lo, hi, f_lo, f_hi, x, f, side, to_hi):
+    """One update of an Illinois regula falsi bracket [lo, hi] (end values
+    f_lo, f_hi of opposite signs) by the point x of value f: x replaces the
+    end that `to_hi` names, and where the same end is replaced twice running
+    the other end's value is halved, so that the secant does not stall on
+    one side.  Returns (lo, hi, f_lo, f_hi, side)."""
+    if to_hi:
+        hi = x
+        f_hi = f
+        if side == -1:
+            f_lo *= 0.5
+        side = -1
+    else:
+        lo = x
+        f_lo = f
+        if side == 1:
+            f_hi *= 0.5
+        side = 1
+    return lo, hi, f_lo, f_hi, side
+
+
 @njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
 def _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper):
     """How far (m/s^2) the piece (u for tm from (s, v, a) in interval i) ends
@@ -645,20 +667,9 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         if not (tm > tl and tm < th):
             tm = 0.5 * (tl + th)
         gm = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper)
-        if gm >= 0.0:
-            th = tm
-            gh = gm
-            if side == -1:
-                gl *= 0.5
-            side = -1
-            if gm <= 1e-12 * a_t:
-                break
-        else:
-            tl = tm
-            gl = gm
-            if side == 1:
-                gh *= 0.5
-            side = 1
+        tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm >= 0.0)
+        if gm >= 0.0 and gm <= 1e-12 * a_t:
+            break
         if th - tl <= 1e-14 * tau:
             break
     return th
@@ -985,18 +996,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                     dd, vm_, am_ = _advance(v, a, u, tm)
                     gm = am_ - _threshold(S, a_follow, cone, i,
                                           min(s + dd, S[i + 1]))
-                    if gm <= 0.0:
-                        th = tm
-                        gh = gm
-                        if side == -1:
-                            gl *= 0.5
-                        side = -1
-                    else:
-                        tl = tm
-                        gl = gm
-                        if side == 1:
-                            gh *= 0.5
-                        side = 1
+                    tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm <= 0.0)
                     if abs(gm) <= 1e-15:
                         th = tm
                         break
@@ -1279,18 +1279,7 @@ def _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau,
         dd, vm, am = _advance(v, a, u, tm)
         fm = _margin(S, kappa, dkappa, env, cone, lim,
                      min(s + dd, S[i + 1]), vm, am, t + tm, i, no_knots)
-        if fm <= 0.0:
-            tl = tm
-            fl = fm
-            if side == -1:
-                fh *= 0.5
-            side = -1
-        else:
-            th = tm
-            fh = fm
-            if side == 1:
-                fl *= 0.5
-            side = 1
+        tl, th, fl, fh, side = _illinois(tl, th, fl, fh, tm, fm, side, not fm <= 0.0)
         if th - tl <= 1e-14 * tau or (fm <= 0.0 and fm > -1e-13):
             break
     return tl
@@ -1346,20 +1335,9 @@ def _follow_boundary(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uh
         _, vm, am = _advance(v, a, um, tm)
         fm = _margin(S, kappa, dkappa, env, cone, lim, S[i + 1], vm, am, t + tm,
                      ie, no_knots)
-        if fm <= 0.0:
-            ul = um
-            fl = fm
-            if side == -1:
-                fh *= 0.5
-            side = -1
-            if fm > -1e-13:
-                break
-        else:
-            uh = um
-            fh = fm
-            if side == 1:
-                fl *= 0.5
-            side = 1
+        ul, uh, fl, fh, side = _illinois(ul, uh, fl, fh, um, fm, side, not fm <= 0.0)
+        if fm <= 0.0 and fm > -1e-13:
+            break
     tau_l = time_for_distance(v, a, ul, d)
     if tau_l <= 0.0:
         return False, False, s, v, a, 0.0
