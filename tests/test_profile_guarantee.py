@@ -304,8 +304,24 @@ def test_step1_is_never_slower_than_the_nlp_optimum(case_file):
     assert step1.duration <= case["nlp_s"] * (1.0 + 1e-3)
 
 
+# Feasible problems the profile still refuses (each file's "found" says how
+# it was found): a strict xfail until the profile solves them, proven and
+# within 1 % of the NLP's optimum (which the slow run checks live).
+_STILL_REFUSED = sorted((FsPath(__file__).parent / "data" / "still_refused").glob("*.json"))
+
+
+@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
+                   reason="a known false refusal (see the file's found)")
+@pytest.mark.parametrize("case_file", _STILL_REFUSED, ids=lambda f: f.stem)
+def test_still_refused_problems_are_solved(case_file):
+    case, lim, traj = _formerly_refused(case_file)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration <= case["nlp_s"] * 1.01
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
+@pytest.mark.parametrize("case_file", _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM + _STILL_REFUSED,
+                         ids=lambda f: f.stem)
 def test_the_nlp_finds_the_stored_optimum(case_file):
     pytest.importorskip("casadi")
     case = json.loads(case_file.read_text())
