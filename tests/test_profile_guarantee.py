@@ -219,6 +219,11 @@ def test_the_margins_add_up_to_the_published_guarantee():
     assert tolerances.PROOF_SPEED <= tolerances.SPEED_PUBLISHED
 
 
+# Stored problems with the NLP's optimum (each file's "found" says how it was
+# found), one folder per what is known of them.
+_DATA = FsPath(__file__).parent / "data"
+
+
 # ------------------------------------------------ formerly refused problems
 # Feasible rest-to-rest problems of the random "decades" population
 # (benchmarks/bench_random_profiles.py --seed 1) that the profile refused; the
@@ -230,7 +235,8 @@ def test_the_margins_add_up_to_the_published_guarantee():
 # the jerk ellipse at their end, the repair loop lowered the speed (which
 # cannot cure that) until an end cone from rest stalled, braking so hard that
 # it stopped before the next sample instead of creeping.
-_FORMERLY_REFUSED = sorted((FsPath(__file__).parent / "data" / "false_refusals").glob("*.json"))
+_FORMERLY_REFUSED = sorted((_DATA / "false_refusals").glob("*.json"))
+_COARSE_DS_CASE = _DATA / "refused_at_coarse_ds" / "default_track_loaded_split.json"
 # Of those, the ones still more than 1 % slower than the NLP's optimum (the
 # greedy brakes deeper into the speed minima of these jerk-bound paths than
 # the optimum, and the optimisation stage does not recover all of it).
@@ -238,7 +244,7 @@ _STILL_SLOW = {"decades_seed1_path90", "decades_seed1_path116", "decades_seed1_p
                "decades_seed1_path161", "decades_seed1_path192"}
 
 
-def _formerly_refused(case_file):
+def _solve_stored(case_file):
     case = json.loads(case_file.read_text())
     lim = Limits(**case["limits"])
     return case, lim, min_time_profile(Path.from_dict(case["path"]), lim)
@@ -246,7 +252,7 @@ def _formerly_refused(case_file):
 
 @pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
 def test_formerly_refused_problems_are_solved(case_file):
-    case, lim, traj = _formerly_refused(case_file)
+    case, lim, traj = _solve_stored(case_file)
     _assert_proven_and_checked(traj, lim)
     # never faster than the optimum by more than the NLP's own discretisation
     assert traj.duration >= case["nlp_s"] * 0.99
@@ -258,7 +264,7 @@ def test_formerly_refused_problems_are_solved(case_file):
     if f.stem in _STILL_SLOW else f
     for f in _FORMERLY_REFUSED], ids=lambda f: f.stem)
 def test_formerly_refused_problems_are_within_1_percent_of_the_nlp(case_file):
-    case, lim, traj = _formerly_refused(case_file)
+    case, lim, traj = _solve_stored(case_file)
     assert traj.duration <= case["nlp_s"] * 1.01
 
 
@@ -266,12 +272,12 @@ def test_formerly_refused_problems_are_within_1_percent_of_the_nlp(case_file):
 # (each file's "found" says how it was found and what is known): a strict
 # xfail until the profile comes within 1 %, and the NLP's optimum checked
 # live in the slow run.
-_FAR_FROM_OPTIMUM = sorted((FsPath(__file__).parent / "data" / "far_from_optimum").glob("*.json"))
+_FAR_FROM_OPTIMUM = sorted((_DATA / "far_from_optimum").glob("*.json"))
 
 
 @pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
 def test_far_from_optimum_problems_are_proven(case_file):
-    case, lim, traj = _formerly_refused(case_file)
+    case, lim, traj = _solve_stored(case_file)
     _assert_proven_and_checked(traj, lim)
     assert traj.duration >= case["nlp_s"] * 0.99
 
@@ -279,7 +285,7 @@ def test_far_from_optimum_problems_are_proven(case_file):
 @pytest.mark.xfail(strict=True, reason="far slower than the NLP's optimum (see the file's found)")
 @pytest.mark.parametrize("case_file", _FAR_FROM_OPTIMUM, ids=lambda f: f.stem)
 def test_far_from_optimum_problems_are_within_1_percent_of_the_nlp(case_file):
-    case, lim, traj = _formerly_refused(case_file)
+    case, lim, traj = _solve_stored(case_file)
     assert traj.duration <= case["nlp_s"] * 1.01
 
 
@@ -295,8 +301,7 @@ _STEP1_ABOVE_OPTIMUM = {"decades_seed1_path152", "decades_seed7_path33"}
     pytest.param(f, marks=pytest.mark.xfail(
         strict=True, reason="step 1's envelope lies below the optimum after curvature peaks"))
     if f.stem in _STEP1_ABOVE_OPTIMUM else f
-    for f in _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM
-    + sorted((FsPath(__file__).parent / "data" / "refused_at_coarse_ds").glob("*.json"))],
+    for f in _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM + [_COARSE_DS_CASE]],
     ids=lambda f: f.stem)
 def test_step1_is_never_slower_than_the_nlp_optimum(case_file):
     case = json.loads(case_file.read_text())
@@ -307,14 +312,14 @@ def test_step1_is_never_slower_than_the_nlp_optimum(case_file):
 # Feasible problems the profile still refuses (each file's "found" says how
 # it was found): a strict xfail until the profile solves them, proven and
 # within 1 % of the NLP's optimum (which the slow run checks live).
-_STILL_REFUSED = sorted((FsPath(__file__).parent / "data" / "still_refused").glob("*.json"))
+_STILL_REFUSED = sorted((_DATA / "still_refused").glob("*.json"))
 
 
 @pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
                    reason="a known false refusal (see the file's found)")
 @pytest.mark.parametrize("case_file", _STILL_REFUSED, ids=lambda f: f.stem)
 def test_still_refused_problems_are_solved(case_file):
-    case, lim, traj = _formerly_refused(case_file)
+    case, lim, traj = _solve_stored(case_file)
     _assert_proven_and_checked(traj, lim)
     assert traj.duration <= case["nlp_s"] * 1.01
 
@@ -332,7 +337,6 @@ def test_the_nlp_finds_the_stored_optimum(case_file):
 # A feasible problem the profile refused at two of five sampling steps (the
 # file's "found" says why and what fixed it): at every step the result is
 # proven and within 1 % of the NLP's optimum.
-_COARSE_DS_CASE = FsPath(__file__).parent / "data" / "refused_at_coarse_ds" / "default_track_loaded_split.json"
 
 
 def _coarse_ds_case():
