@@ -1294,9 +1294,9 @@ def _follow_boundary(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uh
     piece to sample i + 1 still passes the braking test, fitted to the jerk
     ellipse at its end.
 
-    Returns (taken, cut, s, v, a, tau): taken is False where no such input
-    exists (the greedy brakes instead); cut: the piece ends short of the
-    sample (see _fitted_piece).
+    Returns (taken, at_sample, s, v, a, tau): taken is False where no such
+    input exists (the greedy brakes instead); at_sample: the piece ends on
+    sample i + 1 (else short of it, see _fitted_piece).
     """
     a_t, a_r, j_r = lim[0], lim[1], lim[2]
     n = S.shape[0]
@@ -1346,7 +1346,7 @@ def _follow_boundary(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uh
     # the piece ends there and the pass decides again)
     cut, s1, v1, a1, tau_l = _fitted_piece(S, kappa, dkappa, i, s, v, a, ul, tau_l, ulo, uhi, d,
                                            lim)
-    return True, cut, s1, v1, a1, tau_l
+    return True, not cut, s1, v1, a1, tau_l
 
 
 @njit((V, V, V, V, F, F, F, I), cache=True, error_model="numpy")
@@ -1559,15 +1559,15 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
         if (tl <= 1e-9 * tau or zeno >= _ZENO or in_interval >= _CHATTER) and reached:
             # Running along the boundary of the safe set (a bang-bang switch
             # would chatter): take the largest safe constant input instead.
-            taken, cut, s_b, v_b, a_b, tau_b = _follow_boundary(S, kappa, dkappa, env, cone, lim,
-                                                                s, v, a, t, i, u, ulo, uhi)
+            taken, at_sample, s_b, v_b, a_b, tau_b = _follow_boundary(
+                S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uhi)
             if taken:
                 s, v, a = s_b, v_b, a_b
                 t += tau_b
                 if m >= cap:
                     return ERR_CAPACITY, m, i
                 m = _push(knots, m, t, s, v, a)
-                if not cut:
+                if at_sample:
                     i += 1
                     vs[i] = v
                 continue
