@@ -335,3 +335,32 @@ def test_speed_lower_bound_is_below_the_minimum(params):
     pts = curve.control_points
     bound = curve.parametric_speed_lower_bound() ** 2
     assert bound <= _slowest_by_numpy(pts) + 1e-12 * curve.length ** 2
+
+
+@given(st.lists(st.floats(0.01, 0.99), min_size=1, max_size=7),
+       st.floats(0.1, 10.0), st.booleans())
+def test_sign_change_roots_finds_every_simple_root_in_the_unit_interval(roots, scale, flip):
+    from mintraj.geometry import _kernels
+
+    roots = sorted(roots)
+    # roots closer than 1e-6 would be a cluster, reported once
+    assume(all(b - a > 1e-6 for a, b in zip(roots, roots[1:])))
+    coef = np.polynomial.polynomial.polyfromroots(roots) * (-scale if flip else scale)
+    found = _kernels.sign_change_roots(np.ascontiguousarray(coef))
+    assert found.shape == (len(roots),)
+    assert np.allclose(found, roots, atol=1e-9)
+
+
+def test_sign_change_roots_reports_a_root_on_a_split_and_only_roots():
+    from mintraj.geometry import _kernels
+
+    # (x - 0.5) (x - 0.25)^2 (x + 1): 0.5 is where the first subdivision
+    # splits the interval; the double root at 0.25 is no crossing, and may
+    # be reported where rounding shows one
+    coef = np.polynomial.polynomial.polyfromroots([0.5, 0.25, 0.25, -1.0])
+    found = _kernels.sign_change_roots(np.ascontiguousarray(coef))
+    assert np.isclose(found, 0.5, rtol=0, atol=1e-15).sum() == 1
+    assert np.all(np.abs(np.polynomial.polynomial.polyval(found, coef)) < 1e-14)
+    assert np.all(np.isclose(found, 0.5) | np.isclose(found, 0.25, atol=1e-7))
+    # no root inside
+    assert _kernels.sign_change_roots(np.array([1.0, 0.0, 1.0])).size == 0

@@ -168,44 +168,181 @@ def frenet(coef, lam):
     return x, y, heading, kappa, dkappa
 
 
+# Depth of the subdivision that isolates sign changes (an interval of 2^-48
+# in lam, far below any sampling): an interval that narrow still showing
+# several changes (a cluster of roots, or rounding where the polynomial
+# touches zero) is reported by its middle.
+_ROOT_DEPTH = 48
+
+
+@njit(cache=True)
+def _horner(c, x):
+    """Value at x of the polynomial with ascending power coefficients c."""
+    v = 0.0
+    for k in range(c.shape[0] - 1, -1, -1):
+        v = v * x + c[k]
+    return v
+
+
+@njit(cache=True)
+def _sign_changes(b):
+    """Sign changes along the coefficients b, zeros skipped."""
+    n = 0
+    last = 0.0
+    for v in b:
+        if v != 0.0:
+            if last != 0.0 and (v > 0.0) != (last > 0.0):
+                n += 1
+            last = v
+    return n
+
+
+@njit(cache=True)
+def sign_change_roots(a):
+    """Where the polynomial with ascending power coefficients `a` changes
+    sign in (0, 1), ascending.
+
+    The Bernstein coefficients on an interval bound the polynomial there,
+    and their sign changes bound (with the same parity) its roots inside
+    (Descartes' rule in Bernstein form): an interval without sign change
+    has no root of odd multiplicity, one with a single change has exactly
+    one, which regula falsi (Illinois) finds between its ends of opposite
+    sign; any other is halved by de Casteljau.  Every crossing is found:
+    no root is lost to a tolerance on imaginary parts, as with companion
+    eigenvalues.  Where the polynomial only touches zero, rounding can
+    show changes that are not crossings, and such points may be reported
+    too (callers take them as candidates).
+    """
+    n = a.shape[0] - 1
+    out = np.empty(n + _ROOT_DEPTH + 1)
+    m = 0
+    if n < 1:
+        return out[:0]
+    # Bernstein coefficients on [0, 1]: b_k = sum_{i<=k} C(k,i)/C(n,i) a_i
+    b = np.zeros(n + 1)
+    for k in range(n + 1):
+        ck = 1.0  # C(k, i)
+        cn = 1.0  # C(n, i)
+        s = 0.0
+        for i in range(k + 1):
+            s += ck / cn * a[i]
+            ck = ck * (k - i) / (i + 1)
+            cn = cn * (n - i) / (i + 1)
+        b[k] = s
+    # depth-first stack of (interval, Bernstein coefficients, depth)
+    stack_b = np.empty((_ROOT_DEPTH + 2, n + 1))
+    stack_lo = np.empty(_ROOT_DEPTH + 2)
+    stack_hi = np.empty(_ROOT_DEPTH + 2)
+    stack_d = np.empty(_ROOT_DEPTH + 2, dtype=np.int64)
+    stack_b[0] = b
+    stack_lo[0] = 0.0
+    stack_hi[0] = 1.0
+    stack_d[0] = 0
+    top = 1
+    work = np.empty((n + 1, n + 1))
+    while top > 0:
+        top -= 1
+        c = stack_b[top].copy()
+        lo = stack_lo[top]
+        hi = stack_hi[top]
+        depth = stack_d[top]
+        changes = _sign_changes(c)
+        if changes == 0:
+            continue
+        if changes == 1 and c[0] != 0.0 and c[n] != 0.0:
+            # c[0] and c[n] are the values at the ends, of opposite signs
+            x_lo, x_hi = lo, hi
+            f_lo, f_hi = c[0], c[n]
+            side = 0
+            x = 0.5 * (lo + hi)
+            for _it in range(200):
+                x = (x_lo * f_hi - x_hi * f_lo) / (f_hi - f_lo)
+                if not (x_lo < x < x_hi):
+                    x = 0.5 * (x_lo + x_hi)
+                f = _horner(a, x)
+                if f == 0.0:
+                    break
+                if (f > 0.0) == (f_lo > 0.0):
+                    x_lo, f_lo = x, f
+                    if side == -1:
+                        f_hi *= 0.5
+                    side = -1
+                else:
+                    x_hi, f_hi = x, f
+                    if side == 1:
+                        f_lo *= 0.5
+                    side = 1
+                if x_hi - x_lo <= 4e-16 * x_hi:
+                    break
+            out[m] = x
+            m += 1
+            continue
+        if depth >= _ROOT_DEPTH:
+            out[m] = 0.5 * (lo + hi)
+            m += 1
+            continue
+        # de Casteljau at the middle: work[r, j] after r averaging rounds
+        for j in range(n + 1):
+            work[0, j] = c[j]
+        for r in range(1, n + 1):
+            for j in range(n + 1 - r):
+                work[r, j] = 0.5 * (work[r - 1, j] + work[r - 1, j + 1])
+        mid = 0.5 * (lo + hi)
+        # right half first, so that the left is searched first (ascending)
+        for j in range(n + 1):
+            stack_b[top, j] = work[n - j, j]
+        stack_lo[top] = mid
+        stack_hi[top] = hi
+        stack_d[top] = depth + 1
+        top += 1
+        for j in range(n + 1):
+            stack_b[top, j] = work[j, 0]
+        stack_lo[top] = lo
+        stack_hi[top] = mid
+        stack_d[top] = depth + 1
+        top += 1
+        if work[n, 0] == 0.0:
+            # a root exactly at the split: neither half sees it as a change
+            out[m] = mid
+            m += 1
+    return out[:m]
+
+
+@njit(cache=True)
 def speed_squared_critical(coef):
     """Where |dr/dlam|^2 may have its extrema over lam in [0, 1], and its
-    values there: (lam, value) arrays, the ends 0 and 1 first, then the real
-    roots in (0, 1) of its derivative (|imaginary part| < 1e-9 counts as real).
+    values there: (lam, value) arrays, the ends 0 and 1 first, then the
+    points in (0, 1) where its derivative changes sign
+    (:func:`sign_change_roots`).
 
     |dr/dlam|^2 is a polynomial of degree 8, so every local minimum of the
     parametric speed (a near-cusp is one) is among these points.
-
-    Plain numpy on purpose: numba's np.roots and its LAPACK eigenvalue call
-    were the largest geometry kernel of a first run (about 4 s of compiling),
-    for a call of about 30 microseconds made once per curve.
     """
-    coef = np.asarray(coef, dtype=np.float64)
-    d = coef[1:6] * np.arange(1.0, 6.0)[:, None]
     sp = np.zeros(9)
     for i in range(5):
-        sp[i:i + 5] += d[i, 0] * d[:, 0] + d[i, 1] * d[:, 1]
-    # derivative, highest power first (np.roots' order)
-    dsp = (sp[1:] * np.arange(1.0, 9.0))[::-1]
-    lam = [0.0, 1.0]
-    val = [sp[0], float(sp.sum())]
-    if np.any(dsp != 0.0):
-        for r in np.roots(dsp):
-            if abs(r.imag) < 1e-9 and 0.0 < r.real < 1.0:
-                x = float(r.real)
-                v = 0.0
-                for c in sp[::-1]:
-                    v = v * x + c
-                lam.append(x)
-                val.append(v)
-    return np.array(lam), np.array(val)
+        for j in range(5):
+            sp[i + j] += ((i + 1) * (j + 1)) * (coef[i + 1, 0] * coef[j + 1, 0]
+                                                + coef[i + 1, 1] * coef[j + 1, 1])
+    dsp = np.empty(8)
+    for k in range(8):
+        dsp[k] = (k + 1) * sp[k + 1]
+    roots = sign_change_roots(dsp)
+    lam = np.empty(roots.shape[0] + 2)
+    val = np.empty(roots.shape[0] + 2)
+    lam[0] = 0.0
+    lam[1] = 1.0
+    val[0] = sp[0]
+    val[1] = sp.sum()
+    for q in range(roots.shape[0]):
+        lam[q + 2] = roots[q]
+        val[q + 2] = _horner(sp, roots[q])
+    return lam, val
 
 
+@njit(cache=True)
 def slowest_speed_squared(coef):
     """Smallest |dr/dlam|^2 over lam in [0, 1], and where: (value, lam)
-    (the first of the smallest of :func:`speed_squared_critical`).
-
-    Plain Python, as speed_squared_critical is."""
+    (the first of the smallest of :func:`speed_squared_critical`)."""
     lam, val = speed_squared_critical(coef)
     k = 0
     for i in range(1, lam.shape[0]):
