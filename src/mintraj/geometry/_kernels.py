@@ -305,7 +305,7 @@ def sign_change_roots(a):
             # a root exactly at the split: neither half sees it as a change
             out[m] = mid
             m += 1
-    return out[:m]
+    return np.sort(out[:m])
 
 
 @njit(cache=True)
