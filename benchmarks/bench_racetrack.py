@@ -63,7 +63,10 @@ PROFILE, SEARCH, SLACKS, POLISH = _Timer(), _Timer(), _Timer(), _Timer()
 
 def _instrument() -> None:
     _profile.min_time_profile = PROFILE.wrap(_profile.min_time_profile)
-    _search.search_travel_time = SEARCH.wrap(_search.search_travel_time)
+    # the searches time their candidates with prepare_search_travel_time's
+    # timers, in parallel threads: SEARCH sums the threads' time
+    prepare = _search.prepare_search_travel_time
+    _search.prepare_search_travel_time = lambda *a, **k: SEARCH.wrap(prepare(*a, **k))
     _corridor.CorridorSlacks.__call__ = SLACKS.wrap(_corridor.CorridorSlacks.__call__)
     _polish.polish_knots = POLISH.wrap(_polish.polish_knots)
 
@@ -74,16 +77,16 @@ def _reset() -> None:
 
 
 def _breakdown(wall: float) -> str:
-    rest = wall - PROFILE.seconds - SEARCH.seconds - SLACKS.seconds
+    rest = wall - PROFILE.seconds - SLACKS.seconds
 
     def per(t):
         return 1e3 * t.seconds / max(t.calls, 1)
 
-    return (f"search profiles {SEARCH.calls} calls {SEARCH.seconds:.1f} s ({per(SEARCH):.2f} ms "
-            f"each), verified profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s "
+    return (f"search profiles {SEARCH.calls} calls {SEARCH.seconds:.1f} s summed over threads "
+            f"({per(SEARCH):.2f} ms each), verified profiles {PROFILE.calls} calls {PROFILE.seconds:.1f} s "
             f"({per(PROFILE):.2f} ms each; of it the optimisation stage {POLISH.calls} calls "
             f"{POLISH.seconds:.1f} s), slacks {SLACKS.calls} calls {SLACKS.seconds:.1f} s, "
-            f"rest {rest:.1f} s")
+            f"the rest of the wall time (search profiles overlap it) {rest:.1f} s")
 
 
 def _load() -> str:

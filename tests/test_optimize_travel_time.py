@@ -180,3 +180,38 @@ def test_a_search_started_where_the_build_refuses_leaves_by_the_shortfall(graded
         assert res.time == pytest.approx(line, rel=1e-3)
     else:
         assert not res.feasible
+
+
+def test_forward_differences_take_scipys_steps_at_the_bounds():
+    from scipy.optimize._numdiff import approx_derivative
+
+    from mintraj.optimize.travel_time import _ForwardDifferences
+
+    lo = np.array([0.0, 0.0, -1.0, 0.0])
+    hi = np.array([1.0, 1.0, 1.0, 1e-4])  # the last box is narrower than the step
+    eps = 2e-3
+    diff = _ForwardDifferences(None, lambda z: z, lo, hi, eps, pool=None)
+
+    def f(z):
+        return np.array([np.sin(3.0 * z).sum() + z[0] * z[1], np.exp(z).prod()])
+
+    for z in (np.array([0.5, 0.9995, -1.0, 5e-5]), np.array([1.0, 0.0, 0.999, 1e-4])):
+        # oracle: the differences scipy's SLSQP takes when it differences itself
+        expected = approx_derivative(f, z, method="2-point", abs_step=eps, bounds=(lo, hi))
+        assert np.array_equal(diff.jacobian(f, z), expected)
+        assert np.array_equal(diff.jacobian(lambda q: f(q)[0], z), expected[0])
+
+
+@pytest.mark.parametrize("fixed", [False, True])
+def test_timing_a_gradient_in_parallel_threads_changes_nothing(fixed):
+    build = _one_curve_problem()
+    prob = TravelTimeProblem(build=build, limits=LIM, ds=DS, n_slacks=1,
+                             slacks=lambda path, x: np.array([0.6 - x[1]]))
+    bounds = [(0.05, 0.9), (0.3, 0.3) if fixed else (0.05, 0.9)]
+    one = minimize_travel_time(prob, [0.2, 0.3], bounds, max_iter=10, workers=1)
+    two = minimize_travel_time(prob, [0.2, 0.3], bounds, max_iter=10, workers=2)
+    assert one.n_eval == two.n_eval > 3
+    assert np.array_equal(one.x, two.x) and one.time == two.time
+    assert one.message == two.message and one.failures == two.failures
+    if fixed:
+        assert one.x[1] == 0.3

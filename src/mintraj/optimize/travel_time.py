@@ -20,12 +20,19 @@ By default the search times candidates with the cheap, unverified
 :func:`mintraj.profile.search.search_travel_time` (the kernels' first pass);
 the returned point is then timed again with the verified
 :func:`mintraj.min_time_profile`, and its verified time is the one reported.
+
+Gradients are forward differences over the parameters that the box leaves
+free, with the steps scipy's SLSQP would take itself; with the search
+objective their points are timed in parallel threads
+(:mod:`mintraj.optimize.parallel`), the same result as one by one.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -34,6 +41,7 @@ from scipy.optimize import minimize
 
 from ..errors import ArgumentError, GeometryError, InfeasibleProfileError, MintrajError
 from ..limits import Limits
+from .parallel import worker_count
 
 __all__ = ["OutsideBuildableRegion", "TravelTimeProblem", "TravelTimeResult",
            "minimize_travel_time"]
@@ -196,19 +204,73 @@ class _Evaluator:
         hit = self.cache.get(key)
         if hit is not None:
             return hit
-        self.n_eval += 1
+        return self._record(x, key, self._finish(x, self._begin(x)))
+
+    def prefetch(self, points: Sequence[np.ndarray], executor) -> None:
+        """Evaluate the points not yet cached, their profiles in parallel on
+        `executor`: paths are built, their slacks computed and the results
+        recorded in this thread, in the order given, so the outcome is the
+        same as evaluating them one by one."""
+        pending = []
+        seen = set()
+        for x in points:
+            key = np.asarray(x, dtype=np.float64).tobytes()
+            if key in self.cache or key in seen:
+                continue
+            seen.add(key)
+            begun = self._begin(x)
+            if not isinstance(begun, Exception):
+                sl, timer = begun
+                begun = (sl, executor.submit(timer))
+            pending.append((x, key, begun))
+        for x, key, begun in pending:
+            self._record(x, key, self._finish(x, begun))
+
+    _REFUSALS = (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
+                 ZeroDivisionError, np.linalg.LinAlgError)
+
+    def _begin(self, x: np.ndarray):
+        """The path of `x` built and its slacks computed (not thread-safe:
+        paths cache their samples): (slacks, timer) with `timer()` its
+        travel time, callable from any thread for the search objective;
+        or the exception that refused `x`."""
         p = self.p
         try:
             path = p.build(np.asarray(x, dtype=np.float64))
             sl = np.asarray(p.slacks(path, x), dtype=np.float64) if p.slacks else np.zeros(0)
-            t = self.time(path, search=self.search)
+            if self.search:
+                from ..profile.search import prepare_search_travel_time
+
+                timer = prepare_search_travel_time(
+                    path, p.limits, v_start=p.v_start, a_start=p.a_start, v_end=p.v_end,
+                    a_end=p.a_end, ds=p.ds, repairs=p.search_repairs)
+            else:
+                t = self.time(path, search=False)
+                timer = lambda: t  # noqa: E731 - already timed, in this thread
+        except self._REFUSALS as exc:
+            return exc
+        return sl, timer
+
+    def _finish(self, x: np.ndarray, begun) -> tuple[float, np.ndarray]:
+        """(travel time, slacks) of an evaluation begun by :meth:`_begin`
+        (its timer a function or a future); a refused one gets the penalty
+        time and its refusal's slacks, and is counted by exception."""
+        try:
+            if isinstance(begun, Exception):
+                raise begun
+            sl, timer = begun
+            t = timer.result() if hasattr(timer, "result") else timer()
             if not math.isfinite(t):
                 raise InfeasibleProfileError("travel time is not finite")
-        except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
-                ZeroDivisionError, np.linalg.LinAlgError) as exc:
+            return float(t), sl
+        except self._REFUSALS as exc:
             self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
-            t = self.penalty_time
-            sl = self._refused_slacks(exc, x)
+            return self.penalty_time, self._refused_slacks(exc, x)
+
+    def _record(self, x: np.ndarray, key: bytes, out: tuple[float, np.ndarray]):
+        """Remember an evaluation: the cache, the best feasible point, the least infeasible."""
+        self.n_eval += 1
+        t, sl = out
         worst = float(sl.min()) if sl.size else 0.0
         if t < self.penalty_time and worst >= 0.0:
             self.feasible.append((t, np.array(x, dtype=np.float64)))
@@ -218,7 +280,6 @@ class _Evaluator:
         if t < self.penalty_time and worst > self.least_bad:
             self.least_bad = worst
             self.least_bad_x = np.array(x, dtype=np.float64)
-        out = (t, sl)
         self.cache[key] = out
         return out
 
@@ -281,6 +342,50 @@ class _Evaluator:
         return best
 
 
+class _ForwardDifferences:
+    """Forward-difference derivatives of the evaluator's objective and
+    slacks over the free parameters `z` (``full(z)`` the whole vector),
+    with scipy's steps for SLSQP (`eps`, taken backwards where it would
+    leave the box, shortened where the box is narrower).  A gradient's
+    points are evaluated together, their profiles in parallel on `pool`
+    when one is given; the slacks' Jacobian at the same point then reads
+    the cache."""
+
+    def __init__(self, ev: _Evaluator, full: Callable, lo: np.ndarray, hi: np.ndarray,
+                 eps: float, pool) -> None:
+        self.ev, self.full, self.lo, self.hi, self.eps, self.pool = ev, full, lo, hi, eps, pool
+
+    def steps(self, z: np.ndarray) -> np.ndarray:
+        h = np.full(z.shape, float(self.eps))
+        # a step lost to rounding: scipy's relative one instead
+        lost = (z + h) - z == 0.0
+        h[lost] = (np.sqrt(np.finfo(np.float64).eps) * np.where(z[lost] >= 0.0, 1.0, -1.0)
+                   * np.maximum(1.0, np.abs(z[lost])))
+        below, above = z - self.lo, self.hi - z
+        outside = (z + h < self.lo) | (z + h > self.hi)
+        fits = np.abs(h) <= np.maximum(below, above)
+        h[outside & fits] *= -1.0
+        h = np.where(~fits & (above >= below), above, h)
+        return np.where(~fits & (above < below), -below, h)
+
+    def jacobian(self, f: Callable, z: np.ndarray) -> np.ndarray:
+        """d f / d z at `z` (clipped into the box): (n,) for a scalar f, else (m, n)."""
+        z = np.clip(np.asarray(z, dtype=np.float64), self.lo, self.hi)
+        h = self.steps(z)
+        points = []
+        for i in range(z.size):
+            zi = z.copy()
+            zi[i] = z[i] + h[i]
+            points.append(zi)
+        if self.pool is not None:
+            self.ev.prefetch([self.full(zi) for zi in points], self.pool)
+        v0 = f(z)
+        f0 = np.atleast_1d(v0)
+        rows = [(np.atleast_1d(f(zi)) - f0) / (zi[i] - z[i]) for i, zi in enumerate(points)]
+        out = np.array(rows).T
+        return out[0] if np.ndim(v0) == 0 else out
+
+
 def minimize_travel_time(
     problem: TravelTimeProblem,
     x0: Sequence[float],
@@ -291,6 +396,7 @@ def minimize_travel_time(
     eps: float = 2e-3,
     penalty_time: float | None = None,
     n_verify: int = 3,
+    workers: int | None = None,
 ) -> TravelTimeResult:
     """Minimise the travel time over a box of parameters, subject to slacks >= 0.
 
@@ -321,6 +427,11 @@ def minimize_travel_time(
         the best point is returned with ``verified=False`` and its search
         time (the verified profile's repairs can fail at a coarse `ds` on a
         path that a finer final profile times well).
+    workers : int, optional
+        Threads that time the finite-difference points of a gradient in
+        parallel (with the search objective; paths are still built and
+        their slacks computed in the calling thread); default the CPUs
+        this process may use.  The result does not depend on it.
 
     Returns
     -------
@@ -343,26 +454,40 @@ def minimize_travel_time(
         ev.cache[x0.tobytes()] = (penalty_time, sl_start)
     scale = max(t_start if math.isfinite(t_start) else 1.0, 1e-3)
 
-    def fun(x):
-        return ev(x)[0] / scale
+    # SLSQP cannot difference a variable fixed by its bounds: search the free
+    # ones (as scipy itself does when it differences)
+    free = lo < hi
+    z_lo, z_hi = lo[free], hi[free]
 
-    cons = []
-    if problem.n_slacks:
-        cons.append({"type": "ineq", "fun": lambda x: ev(x)[1]})
+    def full(z):
+        x = lo.copy()
+        x[free] = z
+        return x
+
+    def fun(z):
+        return ev(full(z))[0] / scale
+
+    def slacks(z):
+        return ev(full(z))[1]
+
+    n_workers = worker_count(workers) if ev.search else 1
     message = ""
-    try:
-        res = minimize(
-            fun,
-            x0,
-            method="SLSQP",
-            bounds=list(zip(lo, hi)),
-            constraints=cons,
-            options={"maxiter": max_iter, "ftol": ftol / scale, "eps": eps},
-        )
-        message = str(res.message)
-        ev(np.clip(res.x, lo, hi))
-    except (ValueError, FloatingPointError) as exc:  # pragma: no cover - scipy internals
-        message = f"optimiser stopped: {exc}"
+    with ThreadPoolExecutor(n_workers) if n_workers > 1 else contextlib.nullcontext() as pool:
+        diff = _ForwardDifferences(ev, full, z_lo, z_hi, eps, pool)
+        cons = []
+        if problem.n_slacks:
+            cons.append({"type": "ineq", "fun": slacks, "jac": lambda z: diff.jacobian(slacks, z)})
+        try:
+            if free.any():
+                res = minimize(fun, x0[free], jac=lambda z: diff.jacobian(fun, z),
+                               method="SLSQP", bounds=list(zip(z_lo, z_hi)), constraints=cons,
+                               options={"maxiter": max_iter, "ftol": ftol / scale})
+                message = str(res.message)
+                ev(full(np.clip(res.x, z_lo, z_hi)))
+            else:
+                message = "every parameter is fixed by its bounds"
+        except (ValueError, FloatingPointError) as exc:  # pragma: no cover - scipy internals
+            message = f"optimiser stopped: {exc}"
     if ev.best_x is not None:
         x, feasible = ev.best_x, True
     else:

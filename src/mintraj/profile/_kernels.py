@@ -1635,7 +1635,8 @@ def _run_greedy(S, kappa, dkappa, w_env, cone, lim, i0, v0, a0, stop):
         return st, knot_t[:m], knot_s[:m], knot_v[:m], knot_a[:m], vs, last
 
 
-@njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy")
+# nogil: optimisers time candidates in parallel threads
+@njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy", nogil=True)
 def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                   has_end, v_end, has_a_end, a_end):
     """The whole jerk-limited profile (steps 1 and 2) in one compiled call.

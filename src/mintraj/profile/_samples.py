@@ -84,7 +84,7 @@ def insert_after(s, kappa, dkappa, at, left, right, eps):
     return s2, k2, d2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def tidy_knots(knot_t, knot_s, knot_v, knot_a, L):
     """The kernels' knots without those closer than rounding in time, with
     s non-decreasing and within [0, L] (ends at L) and v >= 0.

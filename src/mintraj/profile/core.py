@@ -34,10 +34,11 @@ same exact verification and is faster.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -58,7 +59,7 @@ from .boundary import END_DEFAULT, BoundaryConditions
 from .diagnostics import Counts, ProfileInfo
 
 __all__ = ["AccelLimitedSpeed", "END_DEFAULT", "accel_limited_speed", "min_time_profile",
-           "profile_knots", "sampled_arrays", "travel_time"]
+           "prepare_profile_knots", "profile_knots", "sampled_arrays", "travel_time"]
 
 # Planning margins and the proof's acceptance levels: see tolerances.
 _ACC_MARGIN = tolerances.PLAN_ACCEL
@@ -870,6 +871,31 @@ def profile_knots(
         Knots of the piecewise constant-jerk motion: time (s), arc length
         (m), speed (m/s) and tangential acceleration (m/s^2).
     """
+    return prepare_profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
+                                 a_end=a_end, ds=ds, polish=polish, repairs=repairs)()
+
+
+def prepare_profile_knots(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
+    ds: float | None = None,
+    polish: bool | None = False,
+    repairs: int | None = None,
+) -> Callable[[], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`profile_knots` in two parts, for evaluations in parallel.
+
+    The arguments are checked and the path is sampled now, in the calling
+    thread (a Path caches its samples without a lock); the function
+    returned computes the knots from those samples alone, with the same
+    result and exceptions as :func:`profile_knots`, and may run in another
+    thread: it touches no shared state, and the compiled kernels release
+    the GIL.
+    """
     lim = _check_limits(limits)
     _check_polish(polish)
     if repairs is not None:
@@ -877,9 +903,9 @@ def profile_knots(
     proven = repairs is None or repairs >= _REPAIR_MAX
     _, s, kappa, dkappa, (v_start, a_start, v_end, a_end) = _prepare(
         path, lim, ds, v_start, a_start, v_end, a_end, refine=proven)
-    return _profile_knots(s, kappa, dkappa, lim, v_start, a_start, v_end, a_end,
-                          repairs=None if repairs is None else int(repairs),
-                          polish=polish if repairs is None else False)
+    return functools.partial(_profile_knots, s, kappa, dkappa, lim, v_start, a_start, v_end,
+                             a_end, repairs=None if repairs is None else int(repairs),
+                             polish=polish if repairs is None else False)
 
 
 @dataclass(frozen=True)

@@ -23,13 +23,14 @@ full repair budget is asked for.
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 from ..errors import ArgumentError, InfeasibleProfileError
 from ..limits import Limits
 from .boundary import END_DEFAULT
-from .core import profile_knots
+from .core import prepare_profile_knots
 
-__all__ = ["search_travel_time"]
+__all__ = ["prepare_search_travel_time", "search_travel_time"]
 
 
 def search_travel_time(
@@ -81,12 +82,31 @@ def search_travel_time(
         `repairs` that is not an integer >= 0).  Unlike it, a profile whose
         repairs do not converge is *not* refused.
     """
+    return prepare_search_travel_time(path, limits, v_start=v_start, a_start=a_start,
+                                      v_end=v_end, a_end=a_end, ds=ds, repairs=repairs)()
+
+
+def prepare_search_travel_time(
+    path,
+    limits: Limits,
+    *,
+    v_start: float = 0.0,
+    a_start: float = 0.0,
+    v_end: float | None = 0.0,
+    a_end: float | None = END_DEFAULT,
+    ds: float | None = None,
+    repairs: int = 0,
+) -> Callable[[], float]:
+    """:func:`search_travel_time` in two parts (as
+    :func:`mintraj.profile.core.prepare_profile_knots`): the arguments are
+    checked and the path sampled now, in the calling thread; the function
+    returned computes the travel time (s) and may run in another thread."""
     if repairs is None:
         # None would mean the proven profile to profile_knots
         raise ArgumentError("repairs must be an integer >= 0, got None")
-    knot_t = profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
-                       a_end=a_end, ds=ds, repairs=repairs)[0]
-    return _duration(knot_t)
+    knots = prepare_profile_knots(path, limits, v_start=v_start, a_start=a_start, v_end=v_end,
+                                  a_end=a_end, ds=ds, repairs=repairs)
+    return lambda: _duration(knots()[0])
 
 
 def _duration(knot_t) -> float:
