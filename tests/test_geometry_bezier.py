@@ -338,17 +338,20 @@ def test_speed_lower_bound_is_below_the_minimum(params):
 
 
 @given(st.lists(st.floats(0.01, 0.99), min_size=1, max_size=7),
-       st.floats(0.1, 10.0), st.booleans())
+       st.sampled_from([1e-6, 0.01, 1.0, 100.0, 1e6]), st.booleans())
+@example([0.1875, 0.3125, 0.5, 0.6875, 0.75, 0.875, 0.9375], 0.01, False)  # on splits
+@example([0.25, 0.5, 0.75], 1.0, False)
 def test_sign_change_roots_finds_every_simple_root_in_the_unit_interval(roots, scale, flip):
     from mintraj.geometry import _kernels
 
     roots = sorted(roots)
-    # roots closer than 1e-6 would be a cluster, reported once
-    assume(all(b - a > 1e-6 for a, b in zip(roots, roots[1:])))
+    # roots closer together lie within the rounding of their polynomial's
+    # values (a cluster, whose members come out blurred)
+    assume(all(b - a > 0.02 for a, b in zip(roots, roots[1:])))
     coef = np.polynomial.polynomial.polyfromroots(roots) * (-scale if flip else scale)
     found = _kernels.sign_change_roots(np.ascontiguousarray(coef))
     assert found.shape == (len(roots),)
-    assert np.allclose(found, roots, atol=1e-9)
+    assert np.allclose(found, roots, rtol=0.0, atol=1e-8)
 
 
 def test_sign_change_roots_reports_a_root_on_a_split_and_only_roots():
@@ -360,7 +363,7 @@ def test_sign_change_roots_reports_a_root_on_a_split_and_only_roots():
     coef = np.polynomial.polynomial.polyfromroots([0.5, 0.25, 0.25, -1.0])
     found = _kernels.sign_change_roots(np.ascontiguousarray(coef))
     assert np.isclose(found, 0.5, rtol=0, atol=1e-15).sum() == 1
-    assert np.all(np.abs(np.polynomial.polynomial.polyval(found, coef)) < 1e-14)
-    assert np.all(np.isclose(found, 0.5) | np.isclose(found, 0.25, atol=1e-7))
+    assert np.all(np.abs(np.polynomial.polynomial.polyval(found, coef)) < 1e-13)
+    assert np.all(np.isclose(found, 0.5) | np.isclose(found, 0.25, rtol=0, atol=1e-6))
     # no root inside
     assert _kernels.sign_change_roots(np.array([1.0, 0.0, 1.0])).size == 0

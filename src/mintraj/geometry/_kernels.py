@@ -214,7 +214,7 @@ def sign_change_roots(a):
     too (callers take them as candidates).
     """
     n = a.shape[0] - 1
-    out = np.empty(n + _ROOT_DEPTH + 1)
+    out = np.empty(4 * (n + _ROOT_DEPTH))
     m = 0
     if n < 1:
         return out[:0]
@@ -229,6 +229,17 @@ def sign_change_roots(a):
             ck = ck * (k - i) / (i + 1)
             cn = cn * (n - i) / (i + 1)
         b[k] = s
+    # values this close to zero carry no sign: the rounding of the basis
+    # change and of de Casteljau, a few ulps of sum |a_i| (which bounds |p|
+    # on [0, 1]); a root there is recorded and the value set to zero, so no
+    # interval counts a change that is not there
+    scale = 0.0
+    for k in range(n + 1):
+        scale += abs(a[k])
+    tiny = 64.0 * 2.220446049250313e-16 * scale
+    for k in (0, n):
+        if abs(b[k]) <= tiny:
+            b[k] = 0.0
     # depth-first stack of (interval, Bernstein coefficients, depth)
     stack_b = np.empty((_ROOT_DEPTH + 2, n + 1))
     stack_lo = np.empty(_ROOT_DEPTH + 2)
@@ -248,6 +259,14 @@ def sign_change_roots(a):
         depth = stack_d[top]
         changes = _sign_changes(c)
         if changes == 0:
+            continue
+        if m == out.shape[0]:
+            break  # a guard: far more points than crossings and clusters of degree n
+        if np.abs(c).max() <= tiny:
+            # the polynomial is zero here to rounding (a multiple root or a
+            # cluster): one point for the whole interval
+            out[m] = 0.5 * (lo + hi)
+            m += 1
             continue
         if changes == 1 and c[0] != 0.0 and c[n] != 0.0:
             # c[0] and c[n] are the values at the ends, of opposite signs
@@ -288,6 +307,11 @@ def sign_change_roots(a):
             for j in range(n + 1 - r):
                 work[r, j] = 0.5 * (work[r - 1, j] + work[r - 1, j + 1])
         mid = 0.5 * (lo + hi)
+        if abs(work[n, 0]) <= tiny and m < out.shape[0]:
+            # a root at the split: neither half sees it as a change
+            work[n, 0] = 0.0
+            out[m] = mid
+            m += 1
         # right half first, so that the left is searched first (ascending)
         for j in range(n + 1):
             stack_b[top, j] = work[n - j, j]
@@ -301,10 +325,6 @@ def sign_change_roots(a):
         stack_hi[top] = mid
         stack_d[top] = depth + 1
         top += 1
-        if work[n, 0] == 0.0:
-            # a root exactly at the split: neither half sees it as a change
-            out[m] = mid
-            m += 1
     return np.sort(out[:m])
 
 
