@@ -64,9 +64,6 @@ class SampledPath:
         ``line_ds``, ``refine``, ``kappa_tol``, ``dkappa_tol``), so that the
         speed profile can tell whether they follow the curve closely enough
         for its limits, and resample if not.
-    joint_curvature : numpy.ndarray, shape (n_segments + 1, 2), or None
-        Curvature on the incoming and the outgoing side of every segment
-        boundary, 1/m (the joint sample holds their mean).
     """
 
     s: np.ndarray
@@ -80,7 +77,6 @@ class SampledPath:
     joint_dcurvature: np.ndarray | None = None
     added_samples: int = 0
     sampling: dict | None = None
-    joint_curvature: np.ndarray | None = None
 
     def follows_curve(self, kappa_tol: float, dkappa_tol: float) -> bool:
         """Whether the Hermite curvature of these samples meets the curve's
@@ -367,7 +363,6 @@ class Path:
         cols = [np.empty(total) for _ in range(5)]
         joints = np.empty(len(self._segments) + 1, dtype=np.int64)
         joint_dk = np.empty((len(self._segments) + 1, 2))
-        joint_k = np.empty((len(self._segments) + 1, 2))
         start = 0
         prev_dk_end = 0.0
         prev_curv_end = 0.0
@@ -385,16 +380,12 @@ class Path:
                 cols[3][start] = 0.5 * (prev_curv_end + values[3][0])
             joint_dk[i, 1] = values[4][0]
             joint_dk[i + 1, 0] = values[4][-1]
-            joint_k[i, 1] = values[3][0]
-            joint_k[i + 1, 0] = values[3][-1]
             prev_dk_end = values[4][-1]
             prev_curv_end = values[3][-1]
             start += n
         joints[-1] = total - 1
         joint_dk[0, 0] = joint_dk[0, 1]
         joint_dk[-1, 1] = joint_dk[-1, 0]
-        joint_k[0, 0] = joint_k[0, 1]
-        joint_k[-1, 1] = joint_k[-1, 0]
         s[-1] = self.length
         x, y, heading, curvature, dcurvature = cols
         if not (np.all(np.isfinite(curvature)) and np.all(np.isfinite(dcurvature))):
@@ -402,12 +393,12 @@ class Path:
             raise GeometryError(
                 f"the path has a cusp (infinite curvature) at arc length {s[k]:.6g} m"
             )
-        for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk, joint_k):
+        for arr in (s, x, y, heading, curvature, dcurvature, joints, joint_dk):
             arr.setflags(write=False)
         sampling = dict(ds=ds, line_ds=line_ds, refine=refine, kappa_tol=kappa_tol,
                         dkappa_tol=dkappa_tol)
         return SampledPath(s, x, y, heading, curvature, dcurvature, joints, self, joint_dk,
-                           total - uniform_total, sampling, joint_k)
+                           total - uniform_total, sampling)
 
     def _check_sample_count(self, ds: float, total: int) -> None:
         if total > MAX_SAMPLES:

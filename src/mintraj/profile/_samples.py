@@ -29,16 +29,13 @@ def _jumps(s, kappa, dkappa, k):
 
 
 @njit(cache=True, error_model="numpy")
-def check_samples(s, kappa, dkappa, scan_jumps):
+def check_samples(s, kappa, dkappa):
     """Validate arc length and curvature samples.
 
     Parameters
     ----------
     s, kappa, dkappa : arrays (n,)
         Arc length (m), curvature (1/m), dkappa/ds (1/m^2).
-    scan_jumps : bool
-        Look for curvature changes between samples that dkappa/ds does not
-        explain (samples from outside mintraj, whose joints are unknown).
 
     Returns
     -------
@@ -52,7 +49,7 @@ def check_samples(s, kappa, dkappa, scan_jumps):
     for k in range(n - 1):
         if not s[k + 1] > s[k]:
             return NOT_INCREASING, k + 1
-    for k in range(n - 1 if scan_jumps else 0):
+    for k in range(n - 1):
         if _jumps(s, kappa, dkappa, k):
             if k + 2 < n and _jumps(s, kappa, dkappa, k + 1):
                 return CURVATURE_JUMP_SPLIT, k

@@ -197,14 +197,7 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
     n = s.shape[0]
     if n < 2 or kappa.shape != (n,) or dkappa.shape != (n,):
         raise GeometryError(f"a sampled path needs at least 2 samples, got {n}")
-    # Samples of a Path: its curves are smooth (a cusp is refused when a
-    # curve is built), so only its joints can hold a jump, and the samples
-    # carry both sides of each.  Scanning the samples for changes that
-    # dkappa/ds does not explain would take a fast but smooth change of
-    # curvature between coarse samples (a search step) for a jump.
-    joint_k = getattr(sampled, "joint_curvature", None)
-    of_path = getattr(sampled, "path", None) is not None and joint_k is not None
-    status, k = sample_kernels.check_samples(s, kappa, dkappa, not of_path)
+    status, k = sample_kernels.check_samples(s, kappa, dkappa)
     if status == sample_kernels.NOT_FINITE:
         raise GeometryError(
             f"the sampled path has a non-finite arc length or curvature at sample {k}"
@@ -223,33 +216,11 @@ def sampled_arrays(path: Any, ds: float | None = None, split_joints: bool = True
             f"s = {where:.6g} m; jerk-limited motion would have to stop there (the path must "
             f"be curvature-continuous)"
         )
-    if of_path:
-        _check_joint_curvature(sampled, joint_k)
     if s[0] != 0.0:
         s -= s[0]
     if split_joints:
         s, kappa, dkappa = _split_joints(sampled, s, kappa, dkappa)
     return sampled, s, kappa, dkappa
-
-
-# Largest curvature step at a joint of a Path, relative to max(1, |kappa|)
-# (as for samples from outside, see _samples._jumps).
-_JOINT_JUMP_REL = 1e-4
-
-
-def _check_joint_curvature(sampled, joint_k) -> None:
-    """GeometryError naming the joint where a sampled Path's curvature jumps."""
-    left, right = joint_k[1:-1, 0], joint_k[1:-1, 1]
-    bad = np.abs(right - left) > _JOINT_JUMP_REL * np.maximum(
-        1.0, np.maximum(np.abs(left), np.abs(right)))
-    if bad.any():
-        q = int(np.argmax(bad))
-        where = float(sampled.s[int(sampled.joint_indices[q + 1])])
-        raise GeometryError(
-            f"the curvature jumps from {left[q]:.6g} to {right[q]:.6g} 1/m at arc length "
-            f"s = {where:.6g} m (joint {q + 1}); jerk-limited motion would have to stop there "
-            f"(the path must be curvature-continuous)"
-        )
 
 
 # Length of the extra interval at a joint where dkappa/ds jumps, m.
