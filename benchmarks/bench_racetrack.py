@@ -16,17 +16,23 @@ not counted; the process's CPU time is printed beside the wall time (the
 machine is shared: wall time grows with the other users' load).
 
 For each run it prints the wall time and where it went: the search
-objective's speed profiles (mintraj.profile.search, calls and total time),
-the verified profiles (each window's chosen points, the entry states and the
-final 5 mm profile), the corridor/curvature slacks (calls and time), and the
-rest (building the Beziers and paths, SLSQP itself and the independent limit
-check).  The breakdown wraps three library functions with timers (a few
-microseconds per call).
+objective's speed profiles (the timers of
+mintraj.profile.search.prepare_search_travel_time, calls and time summed
+over the threads that run them; the sampling before them is not in it), the
+verified profiles (each window's chosen points, the entry states and the
+final 5 mm profile), the corridor/curvature slacks (calls and time), and
+the rest of the wall time (building the Beziers and paths, sampling them,
+SLSQP itself, the independent limit check, and the search profiles the
+threads did not overlap).  The breakdown wraps four library functions with
+timers (a few microseconds per call).  Its figures are not comparable with
+those in RESULTS_racetrack.md before the search timed its gradients in
+parallel (2026-12-24, night).
 """
 
 from __future__ import annotations
 
 import argparse
+import threading
 import time
 
 import mintraj.profile as _profile
@@ -43,6 +49,7 @@ class _Timer:
     def __init__(self):
         self.calls = 0
         self.seconds = 0.0
+        self.lock = threading.Lock()
 
     def wrap(self, fn):
         def inner(*a, **k):
@@ -50,8 +57,10 @@ class _Timer:
             try:
                 return fn(*a, **k)
             finally:
-                self.seconds += time.perf_counter() - t0
-                self.calls += 1
+                dt = time.perf_counter() - t0
+                with self.lock:  # the search's timers run in several threads
+                    self.seconds += dt
+                    self.calls += 1
         return inner
 
     def reset(self):

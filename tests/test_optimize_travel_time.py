@@ -215,3 +215,19 @@ def test_timing_a_gradient_in_parallel_threads_changes_nothing(fixed):
     assert one.message == two.message and one.failures == two.failures
     if fixed:
         assert one.x[1] == 0.3
+
+
+def test_a_build_that_raises_stops_the_search_the_same_way_in_parallel():
+    inner = _one_curve_problem()
+
+    def build(x):
+        if x[1] > 0.301:  # the first gradient's second point; not a refusal mintraj knows
+            raise ValueError("the build of the test fails here")
+        return inner(x)
+
+    prob = TravelTimeProblem(build=build, limits=LIM, ds=DS)
+    runs = [minimize_travel_time(prob, [0.2, 0.3], [(0.05, 0.9), (0.05, 0.9)], max_iter=10,
+                                 workers=w) for w in (1, 2)]
+    assert runs[0].message.startswith("optimiser stopped")
+    assert runs[0].n_eval == runs[1].n_eval and runs[0].message == runs[1].message
+    assert np.array_equal(runs[0].x, runs[1].x) and runs[0].time == runs[1].time

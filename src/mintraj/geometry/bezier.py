@@ -292,7 +292,7 @@ class QuinticBezier:
 
     def speed_critical_parameters(self) -> np.ndarray:
         """Curve parameters where the parametric speed |dr/dlam| has its
-        extrema: 0, 1 and the real roots in (0, 1) of d|dr/dlam|^2/dlam.
+        extrema: 0, 1 and where d|dr/dlam|^2/dlam changes sign in (0, 1).
 
         Every local minimum of the parametric speed is among them; a
         near-cusp (a curvature spike far narrower than any sampling) is one.

@@ -213,18 +213,22 @@ class _Evaluator:
         same as evaluating them one by one."""
         pending = []
         seen = set()
-        for x in points:
-            key = np.asarray(x, dtype=np.float64).tobytes()
-            if key in self.cache or key in seen:
-                continue
-            seen.add(key)
-            begun = self._begin(x)
-            if not isinstance(begun, Exception):
-                sl, timer = begun
-                begun = (sl, executor.submit(timer))
-            pending.append((x, key, begun))
-        for x, key, begun in pending:
-            self._record(x, key, self._finish(x, begun))
+        try:
+            for x in points:
+                key = np.asarray(x, dtype=np.float64).tobytes()
+                if key in self.cache or key in seen:
+                    continue
+                seen.add(key)
+                begun = self._begin(x)
+                if not isinstance(begun, Exception):
+                    sl, timer = begun
+                    begun = (sl, executor.submit(timer))
+                pending.append((x, key, begun))
+        finally:
+            # an unexpected exception in a build leaves the points before it
+            # recorded, as one by one
+            for x, key, begun in pending:
+                self._record(x, key, self._finish(x, begun))
 
     _REFUSALS = (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
                  ZeroDivisionError, np.linalg.LinAlgError)
@@ -245,7 +249,7 @@ class _Evaluator:
                     path, p.limits, v_start=p.v_start, a_start=p.a_start, v_end=p.v_end,
                     a_end=p.a_end, ds=p.ds, repairs=p.search_repairs)
             else:
-                t = self.time(path, search=False)
+                t = self.time(path)
                 timer = lambda: t  # noqa: E731 - already timed, in this thread
         except self._REFUSALS as exc:
             return exc
@@ -301,17 +305,13 @@ class _Evaluator:
             sl = own if own.size and own.min() <= -exc.shortfall else np.minimum(own, sl)
         return sl
 
-    def time(self, path, search: bool, final: bool = False) -> float:
-        """Travel time of `path`, s: the search objective or the verified
-        profile's (the two-step profile of :func:`mintraj.travel_time` as an
-        objective; with `final`, the profile as :func:`mintraj.min_time_profile`
-        returns it)."""
+    def time(self, path, final: bool = False) -> float:
+        """Travel time of `path`, s, by the verified profile (the two-step
+        profile of :func:`mintraj.travel_time` as an objective; with `final`,
+        the profile as :func:`mintraj.min_time_profile` returns it).  The
+        search objective is :meth:`_begin`'s."""
         p = self.p
         kw = dict(v_start=p.v_start, a_start=p.a_start, v_end=p.v_end, a_end=p.a_end, ds=p.ds)
-        if search:
-            from ..profile.search import search_travel_time
-
-            return float(search_travel_time(path, p.limits, repairs=p.search_repairs, **kw))
         # as an objective (evaluated hundreds of times), the two-step profile:
         # the optimisation stage of the fast profile is for final profiles
         polish = p.polish if final else False
@@ -331,7 +331,7 @@ class _Evaluator:
         best = None
         for t_s, x in sorted(self.feasible, key=lambda e: e[0])[first:first + n_try]:
             try:
-                t_v = self.time(self.p.build(x), search=False, final=True)
+                t_v = self.time(self.p.build(x), final=True)
             except (MintrajError, FloatingPointError, ZeroDivisionError,
                     np.linalg.LinAlgError) as exc:
                 self.failures["verify:" + type(exc).__name__] = (
@@ -377,9 +377,11 @@ class _ForwardDifferences:
             zi = z.copy()
             zi[i] = z[i] + h[i]
             points.append(zi)
+        # the point itself first (it may be new: SLSQP can step a few ulps
+        # outside the box), so the evaluations are recorded in serial order
+        v0 = f(z)
         if self.pool is not None:
             self.ev.prefetch([self.full(zi) for zi in points], self.pool)
-        v0 = f(z)
         f0 = np.atleast_1d(v0)
         rows = [(np.atleast_1d(f(zi)) - f0) / (zi[i] - z[i]) for i, zi in enumerate(points)]
         out = np.array(rows).T
@@ -470,7 +472,10 @@ def minimize_travel_time(
     def slacks(z):
         return ev(full(z))[1]
 
-    n_workers = worker_count(workers) if ev.search else 1
+    n_workers = worker_count(workers)
+    if not ev.search:
+        # the verified objective samples the path inside its timing: one thread
+        n_workers = 1
     message = ""
     with ThreadPoolExecutor(n_workers) if n_workers > 1 else contextlib.nullcontext() as pool:
         diff = _ForwardDifferences(ev, full, z_lo, z_hi, eps, pool)
@@ -498,7 +503,7 @@ def minimize_travel_time(
     if not ev.search and feasible:
         # the objective was the two-step profile; the result is the final one
         try:
-            t = ev.time(problem.build(x), search=False, final=True)
+            t = ev.time(problem.build(x), final=True)
         except (MintrajError, FloatingPointError, ZeroDivisionError, np.linalg.LinAlgError):
             pass
     if ev.search and feasible:
