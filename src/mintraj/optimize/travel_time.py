@@ -222,7 +222,7 @@ class _Evaluator:
                 begun = self._begin(x)
                 if not isinstance(begun, Exception):
                     sl, timer = begun
-                    begun = (sl, executor.submit(timer))
+                    begun = (sl, executor.submit(timer).result)
                 pending.append((x, key, begun))
         finally:
             # an unexpected exception in a build leaves the points before it
@@ -257,13 +257,14 @@ class _Evaluator:
 
     def _finish(self, x: np.ndarray, begun) -> tuple[float, np.ndarray]:
         """(travel time, slacks) of an evaluation begun by :meth:`_begin`
-        (its timer a function or a future); a refused one gets the penalty
-        time and its refusal's slacks, and is counted by exception."""
+        (its timer, or a future's result when it runs on a pool); a refused
+        one gets the penalty time and its refusal's slacks, and is counted
+        by exception."""
         try:
             if isinstance(begun, Exception):
                 raise begun
             sl, timer = begun
-            t = timer.result() if hasattr(timer, "result") else timer()
+            t = timer()
             if not math.isfinite(t):
                 raise InfeasibleProfileError("travel time is not finite")
             return float(t), sl
