@@ -182,6 +182,35 @@ def test_table_continuation_refines_the_smaller_window():
         assert r.inside and check_trajectory(r.trajectory, PAPER_LIMITS).ok()
 
 
+def test_a_window_starts_where_the_previous_one_ended(monkeypatch):
+    """Each window's search starts from the previous window's result and, for
+    the segment entering the window, from the previous window's look-ahead
+    (the heuristic's segment from the previous result's last joint), not from
+    a heuristic segment guessed from some other joint: the start the previous
+    window was timed and checked with."""
+    import mintraj.optimize.receding as receding
+
+    starts = []
+    search = receding.minimize_travel_time
+
+    def recorded(problem, x0, bounds, **kw):
+        res = search(problem, x0, bounds, **kw)
+        starts.append((problem.build(np.asarray(x0), check=False),
+                       problem.build(res.x, check=False)))
+        return res
+
+    monkeypatch.setattr(receding, "minimize_travel_time", recorded)
+    seg = _reduced(4)
+    run_racetrack(seg.track, n_seg=2, n_free=5, segmentation=seg, max_iter=4)
+    assert len(starts) == 4  # one search per window, none repeated
+    # window 1 holds segments 1, 2 and the look-ahead 3; window 2 segments 2, 3
+    for k, entering in ((1, -2), (2, -1)):
+        start, _ = starts[k]
+        _, previous = starts[k - 1]
+        assert start.segments[entering].control_points == pytest.approx(
+            previous.segments[-1].control_points, rel=1e-12, abs=1e-12)
+
+
 @pytest.mark.slow
 def test_full_table_on_the_default_track(tmp_path):
     results = run_table(default_track())

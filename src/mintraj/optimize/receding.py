@@ -358,18 +358,18 @@ def optimize_chain(
         h = min(n_seg, n - k)
         idx = list(range(k, k + h))
         chords = np.array([_chord(gates, i) for i in idx])
-        # Heuristic chain from the fixed joint k (the end joints when n_free == 2).
+        # The heuristic's segments (their end joints are the chain's when n_free == 2),
+        # each guessed from where the start point's previous segment ends: a new
+        # segment after warm-started ones then continues their last joint, as the
+        # previous window's look-ahead did, instead of a heuristic joint elsewhere.
         heur: list[tuple[Joint, float, float]] = []
         j = joints[k]
-        for i in idx:
+        x0, lo, hi = [], [], []
+        for w, i in enumerate(idx):
             nxt, g1, g5 = guess(i, j)
             if end is not None and i == n - 1:
                 nxt = end
             heur.append((nxt, g1, g5))
-            j = nxt
-        x0, lo, hi = [], [], []
-        for w, i in enumerate(idx):
-            nxt, g1, g5 = heur[w]
             if i in warm:
                 xi = warm[i].copy()
             elif initial is not None:
@@ -382,6 +382,7 @@ def optimize_chain(
                               ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
             if per == 5 and end is not None and i == n - 1:
                 xi[2:] = [end.p, end.phi, end.kappa / ksc]
+            j = Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc) if per == 5 else nxt
             x0.extend(xi)
             lo += [bounds.d_min, bounds.d_min]
             hi += [bounds.d_max, bounds.d_max]
