@@ -16,7 +16,7 @@ from pathlib import Path as FsPath
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from mintraj import (
@@ -172,10 +172,10 @@ limits_over_decades = st.builds(
 
 
 @st.composite
-def chains(draw):
+def chains(draw, min_segments: int = 1):
     """A C2 chain of 1-3 construction Béziers (straight joints), 5 cm to 20 m."""
     scale = draw(_log_uniform(0.05, 20.0))
-    n = draw(st.integers(1, 3))
+    n = draw(st.integers(min_segments, 3))
     point = np.zeros(2)
     heading = 0.0
     segs = []
@@ -205,6 +205,37 @@ def test_random_inputs_are_proven_or_refused_never_wrong(path, lim, free_end):
         traj = min_time_profile(path, lim, v_end=None if free_end else 0.0)
     except InfeasibleProfileError:
         return
+    dt = min(1e-3, traj.duration / 2000)
+    _assert_proven_and_checked(traj, lim, dt=dt)
+
+
+# Not shrunk: the defect is known and stored (still_refused/
+# start_from_a_proven_trajectory.json); shrinking would only cost CI time.
+@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
+                   reason="a start on the jerk-limited braking boundary of another pass "
+                          "is refused (see still_refused/start_from_a_proven_trajectory.json)")
+@settings(max_examples=30, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(path=chains(min_segments=2), lim=limits_over_decades, n_samples=st.integers(40, 400))
+def test_a_state_of_a_proven_trajectory_starts_the_rest_of_its_path(path, lim, n_samples):
+    """The state of a proven trajectory at a joint is a start the rest of the
+    path accepts, sampled otherwise: the rest of that trajectory is a motion
+    from it within the limits, so a refusal would be a false one (a receding
+    horizon starts each window from such a state)."""
+    from scipy.optimize import brentq
+
+    try:
+        first = min_time_profile(path, lim)
+    except InfeasibleProfileError:
+        return
+    s_joint = float(path.segments[0].length)
+    t_joint = brentq(lambda t: float(first.at_time(t).s) - s_joint, 0.0, first.duration,
+                     xtol=1e-15)
+    state = first.at_time(t_joint)
+    rest = Path(list(path.segments[1:]))
+    traj = min_time_profile(rest, lim, v_start=float(state.v), a_start=float(state.a_t),
+                            ds=rest.length / n_samples)
+    assert traj.v[0] == float(state.v)
     dt = min(1e-3, traj.duration / 2000)
     _assert_proven_and_checked(traj, lim, dt=dt)
 
@@ -244,10 +275,15 @@ _STILL_SLOW = {"decades_seed1_path90", "decades_seed1_path116", "decades_seed1_p
                "decades_seed1_path161", "decades_seed1_path192"}
 
 
+def _stored_ends(case: dict) -> dict:
+    """The boundary state a stored case gives (rest to rest when it gives none)."""
+    return {k: case[k] for k in ("v_start", "a_start", "v_end", "a_end") if k in case}
+
+
 def _solve_stored(case_file):
     case = json.loads(case_file.read_text())
     lim = Limits(**case["limits"])
-    return case, lim, min_time_profile(Path.from_dict(case["path"]), lim)
+    return case, lim, min_time_profile(Path.from_dict(case["path"]), lim, **_stored_ends(case))
 
 
 @pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
@@ -330,7 +366,8 @@ def test_still_refused_problems_are_solved(case_file):
 def test_the_nlp_finds_the_stored_optimum(case_file):
     pytest.importorskip("casadi")
     case = json.loads(case_file.read_text())
-    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp")
+    nlp = min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), method="nlp",
+                           **_stored_ends(case))
     assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
 
 
@@ -350,6 +387,36 @@ def test_the_split_loaded_lap_is_solved_and_near_the_nlp(ds):
     traj = min_time_profile(path, lim, ds=ds)
     _assert_proven_and_checked(traj, lim)
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
+
+
+# A start state taken from another profile of the same path, braking on the
+# deceleration ceiling, that the profile refused at three of five sampling
+# steps (the file's "found" says why and what fixed it).
+_ENTRY_CASE = _DATA / "refused_entry_state" / "circuit_window_entry.json"
+
+
+def _entry_case():
+    case = json.loads(_ENTRY_CASE.read_text())
+    ends = {k: case[k] for k in ("v_start", "a_start", "v_end", "a_end")}
+    return case, Path.from_dict(case["path"]), Limits(**case["limits"]), ends
+
+
+@pytest.mark.parametrize("ds", json.loads(_ENTRY_CASE.read_text())["refused_ds"])
+def test_a_start_on_the_braking_boundary_is_kept_not_refused(ds):
+    case, path, lim, ends = _entry_case()
+    traj = min_time_profile(path, lim, ds=ds, **ends)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
+    assert traj.a_t[0] == pytest.approx(case["a_start"], rel=1e-9)
+    assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
+
+
+@pytest.mark.slow
+def test_the_nlp_solves_the_entry_state_case():
+    pytest.importorskip("casadi")
+    case, path, lim, ends = _entry_case()
+    nlp = min_time_profile(path, lim, method="nlp", **ends)
+    assert nlp.duration == pytest.approx(case["nlp_s"], rel=5e-3)
 
 
 @pytest.mark.slow
