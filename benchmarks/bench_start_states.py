@@ -28,11 +28,12 @@ from scipy.optimize import brentq
 from mintraj import InfeasibleProfileError, Limits, Path, QuinticBezier, min_time_profile
 
 
-def _log_uniform(rng, lo: float, hi: float) -> float:
+def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    """A value log-uniform in [lo, hi]."""
     return math.exp(rng.uniform(math.log(lo), math.log(hi)))
 
 
-def random_chain(rng) -> Path:
+def random_chain(rng: np.random.Generator) -> Path:
     """A C2 chain of 2-3 construction Béziers (straight joints), 5 cm to 20 m."""
     scale = _log_uniform(rng, 0.05, 20.0)
     n = int(rng.integers(2, 4))
@@ -49,13 +50,15 @@ def random_chain(rng) -> Path:
     return Path(segs)
 
 
-def random_limits(rng) -> Limits:
+def random_limits(rng: np.random.Generator) -> Limits:
+    """Limits over four decades: v 0.2-5 m/s, a 0.1-10 m/s^2, j 0.5-1e4 m/s^3."""
     return Limits(v_max=_log_uniform(rng, 0.2, 5.0), a_r_max=_log_uniform(rng, 0.1, 10.0),
                   a_t_max=_log_uniform(rng, 0.1, 10.0), j_r_max=_log_uniform(rng, 0.5, 1e4),
                   j_t_max=_log_uniform(rng, 0.5, 1e4))
 
 
 def main() -> None:
+    """Run the population and print the counts and ratios."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--paths", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5)

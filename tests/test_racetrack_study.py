@@ -207,6 +207,9 @@ def test_a_window_starts_where_the_previous_one_ended(monkeypatch):
     for k, entering in ((1, -2), (2, -1)):
         start, _ = starts[k]
         _, previous = starts[k - 1]
+        # the warm-started segment before it: the previous window's second
+        assert start.segments[entering - 1].control_points == pytest.approx(
+            previous.segments[-2].control_points, rel=1e-12, abs=1e-12)
         assert start.segments[entering].control_points == pytest.approx(
             previous.segments[-1].control_points, rel=1e-12, abs=1e-12)
 

@@ -360,8 +360,11 @@ def optimize_chain(
         chords = np.array([_chord(gates, i) for i in idx])
         # The heuristic's segments (their end joints are the chain's when n_free == 2),
         # each guessed from where the start point's previous segment ends: a new
-        # segment after warm-started ones then continues their last joint, as the
-        # previous window's look-ahead did, instead of a heuristic joint elsewhere.
+        # segment from the heuristic after warm-started ones then continues their
+        # last joint, as the previous window's look-ahead did, instead of a
+        # heuristic joint elsewhere.  (Under `initial`, or on the gate of a fixed
+        # `end`, the new segment is not the look-ahead; making the look-ahead
+        # follow those too moved laps both ways: benchmarks/RESULTS_racetrack.md.)
         heur: list[tuple[Joint, float, float]] = []
         j = joints[k]
         x0, lo, hi = [], [], []
