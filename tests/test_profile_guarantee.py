@@ -218,9 +218,9 @@ def test_a_state_of_a_proven_trajectory_starts_the_rest_of_its_path(path, lim, n
     such a state): what the profile returns from it is proven and starts
     there.  The rest of that trajectory is a motion from the state within the
     limits, so every refusal here is a false one; they are known (about a
-    third, `benchmarks/bench_start_states.py` counts them, and
+    fifth, `benchmarks/bench_start_states.py` counts them, and
     still_refused/start_from_a_proven_trajectory.json is one), so a refusal
-    passes this test and the stored cases are the strict xfails."""
+    passes this test and the stored case is the strict xfail."""
     from scipy.optimize import brentq
 
     try:
@@ -393,9 +393,9 @@ def test_the_split_loaded_lap_is_solved_and_near_the_nlp(ds):
 
 
 # A start state taken from another profile of the same path, braking on the
-# deceleration ceiling, that the profile refuses at three of five sampling
-# steps (the file's "found" says why and what was tried): a strict xfail
-# until it is solved, proven and within 1 % of the NLP's optimum.
+# deceleration ceiling, that the profile refused at three of five sampling
+# steps (the file's "found" says why and what fixed it): solved at all five,
+# proven and within 1 % of the NLP's optimum.
 _ENTRY_CASE = _DATA / "refused_entry_state" / "circuit_window_entry.json"
 
 
@@ -405,7 +405,7 @@ def _entry_case():
 
 
 @pytest.mark.parametrize("ds", json.loads(_ENTRY_CASE.read_text())["solved_ds"])
-def test_the_entry_state_case_is_solved_where_it_is_and_starts_there(ds):
+def test_the_entry_state_case_is_solved_where_it_always_was(ds):
     case, path, lim, ends = _entry_case()
     traj = min_time_profile(path, lim, ds=ds, **ends)
     _assert_proven_and_checked(traj, lim)
@@ -413,12 +413,10 @@ def test_the_entry_state_case_is_solved_where_it_is_and_starts_there(ds):
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
 
 
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="a start just above the envelope is refused (see the file's found)")
 @pytest.mark.parametrize("ds", json.loads(_ENTRY_CASE.read_text())["refused_ds"])
 def test_a_start_on_the_braking_boundary_is_kept_not_refused(ds):
-    """The case where it is refused: when solved, proven, starting in its
-    state and within 1 % of the NLP."""
+    """Where it was refused: proven, starting in its state, within 1 % of
+    the NLP."""
     case, path, lim, ends = _entry_case()
     traj = min_time_profile(path, lim, ds=ds, **ends)
     _assert_proven_and_checked(traj, lim)

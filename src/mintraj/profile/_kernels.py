@@ -1421,7 +1421,23 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
     vs[i0] = v
     if not _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i,
                  no_knots)[0]:
-        return ERR_START, m, i
+        if stop_on_envelope:
+            # a cone from a state on the envelope that is not safe: none
+            return ERR_START, m, i
+        # The driving pass starts above the envelope, which is built with
+        # less authority than the pass has: so does a start state taken from
+        # another pass (of the same path on other samples, e.g. a receding
+        # horizon's entry state braking on the deceleration ceiling).  Recover
+        # from it as from any state whose braking test fails; a start the
+        # recovery cannot slow down is refused.
+        ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
+        if not ok:
+            return ERR_START, m, i
+        t += tau
+        m = _push(knots, m, t, s, v, a)
+        if at_sample:
+            i += 1
+            vs[i] = v
     on_count = 0
     s_prev = -1.0
     stuck = 0

@@ -6,14 +6,18 @@ at both ends of the lap, and free.  The path must be curvature-continuous
 across the line (its last joint is its first); the speed profile is built
 with the public profile API as follows.
 
-1. Time a lead-in (the lap's last segments, at least ``v_max^2 / a_t_max``
-   long: twice the distance needed to reach or leave top speed), the lap and
-   a lead-out (its first segments again, as long) as one path, from rest
-   with a free end, with the two-step profile (its passes are local; the
-   optimisation stage is not, see :func:`flying_lap`).
+1. Time a lead-in (a whole lap, after the lap's last segments at least
+   ``v_max^2 / a_t_max`` long: twice the distance needed to reach or leave
+   top speed), the lap and a lead-out (its first segments again, that long)
+   as one path, from rest with a free end, with the two-step profile (its
+   passes are local; the optimisation stage is not, see :func:`flying_lap`).
 2. Wherever the profile reaches a limit within the lead-in (a turn where
    the speed is at the curvature's limit, or the speed limit), everything
-   after that point no longer depends on the rest start; and the lead-out
+   after that point no longer depends on the rest start.  A minimum-time
+   lap meets a limit somewhere, so a whole lap of lead-in, entered at a
+   speed the profile can have reached anything from, holds such a point (a
+   lead-in of the distance alone missed it on a loop whose last 4 m before
+   the line bind nowhere).  The lead-out
    lets the lap's end brake for the turns after the line.  The motion on the
    lap is then periodic: the states at its two ends agree, and this is
    checked (to 1e-5 v_max and 1e-3 a_t_max); a lap where they do not (the
@@ -169,7 +173,7 @@ def flying_lap(segments, limits, *, ds: float):
 
     lap = list(segments)
     lap_path = Path(lap, check=False)
-    before = lead_in(lap, limits)
+    before = lead_in(lap, limits) + lap
     whole_path = Path(before + lap + lead_out(lap, limits), check=False)
     s_a = float(sum(float(sg.length) for sg in before))
     s_b = s_a + float(lap_path.length)
