@@ -23,8 +23,6 @@ import time
 from collections import Counter
 
 import numpy as np
-from scipy.optimize import brentq
-
 from mintraj import InfeasibleProfileError, Limits, Path, QuinticBezier, min_time_profile
 
 
@@ -76,9 +74,7 @@ def main() -> None:
         except InfeasibleProfileError:
             first_refused += 1
             continue
-        s_joint = float(path.segments[0].length)
-        t_joint = brentq(lambda t: float(first.at_time(t).s) - s_joint, 0.0, first.duration,
-                         xtol=1e-15)
+        t_joint = first.time_at_arc_length(float(path.segments[0].length))
         state = first.at_time(t_joint)
         rest = Path(list(path.segments[1:]))
         try:

@@ -221,16 +221,11 @@ def test_a_state_of_a_proven_trajectory_starts_the_rest_of_its_path(path, lim, n
     fifth, `benchmarks/bench_start_states.py` counts them, and
     still_refused/start_from_a_proven_trajectory.json is one), so a refusal
     passes this test and the stored case is the strict xfail."""
-    from scipy.optimize import brentq
-
     try:
         first = min_time_profile(path, lim)
     except InfeasibleProfileError:
         return
-    s_joint = float(path.segments[0].length)
-    t_joint = brentq(lambda t: float(first.at_time(t).s) - s_joint, 0.0, first.duration,
-                     xtol=1e-15)
-    state = first.at_time(t_joint)
+    state = first.at_time(first.time_at_arc_length(float(path.segments[0].length)))
     rest = Path(list(path.segments[1:]))
     try:
         traj = min_time_profile(rest, lim, v_start=float(state.v), a_start=float(state.a_t),

@@ -83,6 +83,25 @@ def test_at_time_accepts_the_ends_to_rounding():
     assert traj.at_time(-1e-15).s == 0.0
 
 
+def test_time_at_arc_length_inverts_the_exact_motion():
+    """Against the closed-form motion's own s(t): the time found reaches s."""
+    t, s, v, a, pieces = _cubic_knots()
+    traj = Trajectory(LINE, t, s, v, a, LIM)
+    for tq in np.linspace(1e-3, t[-1], 41):
+        target = _exact(tq, pieces)[0]
+        assert traj.time_at_arc_length(target) == pytest.approx(tq, abs=1e-9)
+    assert traj.time_at_arc_length(0.0) == pytest.approx(0.0, abs=1e-12)
+    assert traj.time_at_arc_length(float(s[-1])) == pytest.approx(t[-1], abs=1e-12)
+
+
+@pytest.mark.parametrize("bad", [-1e-3, 99.0, float("nan")])
+def test_time_at_arc_length_outside_the_motion_is_refused(bad):
+    t, s, v, a, _ = _cubic_knots()
+    traj = Trajectory(LINE, t, s, v, a, LIM)
+    with pytest.raises(ArgumentError, match="s must"):
+        traj.time_at_arc_length(bad)
+
+
 def test_sample_keeps_the_motion():
     t, s, v, a, pieces = _cubic_knots()
     traj = Trajectory(LINE, t, s, v, a, LIM)

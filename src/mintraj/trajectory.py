@@ -27,7 +27,7 @@ from .errors import ArgumentError, MintrajError
 from .geometry.path import Path, SampledPath
 from .io import atomic_write
 from .limits import Limits
-from .validation import as_positive
+from .validation import as_finite, as_positive
 
 __all__ = ["Trajectory", "TrajectoryState"]
 
@@ -270,6 +270,29 @@ class Trajectory:
         aq = a[k] + ((20.0 * C5 * x + 12.0 * C4) * x + 6.0 * C3) * x / (hk * hk)
         uq = ((60.0 * C5 * x + 24.0 * C4) * x + 6.0 * C3) / (hk**3)
         return sq, np.maximum(vq, 0.0), aq, uq
+
+    def time_at_arc_length(self, s: float) -> float:
+        """The time at which the motion reaches arc length `s` (m, as in
+        :attr:`s`), s: bisection between the knots, to 1e-13 x max(1, t) s.
+
+        Raises
+        ------
+        ArgumentError
+            If `s` is not finite or lies outside [s[0], s[-1]].
+        """
+        length = as_finite(s, "s")
+        s_k, t_k = self._s, self._t
+        if not (s_k[0] <= length <= s_k[-1]):
+            raise ArgumentError(f"s must lie in [{s_k[0]!r}, {s_k[-1]!r}] m, got {length!r}")
+        k = int(np.searchsorted(s_k, length))
+        lo, hi = float(t_k[max(k - 1, 0)]), float(t_k[min(k, len(t_k) - 1)])
+        while hi - lo > 1e-13 * max(1.0, hi):
+            mid = 0.5 * (lo + hi)
+            if float(np.asarray(self.at_time(mid).s)) < length:
+                lo = mid
+            else:
+                hi = mid
+        return hi
 
     def at_time(self, t: ArrayLike, *, extrapolate: str = "raise") -> TrajectoryState:
         """The motion at time(s) `t`, s.

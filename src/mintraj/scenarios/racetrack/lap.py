@@ -80,26 +80,12 @@ class LapTiming:
                 "end_accel_m_s2": None if self.a_end is None else round(self.a_end, 9)}
 
 
-def _line_time(traj, length: float) -> float:
-    """The time at which `traj` reaches arc length `length` (bisection, to 1e-13 s)."""
-    t_k, s_k = np.asarray(traj.t), np.asarray(traj.s)
-    k = int(np.searchsorted(s_k, length))
-    lo, hi = float(t_k[max(k - 1, 0)]), float(t_k[min(k, len(t_k) - 1)])
-    while hi - lo > 1e-13 * max(1.0, hi):
-        mid = 0.5 * (lo + hi)
-        if float(np.asarray(traj.at_time(mid).s)) < length:
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
 def _piece(whole, path, s_a: float, s_b: float, limits):
     """`whole` between arc lengths `s_a` and `s_b`, shifted to start at t = 0
     and s = 0, as a Trajectory on `path`."""
     from ...trajectory import Trajectory
 
-    t_a, t_b = _line_time(whole, s_a), _line_time(whole, s_b)
+    t_a, t_b = whole.time_at_arc_length(s_a), whole.time_at_arc_length(s_b)
     st_a, st_b = whole.at_time(t_a), whole.at_time(t_b)
     t_k, s_k = np.asarray(whole.t), np.asarray(whole.s)
     keep = (t_k > t_a) & (t_k < t_b)
