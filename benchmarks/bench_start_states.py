@@ -1,12 +1,13 @@
 """Start states taken from proven trajectories (issue 12: no false refusal), run by hand.
 
-    PYTHONPATH=src python benchmarks/bench_start_states.py [--paths 100] [--seed 5]
+    PYTHONPATH=src python benchmarks/bench_start_states.py [--paths 100] [--seed 5] [--default-ds]
 
 For random C2 chains of 2-3 construction Béziers (5 cm to 20 m) and limits
 over four decades (v 0.2-5 m/s, a 0.1-10 m/s^2, j 0.5-1e4 m/s^3, radial and
 tangential independent), the rest-to-rest profile is computed, its state is
 read at the first joint, and the rest of the path is timed from that state
-(sampled at 40-400 steps, not as the first profile was). The rest of the
+(sampled at 40-400 steps, not as the first profile was; with --default-ds
+at the default sampling). The rest of the
 first trajectory is a motion within the limits from that state to rest, so
 every such problem is feasible: a refusal is a false one. Prints how many
 are solved and refused (by the kind of message), and the solved ones' time
@@ -60,6 +61,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--paths", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--default-ds", action="store_true",
+                    help="time the rest at min_time_profile's default sampling instead")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     t0 = time.perf_counter()
@@ -79,7 +82,7 @@ def main() -> None:
         rest = Path(list(path.segments[1:]))
         try:
             traj = min_time_profile(rest, lim, v_start=float(state.v), a_start=float(state.a_t),
-                                    ds=rest.length / n_samples)
+                                    ds=None if args.default_ds else rest.length / n_samples)
         except InfeasibleProfileError as exc:
             refused[re.sub(r"[-+]?\d[\d.e+-]*", "#", " ".join(str(exc).split()[:9]))] += 1
             continue

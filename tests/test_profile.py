@@ -284,7 +284,7 @@ def test_negative_and_nonfinite_speeds():
 
 
 def test_stop_too_short_to_brake():
-    with pytest.raises(InfeasibleProfileError, match="v_start = 1.7"):
+    with pytest.raises(InfeasibleProfileError, match="v_start = 1.7 m/s cannot be braked down"):
         min_time_profile(Path([Line((0.0, 0.0), (0.5, 0.0))]), PAPER, v_start=1.7)
 
 

@@ -279,9 +279,11 @@ def _stored_ends(case: dict) -> dict:
 
 
 def _solve_stored(case_file):
+    """A stored case solved as it was found: at its `ds` where it gives one."""
     case = json.loads(case_file.read_text())
     lim = Limits(**case["limits"])
-    return case, lim, min_time_profile(Path.from_dict(case["path"]), lim, **_stored_ends(case))
+    return case, lim, min_time_profile(Path.from_dict(case["path"]), lim, ds=case.get("ds"),
+                                       **_stored_ends(case))
 
 
 @pytest.mark.parametrize("case_file", _FORMERLY_REFUSED, ids=lambda f: f.stem)
@@ -418,6 +420,50 @@ def test_a_start_on_the_braking_boundary_is_kept_not_refused(ds):
     assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
     assert traj.a_t[0] == pytest.approx(case["a_start"], rel=1e-9)
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
+
+
+# Start states braking on the deceleration ceiling, refused on coarse
+# samples because the start check compared them with step 1's discretised
+# braking curve (each file's "found"): proven at the step they were refused
+# at, starting in their state, within 1 % of the NLP.
+_BRAKING_STARTS = sorted((_DATA / "refused_entry_state").glob("braking_to_rest_*.json"))
+
+
+@pytest.mark.parametrize("case_file", _BRAKING_STARTS, ids=lambda f: f.stem)
+def test_a_start_braking_on_the_ceiling_is_kept_on_coarse_samples(case_file):
+    case = json.loads(case_file.read_text())
+    lim = Limits(**case["limits"])
+    path = Path.from_dict(case["path"])
+    for ds in case["refused_ds"]:
+        traj = min_time_profile(path, lim, ds=ds, **_stored_ends(case))
+        _assert_proven_and_checked(traj, lim)
+        assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
+        assert traj.a_t[0] == pytest.approx(case["a_start"], rel=1e-9)
+        assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
+        assert traj.duration <= case["witness_s"] * 1.01
+
+
+def test_a_start_that_is_too_fast_is_refused_by_name_at_any_sampling():
+    """The start check is a necessary condition, not a loose one: 1 % above
+    the speed from which the limits (no jerk) can brake to rest in 1 m is
+    refused as v_start, on coarse and fine samples."""
+    lim = Limits(v_max=2.0, a_r_max=1.0, a_t_max=0.5, j_r_max=10.0, j_t_max=10.0)
+    v_brake = math.sqrt(2.0 * lim.a_t_max * 1.0)
+    line = Path([Line((0.0, 0.0), (1.0, 0.0))])
+    for ds in (0.2, 0.01, 0.001):
+        with pytest.raises(InfeasibleProfileError, match="cannot be braked down"):
+            min_time_profile(line, lim, ds=ds, v_start=1.01 * v_brake)
+
+
+def test_a_refusal_after_recoveries_names_what_failed_first():
+    """The stalling start of still_refused/start_stalls_before_the_end_cone:
+    its recoveries lower the limit curve until the start check fails too;
+    the message names the stall, where the profile gave up, not v_start."""
+    case = json.loads((_DATA / "still_refused" / "start_stalls_before_the_end_cone.json")
+                      .read_text())
+    with pytest.raises(InfeasibleProfileError, match=r"speed falls to zero at s = 0\.108"):
+        min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), ds=case["ds"],
+                         **_stored_ends(case))
 
 
 @pytest.mark.slow

@@ -290,11 +290,19 @@ def limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, hold_share):
     return out
 
 
-@njit((V, V, V, V, F, F, F, F, F), cache=True, error_model="numpy")
-def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
+@njit((V, V, V, V, F, F, F, F, F, B), cache=True, error_model="numpy")
+def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r, optimistic):
     """Speed/acceleration-limited maximum profile in w = v^2 (step 1).
 
     w_end < 0 leaves the end free.  Returns w at the samples.
+
+    Over a sample interval the acceleration bounds are taken at the end
+    where they are tighter: the profile is then one the limits allow
+    between samples too (what the jerk step follows).  With `optimistic`
+    they are taken where they are looser instead, so that no motion within
+    the limits lies above the result (up to the bounds' variation inside an
+    interval): a test that a boundary speed can be kept at all, which the
+    tighter profile would fail by its discretisation on coarse samples.
 
     The acceleration window of accel_bounds may exclude a = 0 where the
     radial jerk's v^3 dkappa/ds term must be cancelled (decelerate into a
@@ -315,7 +323,7 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
         # the radial-jerk window may be empty)
         wt = min(max(w[i] + 2.0 * hi * ds, 0.0), w[i + 1])
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
-        if hi2 < hi and hi2 >= lo2:
+        if hi2 >= lo2 and (hi2 > hi if optimistic else hi2 < hi):
             hi = hi2
         wt = max(w[i] + 2.0 * hi * ds, 0.0)
         if wt < w[i + 1]:
@@ -327,7 +335,7 @@ def step1(S, kappa, dkappa, vlim, w_start, w_end, a_t, a_r, j_r):
         lo, hi = accel_bounds(math.sqrt(w[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
         wt = min(max(w[i] - 2.0 * lo * ds, 0.0), w[i - 1])
         lo2, hi2 = accel_bounds(math.sqrt(wt), kappa[i - 1], dkappa[i - 1], a_t, a_r, j_r)
-        if lo2 > lo and lo2 <= hi2:
+        if lo2 <= hi2 and (lo2 < lo if optimistic else lo2 > lo):
             lo = lo2
         wt = max(w[i] - 2.0 * lo * ds, 0.0)
         if wt < w[i - 1]:
@@ -1680,14 +1688,31 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     w_end = v_end * v_end if has_end else -1.0
     if v_start > 0.0 or (has_end and v_end > 0.0):
         # (from rest to rest or to a free end neither check can fail)
-        U = step1(S, kappa, dkappa, vlim, v_start * v_start, w_end, a_t, a_r, j_r)
+        # Whether the boundary speeds can be kept is decided by a necessary
+        # condition: step 1 with the pass's own authority (not the
+        # envelope's), each interval's looser bound, and the hard caps
+        # without the hold share.  A state another pass planned (a window's
+        # entry state, a joint of a proven trajectory) brakes at that
+        # authority, and the envelope's step 1 on other samples can lie a
+        # little below it; the pass then starts above its envelope and
+        # recovers (see greedy).
+        vlim_pass = limit_curve(kappa, dkappa, v_max, lim_fwd[1], lim_fwd[2], lim_fwd[0],
+                                lim_fwd[3], 0.0)
+        for q in range(n):
+            vlim_pass[q] *= vscale[q]
+        if v_start > vlim_pass[0]:
+            vlim_pass[0] = v_start
+        if has_end and v_end > vlim_pass[n - 1]:
+            vlim_pass[n - 1] = v_end
+        U = step1(S, kappa, dkappa, vlim_pass, v_start * v_start, w_end, lim_fwd[0], lim_fwd[1],
+                  lim_fwd[2], True)
         if U[0] < v_start * v_start * (1.0 - 1e-12):
             return ERR_V_START, empty, empty, empty, empty, 0
         if has_end and U[n - 1] < v_end * v_end * (1.0 - 1e-9) - 1e-12:
             return ERR_V_END, empty, empty, empty, empty, n - 1
     # The envelope for the jerk step leaves both ends free: the start enters
     # only through the final forward pass, the end only through its cone.
-    U = step1(S, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r)
+    U = step1(S, kappa, dkappa, vlim, 1e300, -1.0, a_t, a_r, j_r, False)
     Sr = np.empty(n)
     Kr = np.empty(n)
     DKr = np.empty(n)

@@ -386,13 +386,23 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     vlim = None
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     stuck = 0
+    trouble = None
     for it in range(_REPAIR_MAX):
         st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(
             s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
         if st != pass_status.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
+                # A limit curve lowered by earlier passes can make the
+                # problem fail elsewhere (at v_start, say): the error names
+                # what went wrong first.
+                if trouble == "limits":
+                    raise _not_within(s, e_v, e_a, e_j, bad, counts.repairs)
+                if trouble is not None:
+                    st, last = trouble
                 raise pass_status.failure(st, last, s, v_start, a_start, v_end, a_end)
+            if trouble is None:
+                trouble = (st, last)
             # The pass could not follow the envelope through a dip (it
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
@@ -419,18 +429,24 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
                                       counts=counts)
             return knots
         counts.repairs += 1
+        trouble = "limits"
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
             vlim = kernels.limit_curve(kappa, dkappa, v_max, lim_env[1], lim_env[2], lim_env[0],
                                        lim_env[3], kernels._HOLD_SHARE)
         _lower(s, vlim, vscale, knot_s, knot_v, bad, over, it >= _REPAIR_SCALED)
+    raise _not_within(s, e_v, e_a, e_j, bad, _REPAIR_MAX)
+
+
+def _not_within(s, e_v, e_a, e_j, bad, repairs: int) -> InfeasibleProfileError:
+    """The error of a profile the repairs could not prove: where, and by how much."""
     k = int(np.argmax(bad))
-    raise InfeasibleProfileError(
+    return InfeasibleProfileError(
         f"the speed profile could not be brought within the limits near arc length "
         f"s = {s[k]:.6g} m (speed {e_v[k]:.6g} v_max, acceleration ellipse "
         f"{math.sqrt(max(e_a[k], 0.0)):.6g}, jerk ellipse {math.sqrt(max(e_j[k], 0.0)):.6g} "
-        f"after {_REPAIR_MAX} repairs)"
+        f"after {repairs} repairs)"
     )
 
 
@@ -965,7 +981,7 @@ def accel_limited_speed(path, limits: Limits, *, v_start: float = 0.0,
     vlim = kernels.limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, 0.0)
     vlim[0] = max(vlim[0], ends.v_start)
     w_end = -1.0 if ends.v_end is None else ends.v_end ** 2
-    w = kernels.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r)
+    w = kernels.step1(s, kappa, dkappa, vlim, ends.v_start ** 2, w_end, a_t, a_r, j_r, False)
     n = s.shape[0]
     tt, vv, aa = np.empty(n), np.empty(n), np.empty(n)
     duration = kernels.step1_knots(s, w, tt, vv, aa)
