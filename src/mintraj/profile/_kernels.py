@@ -1660,6 +1660,23 @@ def _run_greedy(S, kappa, dkappa, w_env, cone, lim, i0, v0, a0, stop):
 
 
 # nogil: optimisers time candidates in parallel threads
+@njit((V, V, F, V, F, V, F, B, F), cache=True, error_model="numpy")
+def _scaled_limit_curve(kappa, dkappa, v_max, lim, hold_share, vscale, v_start, has_end, v_end):
+    """The limit curve with the authority `lim` (a_t, a_r, j_r, j_t, ...),
+    lowered by the repair loop's `vscale`.  The boundary speeds passed the
+    hard checks; the radial-jerk part of the limit curve must not reject
+    them (the profile leaves them at once), so it is raised to them."""
+    n = kappa.shape[0]
+    vlim = limit_curve(kappa, dkappa, v_max, lim[1], lim[2], lim[0], lim[3], hold_share)
+    for q in range(n):
+        vlim[q] *= vscale[q]
+    if v_start > vlim[0]:
+        vlim[0] = v_start
+    if has_end and v_end > vlim[n - 1]:
+        vlim[n - 1] = v_end
+    return vlim
+
+
 @njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy", nogil=True)
 def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                   has_end, v_end, has_a_end, a_end):
@@ -1676,15 +1693,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
     a_t, a_r, j_r, j_t = lim_env[0], lim_env[1], lim_env[2], lim_env[3]
     empty = np.zeros(0)
     no_cone = Cone(empty, empty, empty, empty, 0, 1e300)
-    vlim = limit_curve(kappa, dkappa, v_max, a_r, j_r, a_t, j_t, _HOLD_SHARE)
-    for q in range(n):
-        vlim[q] *= vscale[q]
-    # The boundary speeds passed the hard checks; the radial-jerk part of the
-    # limit curve must not reject them (the profile leaves them at once).
-    if v_start > vlim[0]:
-        vlim[0] = v_start
-    if has_end and v_end > vlim[n - 1]:
-        vlim[n - 1] = v_end
+    vlim = _scaled_limit_curve(kappa, dkappa, v_max, lim_env, _HOLD_SHARE, vscale, v_start,
+                               has_end, v_end)
     w_end = v_end * v_end if has_end else -1.0
     if v_start > 0.0 or (has_end and v_end > 0.0):
         # (from rest to rest or to a free end neither check can fail)
@@ -1696,14 +1706,8 @@ def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_
         # authority, and the envelope's step 1 on other samples can lie a
         # little below it; the pass then starts above its envelope and
         # recovers (see greedy).
-        vlim_pass = limit_curve(kappa, dkappa, v_max, lim_fwd[1], lim_fwd[2], lim_fwd[0],
-                                lim_fwd[3], 0.0)
-        for q in range(n):
-            vlim_pass[q] *= vscale[q]
-        if v_start > vlim_pass[0]:
-            vlim_pass[0] = v_start
-        if has_end and v_end > vlim_pass[n - 1]:
-            vlim_pass[n - 1] = v_end
+        vlim_pass = _scaled_limit_curve(kappa, dkappa, v_max, lim_fwd, 0.0, vscale, v_start,
+                                        has_end, v_end)
         U = step1(S, kappa, dkappa, vlim_pass, v_start * v_start, w_end, lim_fwd[0], lim_fwd[1],
                   lim_fwd[2], True)
         if U[0] < v_start * v_start * (1.0 - 1e-12):
