@@ -389,11 +389,17 @@ def test_the_split_loaded_lap_is_solved_and_near_the_nlp(ds):
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
 
 
-# A start state taken from another profile of the same path, braking on the
-# deceleration ceiling, that the profile refused at three of five sampling
-# steps (the file's "found" says why and what fixed it): solved at all five,
-# proven and within 1 % of the NLP's optimum.
+# Start states taken from other profiles of the same path, braking on the
+# deceleration ceiling, that the profile refused at some sampling steps
+# (each file's "found" says why and what fixed it): a racetrack window's
+# entry state, refused at three of five steps, and two from
+# benchmarks/bench_start_states.py, refused on coarse samples by the start
+# check.  At every step stored, proven, starting in their state, within 1 %
+# of the NLP's optimum and of the trajectory they were taken from.
 _ENTRY_CASE = _DATA / "refused_entry_state" / "circuit_window_entry.json"
+_ENTRY_STATES = [(f, ds) for f in sorted((_DATA / "refused_entry_state").glob("*.json"))
+                 for ds in (json.loads(f.read_text())["refused_ds"]
+                            + json.loads(f.read_text()).get("solved_ds", []))]
 
 
 def _entry_case():
@@ -401,45 +407,17 @@ def _entry_case():
     return case, Path.from_dict(case["path"]), Limits(**case["limits"]), _stored_ends(case)
 
 
-@pytest.mark.parametrize("ds", json.loads(_ENTRY_CASE.read_text())["solved_ds"])
-def test_the_entry_state_case_is_solved_where_it_always_was(ds):
-    case, path, lim, ends = _entry_case()
-    traj = min_time_profile(path, lim, ds=ds, **ends)
-    _assert_proven_and_checked(traj, lim)
-    assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
-    assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
-
-
-@pytest.mark.parametrize("ds", json.loads(_ENTRY_CASE.read_text())["refused_ds"])
-def test_a_start_on_the_braking_boundary_is_kept_not_refused(ds):
-    """Where it was refused: proven, starting in its state, within 1 % of
-    the NLP."""
-    case, path, lim, ends = _entry_case()
-    traj = min_time_profile(path, lim, ds=ds, **ends)
+@pytest.mark.parametrize("case_file, ds", _ENTRY_STATES,
+                         ids=[f"{f.stem}-ds{ds:.4g}" for f, ds in _ENTRY_STATES])
+def test_a_start_on_the_braking_boundary_is_kept_not_refused(case_file, ds):
+    case = json.loads(case_file.read_text())
+    lim = Limits(**case["limits"])
+    traj = min_time_profile(Path.from_dict(case["path"]), lim, ds=ds, **_stored_ends(case))
     _assert_proven_and_checked(traj, lim)
     assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
     assert traj.a_t[0] == pytest.approx(case["a_start"], rel=1e-9)
     assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
-
-
-# Start states braking on the deceleration ceiling, refused on coarse
-# samples because the start check compared them with step 1's discretised
-# braking curve (each file's "found"): proven at the step they were refused
-# at, starting in their state, within 1 % of the NLP.
-_BRAKING_STARTS = sorted((_DATA / "refused_entry_state").glob("braking_to_rest_*.json"))
-
-
-@pytest.mark.parametrize("case_file", _BRAKING_STARTS, ids=lambda f: f.stem)
-def test_a_start_braking_on_the_ceiling_is_kept_on_coarse_samples(case_file):
-    case = json.loads(case_file.read_text())
-    lim = Limits(**case["limits"])
-    path = Path.from_dict(case["path"])
-    for ds in case["refused_ds"]:
-        traj = min_time_profile(path, lim, ds=ds, **_stored_ends(case))
-        _assert_proven_and_checked(traj, lim)
-        assert traj.v[0] == pytest.approx(case["v_start"], rel=1e-12)
-        assert traj.a_t[0] == pytest.approx(case["a_start"], rel=1e-9)
-        assert case["nlp_s"] * 0.995 <= traj.duration <= case["nlp_s"] * 1.01
+    if "witness_s" in case:
         assert traj.duration <= case["witness_s"] * 1.01
 
 

@@ -1659,7 +1659,6 @@ def _run_greedy(S, kappa, dkappa, w_env, cone, lim, i0, v0, a0, stop):
         return st, knot_t[:m], knot_s[:m], knot_v[:m], knot_a[:m], vs, last
 
 
-# nogil: optimisers time candidates in parallel threads
 @njit((V, V, F, V, F, V, F, B, F), cache=True, error_model="numpy")
 def _scaled_limit_curve(kappa, dkappa, v_max, lim, hold_share, vscale, v_start, has_end, v_end):
     """The limit curve with the authority `lim` (a_t, a_r, j_r, j_t, ...),
@@ -1677,6 +1676,7 @@ def _scaled_limit_curve(kappa, dkappa, v_max, lim, hold_share, vscale, v_start, 
     return vlim
 
 
+# nogil: optimisers time candidates in parallel threads
 @njit((V, V, V, V, V, F, V, F, F, B, F, B, F), cache=True, error_model="numpy", nogil=True)
 def profile_knots(S, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start,
                   has_end, v_end, has_a_end, a_end):

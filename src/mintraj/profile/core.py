@@ -386,23 +386,22 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     vlim = None
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     stuck = 0
-    trouble = None
+    # Where the first pass gave up, and the last repair's excess (None until
+    # a repair): a limit curve lowered by them can make a later pass fail
+    # elsewhere (at v_start, say), and the error names them instead.
+    gave_up = None
+    bad = None
     for it in range(_REPAIR_MAX):
         st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(
             s, kappa, dkappa, lim_fwd, lim_env, v_max, vscale, v_start, a_start, v_end, a_end)
         counts.passes += 1
         if st != pass_status.OK:
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
-                # A limit curve lowered by earlier passes can make the
-                # problem fail elsewhere (at v_start, say): the error names
-                # what went wrong first.
-                if trouble == "limits":
+                if bad is not None:
                     raise _not_within(s, e_v, e_a, e_j, bad, counts.repairs)
-                if trouble is not None:
-                    st, last = trouble
+                st, last = gave_up or (st, last)
                 raise pass_status.failure(st, last, s, v_start, a_start, v_end, a_end)
-            if trouble is None:
-                trouble = (st, last)
+            gave_up = gave_up or (st, last)
             # The pass could not follow the envelope through a dip (it
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
@@ -429,7 +428,6 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
                                       counts=counts)
             return knots
         counts.repairs += 1
-        trouble = "limits"
         over = np.maximum(e_a, e_j) - 1.0
         bad = (over > _REPAIR_TOL) | (e_v > 1.0 + _REPAIR_SPEED_TOL)
         if vlim is None:
