@@ -2,7 +2,7 @@
 
     PYTHONPATH=src /work/venvs/bench/bin/python benchmarks/bench_racetrack_gap.py \
         [--tracks default,aut,gbr,winding-1,winding-2,winding-3] [--limits paper,loaded] \
-        [--no-tph] [--freeform-iter 40]
+        [--no-tph] [--no-freeform] [--no-nlp] [--freeform-iter 40]
 
 For each track and each set of limits it prints the lap time of
 
@@ -14,8 +14,15 @@ For each track and each set of limits it prints the lap time of
   quintic spline and timed with mintraj's profile;
 * a free-form lap (``peers/freeform_lap.py``: a quintic B-spline of lateral
   offsets, optimised with full finite differences and the same profile),
-  started from the refined lap and from the minimum-curvature line; the
-  faster is the reference;
+  started from the refined lap and from the minimum-curvature line, the
+  faster kept (``--no-freeform`` skips it: on aut and gbr it is a search of
+  most of an hour);
+* a collocation lap (``peers/lap_nlp.py``: one CasADi/IPOPT NLP over the
+  whole lap, path and motion together, the paper's kinematics and limits),
+  its line interpolated by a quintic spline and timed with mintraj's
+  profile; the NLP's own lap time in parentheses;
+
+the faster of the two free-form laps is the reference;
 
 all with the same start as mintraj (a flying lap on closed tracks, from rest
 at the centre of the start line with kappa = 0 on open ones), the same
@@ -71,16 +78,20 @@ def main() -> None:
     ap.add_argument("--tracks", default="default,aut,gbr,winding-1,winding-2,winding-3")
     ap.add_argument("--limits", default="paper,loaded")
     ap.add_argument("--no-tph", action="store_true")
+    ap.add_argument("--no-freeform", action="store_true",
+                    help="skip the B-spline free-form search")
+    ap.add_argument("--no-nlp", action="store_true", help="skip the collocation NLP lap")
     ap.add_argument("--freeform-iter", type=int, default=40)
     ap.add_argument("--spacing", type=float, default=None,
                     help="free-form control point spacing, m (default: half the mean width)")
     args = ap.parse_args()
     from peers.freeform_lap import min_curvature_line, offsets_of, optimize_freeform
+    from peers.lap_nlp import nlp_reference_lap
 
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print("| track | limits | paper mode | refined | min-curvature (TPH) | free-form | "
-          "refined vs free-form | refined vs min-curv |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    print("| track | limits | paper mode | refined | min-curvature (TPH) | free-form (B-spline) | "
+          "free-form (collocation NLP) | refined vs the faster free-form | refined vs min-curv |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for lim_name in args.limits.split(","):
         limits = LIMITS[lim_name]
         for name in args.tracks.split(","):
@@ -119,7 +130,7 @@ def main() -> None:
                 except Exception as exc:  # a peer's failure is reported, not fatal
                     mc_txt = f"failed: {type(exc).__name__}: {exc}"
             best, ff_failed = None, []
-            for label, w0 in starts:
+            for label, w0 in ([] if args.no_freeform else starts):
                 p, info = optimize_freeform(track, limits, margin=0.0, spacing=spacing,
                                             ds=0.03, w0=w0, max_iter=args.freeform_iter)
                 try:
@@ -135,12 +146,24 @@ def main() -> None:
             ff_txt = "n/a" if best is None else f"{best[0]:.3f} s (from {best[1]}, {best[2]:.0f} s)"
             if ff_failed:
                 ff_txt += "; " + "; ".join(ff_failed)
+            nlp_txt, t_ref_ff = "n/a", None if best is None else best[0]
+            if not args.no_nlp:
+                nlp = nlp_reference_lap(track, limits, lambda p: _timed(track, p, limits))
+                for line in nlp["tried"]:
+                    print(f"  {name} {lim_name} NLP {line}", file=sys.stderr, flush=True)
+                if nlp["path"] is None:
+                    nlp_txt = "no valid lap"
+                else:
+                    nlp_txt = (f"{nlp['time_s']:.3f} s ({nlp['nlp_time_s']:.3f} s, "
+                               f"{nlp['runtime_s']:.0f} s)")
+                    t_ref_ff = nlp["time_s"] if t_ref_ff is None else min(t_ref_ff, nlp["time_s"])
             t_lap = None if ref is None else ref.total_time_s
-            gap_ff = ("" if best is None or t_lap is None
-                      else f"{100 * (t_lap - best[0]) / best[0]:+.2f} %")
+            gap_ff = ("" if t_ref_ff is None or t_lap is None
+                      else f"{100 * (t_lap - t_ref_ff) / t_ref_ff:+.2f} %")
             gap_mc = "" if t_mc is None or t_lap is None else f"{100 * (t_lap - t_mc) / t_mc:+.2f} %"
             print(f"| {name} | {lim_name} | {paper.total_time_s:.3f} s ({t_paper:.0f} s) | "
-                  f"{ref_txt} | {mc_txt} | {ff_txt} | {gap_ff} | {gap_mc} |", flush=True)
+                  f"{ref_txt} | {mc_txt} | {ff_txt} | {nlp_txt} | {gap_ff} | {gap_mc} |",
+                  flush=True)
 
 
 if __name__ == "__main__":
