@@ -214,6 +214,32 @@ def test_a_window_starts_where_the_previous_one_ended(monkeypatch):
             previous.segments[-1].control_points, rel=1e-12, abs=1e-12)
 
 
+def test_a_continued_window_never_starts_from_a_refolded_initial_segment():
+    """Under continuation the segment entering a window comes from the
+    initial chain (its d1, d5 and end joint) but starts where the window's
+    previous segment now ends.  Re-anchored there, an initial segment with
+    a long start tangent folds into a near-cusp; the window's search could
+    time none of its points, kept that start, and the final profile refused
+    the lap ("segment 3 has a cusp or nearly"), as on gbr with the loaded
+    limits.  Such a segment is replaced by the heuristic's segment from that
+    joint, so every window starts from a timed point and the lap is valid."""
+    import dataclasses
+
+    from mintraj.optimize.receding import _chord
+
+    seg = _reduced(4)
+    chain = run_racetrack(seg.track, n_seg=1, n_free=5, segmentation=seg, max_iter=4).chain
+    d1 = np.array(chain.d1, dtype=float)
+    d5 = np.array(chain.d5, dtype=float)
+    # within the search's bounds (d <= 0.9 chord), but folding once its start moves
+    d1[3], d5[3] = 0.9 * _chord(seg.gates, 3), 0.3 * _chord(seg.gates, 3)
+    res = run_racetrack(seg.track, n_seg=1, n_free=5, segmentation=seg, max_iter=4,
+                        initial=dataclasses.replace(chain, d1=d1, d5=d5))
+    assert all(math.isfinite(w.time_start) and w.feasible for w in res.chain.windows)
+    assert res.check.ok()
+    assert res.min_clearance >= 0.0
+
+
 @pytest.mark.slow
 def test_full_table_on_the_default_track(tmp_path):
     results = run_table(default_track())

@@ -239,6 +239,17 @@ def _follow_slack(segment, ds: float) -> tuple[float, float, float]:
     return h * (1.0 - k * h), h, k
 
 
+def _followable(gates: Sequence[Gate], i: int, a: Joint, b: Joint, d1: float, d5: float,
+                ds: float) -> bool:
+    """Whether segment i from joint `a` to `b` can be built and the search
+    step `ds` (m) can follow it (:func:`_follow_slack` >= 0)."""
+    try:
+        segment = build_chain(gates[i:i + 2], [a, b], [d1], [d5])[0]
+    except (GeometryError, MintrajError, FloatingPointError, ZeroDivisionError):
+        return False
+    return _follow_slack(segment, ds)[0] >= 0.0
+
+
 def _chord(gates: Sequence[Gate], i: int) -> float:
     return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
 
@@ -373,6 +384,8 @@ def optimize_chain(
             if end is not None and i == n - 1:
                 nxt = end
             heur.append((nxt, g1, g5))
+            heuristic = np.array([g1 / chords[w], g5 / chords[w]] +
+                                 ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
             if i in warm:
                 xi = warm[i].copy()
             elif initial is not None:
@@ -380,9 +393,17 @@ def optimize_chain(
                 nj = ij[i + 1] if per == 5 else nxt
                 xi = np.array([i1[i] / chords[w], i5[i] / chords[w]] +
                               ([nj.p, nj.phi, nj.kappa / ksc] if per == 5 else []))
+                # The initial chain's segment keeps its own d1, d5 and end
+                # joint, but starts where the window's previous segment now
+                # ends; re-anchored there it can fold into a curve the search
+                # step cannot follow, and a start no evaluation can time
+                # leaves the window's search nothing to work from.  Then
+                # the heuristic's segment from that joint is the start: the
+                # curve the previous window was timed with as its look-ahead.
+                if not _followable(gates, i, j, nj, i1[i], i5[i], ds):
+                    xi = heuristic
             else:
-                xi = np.array([g1 / chords[w], g5 / chords[w]] +
-                              ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
+                xi = heuristic
             if per == 5 and end is not None and i == n - 1:
                 xi[2:] = [end.p, end.phi, end.kappa / ksc]
             j = Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc) if per == 5 else nxt
