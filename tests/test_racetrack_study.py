@@ -182,6 +182,40 @@ def test_table_continuation_refines_the_smaller_window():
         assert r.inside and check_trajectory(r.trajectory, PAPER_LIMITS).ok()
 
 
+def test_a_window_checks_densely_where_its_kept_joint_fixes_the_next_segment(monkeypatch):
+    """A window keeps its first segment and with it the next segment's start
+    joint (position, heading, curvature).  The dense corridor check after a
+    window covers the kept segment and the first quarter (of the curve
+    parameter) of the window's next segment, so a kept joint that leaves the next segment no way to
+    start inside the corridor is searched again with more margin (on gbr
+    with the loaded limits such a joint made the lap leave the corridor by
+    2.2 mm 0.25 m after it, where no later window could move it)."""
+    from mintraj.scenarios.racetrack.corridor import CorridorSlacks
+
+    seen = []
+    verify = CorridorSlacks.verify
+
+    def recorded(self, i, segment, **kw):
+        seen.append((i, np.asarray(segment.control_points).copy()))
+        return verify(self, i, segment, **kw)
+
+    monkeypatch.setattr(CorridorSlacks, "verify", recorded)
+    seg = _reduced(3)
+    res = run_racetrack(seg.track, n_seg=2, n_free=5, segmentation=seg, max_iter=4)
+    kept = res.chain.segments
+    windows = seen[:-len(kept)]  # the rest is the result's own dense check, one per segment
+    # windows 0 and 1 hold two segments: each checks its kept segment, then
+    # the head of the next one, which starts at the kept segment's end
+    for k in (0, 1):
+        i_kept = [n for n, (i, _) in enumerate(windows) if i == k][-1]
+        i_head, head = windows[i_kept + 1]
+        assert i_head == k + 1
+        assert windows[i_kept][1] == pytest.approx(np.asarray(kept[k].control_points), abs=1e-12)
+        assert head[0] == pytest.approx(np.asarray(kept[k].control_points)[-1], abs=1e-12)
+        # a piece of it, checked before the next window's search, not that search's result
+        assert np.hypot(*(head[-1] - np.asarray(kept[k + 1].control_points)[-1])) > 1e-3
+
+
 def test_a_window_starts_where_the_previous_one_ended(monkeypatch):
     """Each window's search starts from the previous window's result and, for
     the segment entering the window, from the previous window's look-ahead

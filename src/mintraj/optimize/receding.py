@@ -25,6 +25,7 @@ from ..geometry import QuinticBezier
 from ..validation import as_count
 from ..limits import Limits
 from .gates import Gate, Joint
+from .refine import _de_casteljau
 from .travel_time import OutsideBuildableRegion, TravelTimeProblem, minimize_travel_time
 
 __all__ = ["ChainBounds", "ChainResult", "SegmentMemo", "build_chain", "optimize_chain", "WindowReport"]
@@ -490,6 +491,13 @@ def optimize_chain(
             for _attempt in range(3):
                 js, a1, a5 = unpack(res.x)
                 worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)))
+                if h > 1:
+                    # the kept end joint fixes where, how and how sharply the
+                    # next segment starts: its first quarter (in the curve
+                    # parameter) must fit too
+                    nxt = memo.segment(k + 1, js[1], js[2], a1[1], a5[1], check=False)
+                    head = QuinticBezier(_de_casteljau(np.asarray(nxt.control_points), 0.25)[0])
+                    worst = min(worst, float(verify(k + 1, head)))
                 if worst >= 0.0:
                     break
                 extra += -worst + 2e-3
