@@ -278,7 +278,7 @@ def nlp_line_path(track, points: np.ndarray, spacing: float) -> Path:
 
 
 def nlp_reference_lap(track, limits, timer, *, margin: float = 0.0, step: float = 0.02,
-                      smoothings=(0.25, 0.5), spacings=(0.05, 0.1, 0.2)) -> dict:
+                      smoothings=(0.25, 0.5, 0.75), spacings=(0.05, 0.1, 0.2, 0.4)) -> dict:
     """The fastest valid lap among the NLP's lines: one NLP per reference-line
     smoothing (times the mean track width; a smoothing whose reference line
     leaves the corridor is skipped), each line interpolated at each spacing
