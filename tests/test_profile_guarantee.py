@@ -436,10 +436,13 @@ def test_a_start_that_is_too_fast_is_refused_by_name_at_any_sampling():
 def test_a_refusal_after_recoveries_names_what_failed_first():
     """The stalling start of still_refused/start_stalls_before_the_end_cone:
     its recoveries lower the limit curve until the start check fails too;
-    the message names the stall, where the profile gave up, not v_start."""
+    the message names the latest stall (the recoveries moved it from 0.1088
+    to 0.1056 m) and the first pass's, not v_start."""
     case = json.loads((_DATA / "still_refused" / "start_stalls_before_the_end_cone.json")
                       .read_text())
-    with pytest.raises(InfeasibleProfileError, match=r"speed falls to zero at s = 0\.108"):
+    with pytest.raises(InfeasibleProfileError,
+                       match=r"speed falls to zero at s = 0\.105\d* m.*after 10 recoveries.*"
+                             r"first pass had stopped at s = 0\.1088 m"):
         min_time_profile(Path.from_dict(case["path"]), Limits(**case["limits"]), ds=case["ds"],
                          **_stored_ends(case))
 

@@ -386,10 +386,11 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
     vlim = None
     e_v, e_a, e_j = np.empty(n), np.empty(n), np.empty(n)
     stuck = 0
-    # Where the first pass gave up, and the last repair's excess (None until
-    # a repair): a limit curve lowered by them can make a later pass fail
-    # elsewhere (at v_start, say), and the error names them instead.
-    gave_up = None
+    # Where the first pass gave up and where the latest recovered pass did,
+    # and the last repair's excess (None until a repair): a limit curve
+    # lowered by them can make a later pass fail for another reason (at
+    # v_start, say), and the error names them instead.
+    gave_up = latest = None
     bad = None
     for it in range(_REPAIR_MAX):
         st, last, knot_t, knot_s, knot_v, knot_a = _one_pass(
@@ -399,9 +400,10 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
             if st not in _RECOVERABLE or stuck >= _RECOVER_MAX:
                 if bad is not None:
                     raise _not_within(s, e_v, e_a, e_j, bad, counts.repairs)
-                st, last = gave_up or (st, last)
-                raise pass_status.failure(st, last, s, v_start, a_start, v_end, a_end)
+                raise _gave_up(st, last, latest, gave_up, stuck, s, v_start, a_start, v_end,
+                               a_end)
             gave_up = gave_up or (st, last)
+            latest = (st, last)
             # The pass could not follow the envelope through a dip (it
             # stalled, or missed the end state): lower the limit curve
             # around the place, more widely on every attempt, and retry.
@@ -435,6 +437,23 @@ def _profile_knots(s, kappa, dkappa, lim: Limits, v_start, a_start, v_end, a_end
                                        lim_env[3], kernels._HOLD_SHARE)
         _lower(s, vlim, vscale, knot_s, knot_v, bad, over, it >= _REPAIR_SCALED)
     raise _not_within(s, e_v, e_a, e_j, bad, _REPAIR_MAX)
+
+
+def _gave_up(st, last, latest, first, recoveries: int, s, v_start, a_start, v_end,
+             a_end) -> MintrajError:
+    """The refusal of a pass that failed (status `st` at sample `last`)
+    after `recoveries` recovered ones, the latest at `latest` and the first
+    at `first` ((status, sample) or None): a failure the recoveries cannot
+    treat names the latest recovered one instead (the lowered limit curve
+    made it fail); where the trouble moved on, the first is named too."""
+    if st not in _RECOVERABLE and latest is not None:
+        st, last = latest
+    exc = pass_status.failure(st, last, s, v_start, a_start, v_end, a_end)
+    if first is None or first[1] == last or not isinstance(exc, InfeasibleProfileError):
+        return exc
+    return InfeasibleProfileError(
+        f"{exc} (after {recoveries} recoveries of the pass; the first pass had stopped at "
+        f"s = {float(s[min(first[1], len(s) - 1)]):.6g} m)")
 
 
 def _not_within(s, e_v, e_a, e_j, bad, repairs: int) -> InfeasibleProfileError:
