@@ -25,7 +25,7 @@ from ..geometry import QuinticBezier
 from ..validation import as_count
 from ..limits import Limits
 from .gates import Gate, Joint
-from .refine import _de_casteljau
+from .refine import split_segments
 from .travel_time import OutsideBuildableRegion, TravelTimeProblem, minimize_travel_time
 
 __all__ = ["ChainBounds", "ChainResult", "SegmentMemo", "build_chain", "optimize_chain", "WindowReport"]
@@ -246,7 +246,7 @@ def _followable(gates: Sequence[Gate], i: int, a: Joint, b: Joint, d1: float, d5
     step `ds` (m) can follow it (:func:`_follow_slack` >= 0)."""
     try:
         segment = build_chain(gates[i:i + 2], [a, b], [d1], [d5])[0]
-    except (GeometryError, MintrajError, FloatingPointError, ZeroDivisionError):
+    except (MintrajError, FloatingPointError, ZeroDivisionError):
         return False
     return _follow_slack(segment, ds)[0] >= 0.0
 
@@ -496,7 +496,7 @@ def optimize_chain(
                     # next segment starts: its first quarter (in the curve
                     # parameter) must fit too
                     nxt = memo.segment(k + 1, js[1], js[2], a1[1], a5[1], check=False)
-                    head = QuinticBezier(_de_casteljau(np.asarray(nxt.control_points), 0.25)[0])
+                    head = split_segments([nxt], [4])[0]
                     worst = min(worst, float(verify(k + 1, head)))
                 if worst >= 0.0:
                     break
