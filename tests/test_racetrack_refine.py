@@ -173,6 +173,49 @@ def test_refined_lap_is_valid_and_not_slower(refined_pair):
     assert s["total_time_s"] == pytest.approx(ref.total_time_s, abs=1e-6)
 
 
+def test_refine_chain_keeps_only_a_chain_its_dense_check_accepts(loop_run):
+    """The slacks sample the curves; the refinement's result is the fastest
+    feasible chain the dense check accepts, among the fastest it evaluated,
+    or the start (on gbr with the loaded limits the fastest left the
+    corridor by 1.9 mm between the slack samples).  With the path's length
+    as the cheap objective: a check that refuses every chain shorter than
+    a bound gets the fastest chain at or above it, one that refuses all
+    gets the start."""
+    from mintraj.optimize.refine import refine_chain
+    from mintraj.scenarios.racetrack.study import corridor_slacks, default_bounds
+
+    res = loop_run
+    bounds = default_bounds(res.segmentation, 0.0)
+    slacks = corridor_slacks(res.segmentation, 0.0, bounds,
+                             motion_steps(PAPER_LIMITS, bounds.kappa_max))
+    chain = FreeChain.from_segments(res.path.segments)
+
+    def run(verify):
+        seen = []
+
+        def checked(segs):
+            seen.append(sum(sg.length for sg in segs))
+            return verify(segs)
+
+        out = refine_chain(chain, lambda segs: np.array([sg.length for sg in segs]),
+                           lambda i, sg: slacks(i, [sg]), closed=True, length_scale=0.9,
+                           kappa_max=bounds.kappa_max, max_iter=8, group_spacing=3,
+                           verify=checked, n_verify=10)
+        return out, seen
+
+    free, seen_free = run(lambda segs: True)
+    assert len(seen_free) == 1 and free.time < res.path.length - 1e-4
+    bound = 0.5 * (free.time + res.path.length)
+    held, seen_held = run(lambda segs: sum(sg.length for sg in segs) >= bound)
+    assert held.time >= bound - 1e-12 and held.time < res.path.length
+    assert sum(sg.length for sg in held.chain.segments()) == pytest.approx(held.time, rel=1e-12)
+    assert seen_held == sorted(seen_held) and len(seen_held) <= 10
+    none, _ = run(lambda segs: False)
+    assert none.time == pytest.approx(res.path.length, rel=1e-12)
+    np.testing.assert_allclose(np.asarray(none.chain.segments()[3].control_points),
+                               np.asarray(res.path.segments[3].control_points), atol=1e-12)
+
+
 def test_refine_chain_keeps_a_closed_chain_closed_and_inside(loop_run):
     """The refinement's mechanics on a lap, with a cheap objective (the path's
     length, whose optimum is known to be shorter than any racing line):

@@ -237,6 +237,8 @@ def refine_chain(
     eps: float = 1e-3,
     group_spacing: int = 6,
     progress: Callable[[int, float], None] | None = None,
+    verify: Callable[[list], bool] | None = None,
+    n_verify: int = 10,
 ) -> RefineResult:
     """Optimise all parameters of `chain` together (see the module notes).
 
@@ -275,6 +277,12 @@ def refine_chain(
         owner (owner o sits at joint o + 1, between segments o and o + 1).
     progress : callable, optional
         ``progress(iteration, best_time_s)``.
+    verify : callable, optional
+        ``verify(segments) -> bool``, a dense check of a chain (the slacks
+        sample it).  The result is then the fastest of the `n_verify`
+        fastest feasible chains evaluated that it accepts, or the start.
+    n_verify : int
+        How many of the fastest feasible chains `verify` sees at most.
 
     Returns
     -------
@@ -336,6 +344,7 @@ def refine_chain(
     cache: dict[bytes, tuple[float, np.ndarray | None, np.ndarray]] = {}
     failures: dict[str, int] = {}
     best = {"t": math.inf, "x": None}
+    feasible: list[tuple[float, np.ndarray]] = []
     # Feasible: every slack >= its floor (0, or the start's value where that
     # is below 0: a start that keeps its corridor only by the dense check);
     # one floor for all would let a clearance sink to the worst curvature slack
@@ -364,9 +373,10 @@ def refine_chain(
         if n_sl is None:
             n_sl = sl.size
         total = float(per.sum()) if per is not None else math.inf
-        if (per is not None and bool(np.all(sl >= floor["v"] - ACCEPT_TOLERANCE))
-                and total < best["t"]):
-            best["t"], best["x"] = total, xv.copy()
+        if per is not None and bool(np.all(sl >= floor["v"] - ACCEPT_TOLERANCE)):
+            feasible.append((total, xv.copy()))
+            if total < best["t"]:
+                best["t"], best["x"] = total, xv.copy()
         cache[key] = (total, per, sl)
         return cache[key]
 
@@ -459,6 +469,17 @@ def refine_chain(
     except (ValueError, FloatingPointError) as exc:  # pragma: no cover - scipy internals
         message = f"optimiser stopped: {exc}"
     x_best = best["x"] if best["x"] is not None else x_start
+    if verify is not None:
+        # The slacks sample the curves, and where the start met its corridor
+        # only by the dense check they may sink to the start's values: the
+        # fastest chain is kept only if the dense check accepts it.
+        best["t"], x_best = t_start, x_start
+        for total, xv in sorted(feasible, key=lambda e: e[0])[:n_verify]:
+            if total >= t_start:
+                break
+            if verify(unpack(xv).segments()):
+                best["t"], x_best = total, xv
+                break
     return RefineResult(chain=unpack(x_best), time=min(best["t"], t_start), time_start=t_start,
                         n_eval=counter["n"], n_iter=iters["k"], message=message,
                         runtime_s=time.perf_counter() - t_begin, failures=failures)

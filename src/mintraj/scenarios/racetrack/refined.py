@@ -133,7 +133,9 @@ def refine_racetrack(result, *, split: int = 2, max_iter: int = 40, ftol: float 
                        end_line=None if flying else gates[-1].right,
                        length_scale=width, kappa_max=bounds.kappa_max,
                        max_iter=max_iter, ftol=ftol, group_spacing=group_spacing,
-                       progress=report)
+                       progress=report,
+                       verify=lambda segs: dense_clearance(slacks, segs, steps.check)
+                       >= result.margin)
     rounds = [{"time_start_s": res.time_start, "time_s": res.time, "evaluations": res.n_eval,
                "iterations": res.n_iter, "message": res.message, "failures": res.failures}]
     chain = res.chain
