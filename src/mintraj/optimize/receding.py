@@ -240,17 +240,6 @@ def _follow_slack(segment, ds: float) -> tuple[float, float, float]:
     return h * (1.0 - k * h), h, k
 
 
-def _followable(gates: Sequence[Gate], i: int, a: Joint, b: Joint, d1: float, d5: float,
-                ds: float) -> bool:
-    """Whether segment i from joint `a` to `b` can be built and the search
-    step `ds` (m) can follow it (:func:`_follow_slack` >= 0)."""
-    try:
-        segment = build_chain(gates[i:i + 2], [a, b], [d1], [d5])[0]
-    except (MintrajError, FloatingPointError, ZeroDivisionError):
-        return False
-    return _follow_slack(segment, ds)[0] >= 0.0
-
-
 def _chord(gates: Sequence[Gate], i: int) -> float:
     return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
 
@@ -380,6 +369,7 @@ def optimize_chain(
         heur: list[tuple[Joint, float, float]] = []
         j = joints[k]
         x0, lo, hi = [], [], []
+        memo = SegmentMemo(gates, guess, ds)
         for w, i in enumerate(idx):
             nxt, g1, g5 = guess(i, j)
             if end is not None and i == n - 1:
@@ -401,7 +391,9 @@ def optimize_chain(
                 # leaves the window's search nothing to work from.  Then
                 # the heuristic's segment from that joint is the start: the
                 # curve the previous window was timed with as its look-ahead.
-                if not _followable(gates, i, j, nj, i1[i], i5[i], ds):
+                try:
+                    memo.segment(i, j, nj, i1[i], i5[i])  # refuses what the step cannot follow
+                except (MintrajError, FloatingPointError, ZeroDivisionError):
                     xi = heuristic
             else:
                 xi = heuristic
@@ -432,8 +424,6 @@ def optimize_chain(
                 else:
                     js.append(heur[w][0])
             return js, a1, a5
-
-        memo = SegmentMemo(gates, guess, ds)
 
         def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
                   lo=lo, hi=hi, memo=memo):
