@@ -89,12 +89,7 @@ class FreeForm:
         w = np.zeros(self.m)
         w[self.free] = w_free
         q = self.c + w[:, None] * self.n
-        if self.closed:
-            return interpolate_line(q, True)
-        u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(q, axis=0).T))])
-        bc = ([(1, self.t0), (2, np.zeros(2))], [(2, np.zeros(2)), (3, np.zeros(2))])
-        spl = make_interp_spline(u, q, k=5, bc_type=bc)
-        return spline_to_path(spl, 0.0, float(u[-1]))
+        return interpolate_line(q, self.closed, start_tangent=None if self.closed else self.t0)
 
 
 def _clearance_slacks(track, path: Path, margin: float, chunks_per_segment: int = 1) -> np.ndarray:
@@ -217,12 +212,20 @@ def min_curvature_line(track, margin: float) -> tuple[Path, dict]:
     return interpolate_line(line, track.closed), {"runtime_s": runtime}
 
 
-def interpolate_line(points: np.ndarray, closed: bool) -> Path:
-    """A quintic spline through `points` (chord-length parameter), as a Path."""
+def interpolate_line(points: np.ndarray, closed: bool,
+                     start_tangent: np.ndarray | None = None) -> Path:
+    """A quintic spline through `points` (chord-length parameter), as a Path:
+    periodic when `closed`; on an open line with a `start_tangent` (unit) it
+    leaves the first point along it with kappa = 0 and ends straight (zero
+    second and third derivatives), as the laps start; else not-a-knot."""
     if closed:
         pts = np.vstack([points, points[:1]])
+        bc = "periodic"
     else:
         pts = points
+        bc = None if start_tangent is None else (
+            [(1, np.asarray(start_tangent)), (2, np.zeros(2))],
+            [(2, np.zeros(2)), (3, np.zeros(2))])
     u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-    spl = make_interp_spline(u, pts, k=5, bc_type="periodic" if closed else None)
+    spl = make_interp_spline(u, pts, k=5, bc_type=bc)
     return spline_to_path(spl, 0.0, float(u[-1]))

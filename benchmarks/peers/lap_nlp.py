@@ -57,7 +57,7 @@ from scipy.interpolate import make_interp_spline
 from mintraj.geometry import Path
 from mintraj.scenarios.racetrack.segmentation import smooth_centerline
 
-from .freeform_lap import interpolate_line, spline_to_path
+from .freeform_lap import interpolate_line
 
 
 def solve_lap_nlp(track, limits, *, margin: float = 0.0, step: float = 0.1,
@@ -74,15 +74,15 @@ def solve_lap_nlp(track, limits, *, margin: float = 0.0, step: float = 0.1,
     step : float
         Grid step along the centerline, m.
     buffer : float
-        Extra clearance, m, against the difference between the widths along
-        the centerline's normals and the corridor's resolved edges.
+        Extra clearance, m, for the line between the nodes and midpoints
+        where the corridor is checked (and the spline through them).
     smoothing : float, optional
         Standard deviation, m, of the Gaussian filter that smooths the
         centerline into the reference line the offsets are measured from
-        (default: a quarter of the mean track width).  A ValueError when
-        that line leaves the corridor.  The offset
+        (default: a quarter of the mean track width).  The offset
         coordinates need normals that do not cross inside the corridor, so
-        the reference line must turn no tighter than the track is wide.
+        the reference line must turn no tighter than the track is wide; a
+        ValueError where it leaves the corridor.
     max_iter : int
         IPOPT iteration limit.
 
@@ -127,10 +127,8 @@ def solve_lap_nlp(track, limits, *, margin: float = 0.0, step: float = 0.1,
     inner = slice(None) if track.closed else slice(1, -1)
     need = margin + buffer
     full = w_left + w_right
-    for sign, w in ((1.0, w_left), (-1.0, w_right)):
-        w[inner] = _reach(track, cxy[inner], sign * normal_left[inner],
-                          full[inner] + need, need)
-        w[~(w >= 0.0)] = 0.0
+    w_left[inner], w_right[inner] = _widths(track, cxy[inner], normal_left[inner],
+                                            full[inner] + need, need)
     if not track.closed:
         for k in (0, -1):
             w_left[k] -= need
@@ -142,10 +140,8 @@ def solve_lap_nlp(track, limits, *, margin: float = 0.0, step: float = 0.1,
     sm = 0.5 * (s[:-1] + s[1:])
     dm = ref(sm, 1)
     normal_mid = np.column_stack([-dm[:, 1], dm[:, 0]]) / np.hypot(dm[:, 0], dm[:, 1])[:, None]
-    c_mid = ref(sm)
-    full_mid = 0.5 * (full[:-1] + full[1:]) + need
-    w_left_mid = np.maximum(_reach(track, c_mid, normal_mid, full_mid, need), 0.0)
-    w_right_mid = np.maximum(_reach(track, c_mid, -normal_mid, full_mid, need), 0.0)
+    w_left_mid, w_right_mid = _widths(track, ref(sm), normal_mid,
+                                      0.5 * (full[:-1] + full[1:]) + need, need)
 
     vmax, AR, AT, JR, JT = (limits.v_max, limits.a_r_max, limits.a_t_max, limits.j_r_max,
                             limits.j_t_max)
@@ -238,6 +234,14 @@ def solve_lap_nlp(track, limits, *, margin: float = 0.0, step: float = 0.1,
     }
 
 
+def _widths(track, base: np.ndarray, normal_left: np.ndarray, far: np.ndarray,
+            need: float) -> tuple[np.ndarray, np.ndarray]:
+    """Left and right widths (m, >= 0) at the base points along their unit
+    left normals: how far each side keeps a clearance >= `need` (:func:`_reach`)."""
+    return (np.maximum(_reach(track, base, normal_left, far, need), 0.0),
+            np.maximum(_reach(track, base, -normal_left, far, need), 0.0))
+
+
 def _reach(track, base: np.ndarray, direction: np.ndarray, far: np.ndarray,
            need: float) -> np.ndarray:
     """How far (m) from each base point along its unit direction the
@@ -271,10 +275,7 @@ def nlp_line_path(track, points: np.ndarray, spacing: float) -> Path:
     points = points[keep]
     if track.closed:
         return interpolate_line(points[:-1], True)
-    u = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
-    bc = ([(1, track.tangents[0]), (2, np.zeros(2))], [(2, np.zeros(2)), (3, np.zeros(2))])
-    spl = make_interp_spline(u, points, k=5, bc_type=bc)
-    return spline_to_path(spl, 0.0, float(u[-1]))
+    return interpolate_line(points, False, start_tangent=track.tangents[0])
 
 
 def nlp_reference_lap(track, limits, timer, *, margin: float = 0.0, step: float = 0.02,
