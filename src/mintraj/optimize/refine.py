@@ -376,7 +376,7 @@ def refine_chain(
         if per is not None and bool(np.all(sl >= floor["v"] - ACCEPT_TOLERANCE)):
             feasible.append((total, xv.copy()))
             if total < best["t"]:
-                best["t"], best["x"] = total, xv.copy()
+                best["t"], best["x"] = feasible[-1]
         cache[key] = (total, per, sl)
         return cache[key]
 
