@@ -74,6 +74,14 @@ EnvelopeType = types.NamedUniTuple(V, 2, Envelope)
 # acceleration (m/s^2); the input is constant between two knots.
 Knots = namedtuple("Knots", ["t", "s", "v", "a"])
 KnotsType = types.NamedUniTuple(V, 4, Knots)
+# One sample interval of the path: its ends' arc lengths s0 < s1 (m), and
+# the curvature (1/m) and dkappa/ds (1/m^2) there, passed by value.  The
+# helpers a piece calls many times (a ceiling's root search, a piece's end
+# bounds) take it instead of the sample arrays: an array argument costs two
+# atomic reference-count updates per call, which were a third of a pass's
+# time.
+Interval = namedtuple("Interval", ["s0", "s1", "k0", "k1", "d0", "d1"])
+IntervalType = types.NamedUniTuple(F, 6, Interval)
 
 
 _BISECT = 48
@@ -104,22 +112,34 @@ _CONE_SHARP = 0.25
 _KINK_TOL = 1e-6
 
 
-@njit((V, V, I, F), cache=True, error_model="numpy")
-def _interp(S, X, i, s):
-    h = S[i + 1] - S[i]
+@njit((F, F, F, F, F), cache=True, error_model="numpy")
+def _lerp(s0, s1, x0, x1, s):
+    """x at arc length s, linear between (s0, x0) and (s1, x1), held outside."""
+    h = s1 - s0
     if h <= 0.0:
-        return X[i]
-    f = (s - S[i]) / h
+        return x0
+    f = (s - s0) / h
     if f < 0.0:
         f = 0.0
     elif f > 1.0:
         f = 1.0
-    return X[i] + f * (X[i + 1] - X[i])
+    return x0 + f * (x1 - x0)
 
 
-@njit((V, V, V, I, F), cache=True, error_model="numpy")
-def _curvature_at(S, kappa, dkappa, i, s):
-    """Curvature and dkappa/ds between samples i and i + 1.
+@njit((V, V, I, F), cache=True, error_model="numpy")
+def _interp(S, X, i, s):
+    return _lerp(S[i], S[i + 1], X[i], X[i + 1], s)
+
+
+@njit((V, V, V, I), cache=True, error_model="numpy")
+def _interval(S, kappa, dkappa, i):
+    """Sample interval i (between samples i and i + 1) by value."""
+    return Interval(S[i], S[i + 1], kappa[i], kappa[i + 1], dkappa[i], dkappa[i + 1])
+
+
+@njit((IntervalType, F), cache=True, error_model="numpy")
+def _curvature_in(iv, s):
+    """Curvature and dkappa/ds at arc length s in the sample interval iv.
 
     The curvature is the cubic Hermite interpolant of the known kappa and
     dkappa/ds (linear interpolation would cut the peaks of kappa), and
@@ -128,25 +148,31 @@ def _curvature_at(S, kappa, dkappa, i, s):
     dkappa/ds, and so a few per cent of the radial jerk).  Outside the
     interval, the values at its ends.
     """
-    h = S[i + 1] - S[i]
+    h = iv.s1 - iv.s0
     if h <= 0.0:
-        return kappa[i], dkappa[i]
-    x = (s - S[i]) / h
+        return iv.k0, iv.d0
+    x = (s - iv.s0) / h
     if x <= 0.0:
-        return kappa[i], dkappa[i]
+        return iv.k0, iv.d0
     if x >= 1.0:
-        return kappa[i + 1], dkappa[i + 1]
+        return iv.k1, iv.d1
     x2 = x * x
     x3 = x2 * x
-    k0 = kappa[i]
-    k1 = kappa[i + 1]
-    d0 = dkappa[i]
-    d1 = dkappa[i + 1]
+    k0 = iv.k0
+    k1 = iv.k1
+    d0 = iv.d0
+    d1 = iv.d1
     k = ((2.0 * x3 - 3.0 * x2 + 1.0) * k0 + (x3 - 2.0 * x2 + x) * h * d0
          + (-2.0 * x3 + 3.0 * x2) * k1 + (x3 - x2) * h * d1)
     dk = ((6.0 * x2 - 6.0 * x) * (k0 - k1) / h
           + (3.0 * x2 - 4.0 * x + 1.0) * d0 + (3.0 * x2 - 2.0 * x) * d1)
     return k, dk
+
+
+@njit((V, V, V, I, F), cache=True, error_model="numpy")
+def _curvature_at(S, kappa, dkappa, i, s):
+    """Curvature and dkappa/ds between samples i and i + 1 (see _curvature_in)."""
+    return _curvature_in(_interval(S, kappa, dkappa, i), s)
 
 
 @njit((F, F, F, F, F, F), cache=True, error_model="numpy")
@@ -614,20 +640,20 @@ def _illinois(lo, hi, f_lo, f_hi, x, f, side, to_hi):
     return lo, hi, f_lo, f_hi, side
 
 
-@njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
-def _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper):
-    """How far (m/s^2) the piece (u for tm from (s, v, a) in interval i) ends
+@njit((IntervalType, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
+def _ceiling_gap(iv, s, v, a, u, tm, a_t, a_r, j_r, upper):
+    """How far (m/s^2) the piece (u for tm from (s, v, a) in interval iv) ends
     beyond the acceleration ceiling (upper: above hi, else below lo); > 0:
     beyond it."""
     dd, vm, am = _advance(v, a, u, tm)
-    sm = min(s + dd, S[i + 1])
-    km, dm = _curvature_at(S, kappa, dkappa, i, sm)
+    sm = min(s + dd, iv.s1)
+    km, dm = _curvature_in(iv, sm)
     lom, him = accel_bounds(max(vm, 0.0), km, dm, a_t, a_r, j_r)
     return am - him if upper else lom - am
 
 
-@njit((V, V, V, I, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
-def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
+@njit((IntervalType, F, F, F, F, F, F, F, F, B), cache=True, error_model="numpy")
+def _ceiling_event(iv, s, v, a, u, tau, a_t, a_r, j_r, upper):
     """First time in (0, tau] where a(t) meets the acceleration ceiling
     (upper: a >= hi, else a <= lo) evaluated along the piece; -1 if none.
 
@@ -637,10 +663,10 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     evaluations (plain bisection took 47 and was most of the pass's cost on
     coarse samples, where many pieces end on a ceiling).
     """
-    gh = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper)
+    gh = _ceiling_gap(iv, s, v, a, u, tau, a_t, a_r, j_r, upper)
     if gh <= 0.0:
         return -1.0
-    gl = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, 0.0, a_t, a_r, j_r, upper)
+    gl = _ceiling_gap(iv, s, v, a, u, 0.0, a_t, a_r, j_r, upper)
     tl = 0.0
     th = tau
     if gl >= 0.0:
@@ -648,11 +674,11 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         # start's, within 2^-50 of the piece (where the gap stays >= 0 down
         # to there, which is what bisecting towards the start would find)
         t_first = tau * 0.5 ** 50
-        if _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, t_first, a_t, a_r, j_r, upper) >= 0.0:
+        if _ceiling_gap(iv, s, v, a, u, t_first, a_t, a_r, j_r, upper) >= 0.0:
             return t_first
         for _b in range(50):
             tm = 0.5 * (tl + th)
-            if _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper) >= 0.0:
+            if _ceiling_gap(iv, s, v, a, u, tm, a_t, a_r, j_r, upper) >= 0.0:
                 th = tm
             else:
                 tl = tm
@@ -662,7 +688,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     # most pieces that meet a ceiling start on it (the pass holds it, and
     # the ceiling turns away): a probe just after the start brackets those
     h = 1e-6 * tau
-    gm = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, h, a_t, a_r, j_r, upper)
+    gm = _ceiling_gap(iv, s, v, a, u, h, a_t, a_r, j_r, upper)
     if gm >= 0.0:
         th = h
         gh = gm
@@ -674,7 +700,7 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
         tm = (tl * gh - th * gl) / (gh - gl)
         if not (tm > tl and tm < th):
             tm = 0.5 * (tl + th)
-        gm = _ceiling_gap(S, kappa, dkappa, i, s, v, a, u, tm, a_t, a_r, j_r, upper)
+        gm = _ceiling_gap(iv, s, v, a, u, tm, a_t, a_r, j_r, upper)
         tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm >= 0.0)
         if gm >= 0.0 and gm <= 1e-12 * a_t:
             break
@@ -683,10 +709,10 @@ def _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, upper):
     return th
 
 
-@njit((V, V, V, I, F, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
-def _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t):
+@njit((IntervalType, F, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
+def _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r, j_r, j_t):
     """Input bounds of the jerk ellipse where the piece (u for tau from
-    (s, v, a) in interval i) ends: at its end, or where it first meets an
+    (s, v, a) in interval iv) ends: at its end, or where it first meets an
     acceleration ceiling if it would cross one.
 
     A piece that crosses a ceiling is cut there by the pass, so its end
@@ -695,19 +721,19 @@ def _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t):
     collapse to u = v^3 kappa^2), which would pin the input for no reason.
     """
     dd, v1, a1 = _advance(v, a, u, tau)
-    k1 = kappa[i + 1]
-    dk1 = dkappa[i + 1]
+    k1 = iv.k1
+    dk1 = iv.d1
     lo1, hi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
     if a1 > hi1 or a1 < lo1:
-        te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, a1 > hi1)
+        te = _ceiling_event(iv, s, v, a, u, tau, a_t, a_r, j_r, a1 > hi1)
         if te > 0.0 and te < tau:
             dd, v1, a1 = _advance(v, a, u, te)
-            k1, dk1 = _curvature_at(S, kappa, dkappa, i, min(s + dd, S[i + 1]))
+            k1, dk1 = _curvature_in(iv, min(s + dd, iv.s1))
     return input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
 
 
-@njit((V, V, V, I, F, F, F, F, F, B, F, F, F, V), cache=True, error_model="numpy")
-def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d, lim):
+@njit((IntervalType, F, F, F, F, F, B, F, F, F, V), cache=True, error_model="numpy")
+def _fit_input_to_end(iv, s, v, a, u, tau, reached, ulo, uhi, d, lim):
     """Bring a piece's input within the jerk ellipse at the piece's end.
 
     The piece runs from (s, v, a) with input u for tau (to the next sample
@@ -722,8 +748,8 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
     a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3]
     for _it in range(_END_FIT):
         dd, v1, a1 = _advance(v, a, u, tau)
-        s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
-        k1, dk1 = _curvature_at(S, kappa, dkappa, i, s1)
+        s1 = iv.s1 if reached else min(s + dd, iv.s1)
+        k1, dk1 = _curvature_in(iv, s1)
         jlo1, jhi1 = input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
         if u <= jhi1 and u >= jlo1:
             break
@@ -737,7 +763,7 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
             for _b in range(_EVENT_BISECT):
                 tm = 0.5 * (tl + th)
                 dd, vm, am = _advance(v, a, u, tm)
-                km, dkm = _curvature_at(S, kappa, dkappa, i, min(s + dd, S[i + 1]))
+                km, dkm = _curvature_in(iv, min(s + dd, iv.s1))
                 jlo, jhi = input_bounds(max(vm, 0.0), am, km, dkm, j_r, j_t)
                 if (u > jhi) if above else (u < jlo):
                     th = tm
@@ -757,7 +783,7 @@ def _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached, ulo, uhi, d
         tau = tau2
         reached = True
         if u != 0.0:
-            te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, u > 0.0)
+            te = _ceiling_event(iv, s, v, a, u, tau, a_t, a_r, j_r, u > 0.0)
             if te > 0.0 and te < tau:
                 tau = te
                 reached = False
@@ -783,8 +809,8 @@ def _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d, lim):
     (:func:`_fit_input_to_end`): (cut, s1, v1, a1, tau1).  cut: the input
     leaves the ellipse first and the piece ends there, short of the sample
     (the pass decides again); else it ends on the sample."""
-    uf, tf, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, True, ulo, uhi,
-                                          d, lim)
+    uf, tf, at_sample = _fit_input_to_end(_interval(S, kappa, dkappa, i), s, v, a, u, tau, True,
+                                          ulo, uhi, d, lim)
     dd, v1, a1 = _advance(v, a, uf, tf)
     if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
         return True, s + dd, v1, a1, tf
@@ -900,7 +926,8 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     b_gap = math.inf
     b_s, b_v, b_a, b_t, b_i = s, v, a, t, i
     for _ in range(100000):
-        k, dk = _curvature_at(S, kappa, dkappa, i, s)
+        iv = _interval(S, kappa, dkappa, i)
+        k, dk = _curvature_in(iv, s)
         in_cone = n_cone > 0 and s >= cone_s0
         vc = 0.0
         if in_cone:
@@ -940,7 +967,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
             u = 0.0
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
-                k1 = kappa[i + 1]
+                k1 = iv.k1
                 lo1, _ = accel_bounds(max(v1, 0.0), k1, dkappa[i + 1], a_t, a_r, j_r)
                 u = (lo1 - a) / tau
                 if u < ulo:
@@ -953,7 +980,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                         return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
                     return 4, s, v, a, t, i, m, -1e3
             _, v1, a1 = _advance(v, a, u, tau)
-            lo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+            lo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
             if a1 < lo1 - _CEIL_TOL * a_t:
                 # the deceleration ceiling rises faster than the jerk allows
                 return 1, s, v, a, t, i, m, lo1 - a1
@@ -962,14 +989,14 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
             # tighten the input with the bound at the end of the piece
             tau = time_for_distance(v, a, u, d)
             if tau >= 0.0:
-                lo1, _ = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r,
+                lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r,
                                            j_r, j_t)
                 if lo1 > u:
                     # the jerk ellipse must hold at the end of the piece too
                     u = lo1 if lo1 < uhi else uhi
                     tau = time_for_distance(v, a, u, d)
                     if tau >= 0.0:
-                        lo1, _ = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t,
+                        lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t,
                                                    a_r, j_r, j_t)
                         if lo1 > u:
                             u = lo1 if lo1 < uhi else uhi
@@ -989,7 +1016,15 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
         if not hold:
             dd, v1, a1 = _advance(v, a, u, tau)
             s1 = s + dd if not reached else S[i + 1]
-            th1 = _threshold(S, a_follow, cone, i, min(s1, S[n - 1]))
+            # the threshold along the piece: the follow threshold's linear
+            # interpolant unless the piece may reach the cone (scalars, as
+            # the root search below evaluates it many times)
+            near_cone = n_cone > 0 and S[i + 1] >= cone_s0
+            s_lo, s_hi, f_lo, f_hi = S[i], S[i + 1], a_follow[i], a_follow[i + 1]
+            if near_cone:
+                th1 = _threshold(S, a_follow, cone, i, min(s1, S[n - 1]))
+            else:
+                th1 = _lerp(s_lo, s_hi, f_lo, f_hi, min(s1, S[n - 1]))
             if a1 <= th1 + 1e-12:
                 # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
                 tl = 0.0
@@ -1002,8 +1037,11 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                     if not (tm > tl and tm < th):
                         tm = 0.5 * (tl + th)
                     dd, vm_, am_ = _advance(v, a, u, tm)
-                    gm = am_ - _threshold(S, a_follow, cone, i,
-                                          min(s + dd, S[i + 1]))
+                    sm_ = min(s + dd, s_hi)
+                    if near_cone:
+                        gm = am_ - _threshold(S, a_follow, cone, i, sm_)
+                    else:
+                        gm = am_ - _lerp(s_lo, s_hi, f_lo, f_hi, sm_)
                     tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm <= 0.0)
                     if abs(gm) <= 1e-15:
                         th = tm
@@ -1014,12 +1052,12 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                 reached = False
                 stall = False
             if u < 0.0:
-                te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, False)
+                te2 = _ceiling_event(iv, s, v, a, u, tau, a_t, a_r, j_r, False)
                 if te2 > 0.0 and te2 < tau:
                     tau = te2
                     reached = False
                     stall = False
-                    u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau,
+                    u, tau, reached = _fit_input_to_end(iv, s, v, a, u, tau,
                                                         False, ulo, uhi, d, lim)
         if stall:
             if commit and b_m >= 0:
@@ -1119,8 +1157,8 @@ def _splice(cone, s, v, a, t, tc, knots, m, i, n):
 
 
 # ------------------------------------------------------------------- greedy
-@njit((V, V, I, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy")
-def _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
+@njit((F, F, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy")
+def _onto_ceiling(k1, dk1, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
     """The greedy's input moved so that its piece from (v m/s, a m/s^2),
     d m long to sample i + 1, ends on the acceleration ceiling (upper) or
     the deceleration ceiling there: two fixed-point steps from the
@@ -1145,7 +1183,7 @@ def _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
         if tau < 0.0:
             return u, tau
         _, v1, _ = _advance(v, a, u, tau)
-        lo1, hi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        lo1, hi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
         c1 = hi1 if upper else lo1
     return u, tau
 
@@ -1166,7 +1204,8 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
     """
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
-    k, dk = _curvature_at(S, kappa, dkappa, i, s)
+    iv = _interval(S, kappa, dkappa, i)
+    k, dk = _curvature_in(iv, s)
     ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
     alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
     d = S[i + 1] - s
@@ -1207,7 +1246,7 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
         if tau < 0.0:
             return False, u, tau, False, ulo, uhi
     # tighten with the input bound at the end of the piece
-    lo1, hi1 = _piece_end_bounds(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, j_t)
+    lo1, hi1 = _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r, j_r, j_t)
     if hi1 < u:
         u = hi1 if hi1 > ulo else ulo
         tau = time_for_distance(v, a, u, d)
@@ -1221,11 +1260,11 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
     reached = True
     # acceleration ceiling
     _, v1, a1 = _advance(v, a, u, tau)
-    _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+    _, ahi1 = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
     if a1 > ahi1:
         te = -1.0
         if u > 0.0 and a < ahi - 1e-12:
-            te = _ceiling_event(S, kappa, dkappa, i, s, v, a, u, tau, a_t, a_r, j_r, True)
+            te = _ceiling_event(iv, s, v, a, u, tau, a_t, a_r, j_r, True)
         if te > 1e-9 * tau and te < tau:
             tau = te
             reached = False
@@ -1235,23 +1274,23 @@ def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
             if tau0 > 0.0:
                 tau = tau0
                 _, v1, _ = _advance(v, a, 0.0, tau)
-                _, ahi1 = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1],
+                _, ahi1 = accel_bounds(max(v1, 0.0), iv.k1, iv.d1,
                                        a_t, a_r, j_r)
-            u, tau = _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, ahi1, ulo, uhi, lim, True)
+            u, tau = _onto_ceiling(iv.k1, iv.d1, v, a, u, tau, d, ahi1, ulo, uhi, lim, True)
             if tau < 0.0:
                 return False, u, tau, False, ulo, uhi
     if reached:
         # the deceleration ceiling (tracking may ask for more braking)
         _, v1, a1 = _advance(v, a, u, tau)
-        alo1, _ = accel_bounds(max(v1, 0.0), kappa[i + 1], dkappa[i + 1], a_t, a_r, j_r)
+        alo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
         if a1 < alo1:
-            u, tau = _onto_ceiling(kappa, dkappa, i, v, a, u, tau, d, alo1, ulo, uhi, lim, False)
+            u, tau = _onto_ceiling(iv.k1, iv.d1, v, a, u, tau, d, alo1, ulo, uhi, lim, False)
             if tau < 0.0:
                 return False, u, tau, False, ulo, uhi
     # the ceilings moved u or cut the piece: the jerk ellipse must still
     # hold where the piece ends (on a ceiling the radial jerk is at its
     # reserved share and leaves the least tangential jerk)
-    u, tau, reached = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, u, tau, reached,
+    u, tau, reached = _fit_input_to_end(iv, s, v, a, u, tau, reached,
                                         ulo, uhi, d, lim)
     return True, u, tau, reached, ulo, uhi
 
@@ -1370,7 +1409,8 @@ def _recover(S, kappa, dkappa, lim, s, v, a, i):
     """
     a_t, a_r, j_r, j_t = lim[0], lim[1], lim[2], lim[3]
     d = S[i + 1] - s
-    k, dk = _curvature_at(S, kappa, dkappa, i, s)
+    iv = _interval(S, kappa, dkappa, i)
+    k, dk = _curvature_in(iv, s)
     ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
     alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
     if a > alo + 1e-12 and ulo < 0.0:
@@ -1378,11 +1418,10 @@ def _recover(S, kappa, dkappa, lim, s, v, a, i):
         te = (alo - a) / ulo
         # the ceiling rises along the piece when the curvature grows: stop
         # where a meets it, not where it was at the start
-        te2 = _ceiling_event(S, kappa, dkappa, i, s, v, a, ulo, te, a_t, a_r, j_r, False)
+        te2 = _ceiling_event(iv, s, v, a, ulo, te, a_t, a_r, j_r, False)
         if te2 > 0.0 and te2 < te:
             te = te2
-        ub, te, at_sample = _fit_input_to_end(S, kappa, dkappa, i, s, v, a, ulo, te, False,
-                                              ulo, uhi, d, lim)
+        ub, te, at_sample = _fit_input_to_end(iv, s, v, a, ulo, te, False, ulo, uhi, d, lim)
         dd, v1, a1 = _advance(v, a, ub, te)
         if not at_sample and s + dd < S[i + 1] and v1 > 0.0:
             return True, False, s + dd, v1, a1, te
