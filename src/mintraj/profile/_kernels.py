@@ -58,6 +58,12 @@ from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, 
 # kernels (n_cone=0, commit=True, stop=False, ...) as a literal and compiles the
 # callee, and everything it calls, once more for every such constant.
 # A kernel must therefore be defined after the kernels it calls.
+#
+# Kernels that neither allocate nor return an array are compiled with
+# _nrt=False: numba's runtime then leaves the reference counts of their array
+# arguments alone.  Each count is an atomic update, and the per-piece
+# helpers' calls made them a third of a pass's time
+# (benchmarks/kernel_hotspots.py shows where the time goes).
 V = F[::1]
 
 # The cone the forward pass joins where it reaches it tangentially (the end
@@ -77,9 +83,8 @@ KnotsType = types.NamedUniTuple(V, 4, Knots)
 # One sample interval of the path: its ends' arc lengths s0 < s1 (m), and
 # the curvature (1/m) and dkappa/ds (1/m^2) there, passed by value.  The
 # helpers a piece calls many times (a ceiling's root search, a piece's end
-# bounds) take it instead of the sample arrays: an array argument costs two
-# atomic reference-count updates per call, which were a third of a pass's
-# time.
+# bounds) take it instead of the sample arrays, whose reference counts a
+# call updates (see above).
 Interval = namedtuple("Interval", ["s0", "s1", "k0", "k1", "d0", "d1"])
 IntervalType = types.NamedUniTuple(F, 6, Interval)
 
@@ -126,12 +131,12 @@ def _lerp(s0, s1, x0, x1, s):
     return x0 + f * (x1 - x0)
 
 
-@njit((V, V, I, F), cache=True, error_model="numpy")
+@njit((V, V, I, F), cache=True, error_model="numpy", _nrt=False)
 def _interp(S, X, i, s):
     return _lerp(S[i], S[i + 1], X[i], X[i + 1], s)
 
 
-@njit((V, V, V, I), cache=True, error_model="numpy")
+@njit((V, V, V, I), cache=True, error_model="numpy", _nrt=False)
 def _interval(S, kappa, dkappa, i):
     """Sample interval i (between samples i and i + 1) by value."""
     return Interval(S[i], S[i + 1], kappa[i], kappa[i + 1], dkappa[i], dkappa[i + 1])
@@ -169,7 +174,7 @@ def _curvature_in(iv, s):
     return k, dk
 
 
-@njit((V, V, V, I, F), cache=True, error_model="numpy")
+@njit((V, V, V, I, F), cache=True, error_model="numpy", _nrt=False)
 def _curvature_at(S, kappa, dkappa, i, s):
     """Curvature and dkappa/ds between samples i and i + 1 (see _curvature_in)."""
     return _curvature_in(_interval(S, kappa, dkappa, i), s)
@@ -567,7 +572,7 @@ def floor_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
     return aL
 
 
-@njit((V, I, F), cache=True, error_model="numpy")
+@njit((V, I, F), cache=True, error_model="numpy", _nrt=False)
 def _cone_bracket(cone_s, n_cone, s):
     """The cone's knot interval around arc length s (m): (lo, lo + 1) with
     cone_s[lo] <= s < cone_s[lo + 1] where s lies inside the cone's knots, by
@@ -583,7 +588,7 @@ def _cone_bracket(cone_s, n_cone, s):
     return lo, hi
 
 
-@njit((ConeType, F), cache=True, error_model="numpy")
+@njit((ConeType, F), cache=True, error_model="numpy", _nrt=False)
 def _cone_state(cone, s):
     """Exact (t, v, a) of the cone (knots in driving order) at arc length s."""
     cone_s, cone_t, cone_v, cone_a, n_cone, _ = cone
@@ -605,7 +610,7 @@ def _cone_state(cone, s):
     return cone_t[lo] + tau, v, a
 
 
-@njit((V, V, ConeType, I, F), cache=True, error_model="numpy")
+@njit((V, V, ConeType, I, F), cache=True, error_model="numpy", _nrt=False)
 def _threshold(S, a_follow, cone, i, s):
     if cone.n > 0 and s >= cone.s0:
         _, vc, acn = _cone_state(cone, s)
@@ -613,7 +618,7 @@ def _threshold(S, a_follow, cone, i, s):
     return _interp(S, a_follow, i, s)
 
 
-@njit((V, V, I, F), cache=True, error_model="numpy")
+@njit((V, V, I, F), cache=True, error_model="numpy", _nrt=False)
 def _env_v(S, w_env, i, s):
     return math.sqrt(max(_interp(S, w_env, i, s), 0.0))
 
@@ -732,7 +737,7 @@ def _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r, j_r, j_t):
     return input_bounds(max(v1, 0.0), a1, k1, dk1, j_r, j_t)
 
 
-@njit((IntervalType, F, F, F, F, F, B, F, F, F, V), cache=True, error_model="numpy")
+@njit((IntervalType, F, F, F, F, F, B, F, F, F, V), cache=True, error_model="numpy", _nrt=False)
 def _fit_input_to_end(iv, s, v, a, u, tau, reached, ulo, uhi, d, lim):
     """Bring a piece's input within the jerk ellipse at the piece's end.
 
@@ -790,7 +795,7 @@ def _fit_input_to_end(iv, s, v, a, u, tau, reached, ulo, uhi, d, lim):
     return u, tau, reached
 
 
-@njit((KnotsType, I, F, F, F, F), cache=True, error_model="numpy")
+@njit((KnotsType, I, F, F, F, F), cache=True, error_model="numpy", _nrt=False)
 def _push(knots, m, t, s, v, a):
     """Write the knot (t s, s m, v m/s, a m/s^2) at index m of the output
     buffers (the caller has checked their capacity); returns m + 1."""
@@ -802,7 +807,7 @@ def _push(knots, m, t, s, v, a):
     return m + 1
 
 
-@njit((V, V, V, I, F, F, F, F, F, F, F, F, V), cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, F, F, F, V), cache=True, error_model="numpy", _nrt=False)
 def _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d, lim):
     """The piece of input u (m/s^3) for tau (s) from (s, v, a) towards
     sample i + 1, fitted to the jerk ellipse at its end
@@ -834,7 +839,7 @@ def _keeps_speed(v, a, u, tau):
     return v1 >= _KEEP_SPEED * v
 
 
-@njit((V, V, V, I, F, F, F, F, F, F, F, F), cache=True, error_model="numpy")
+@njit((V, V, V, I, F, F, F, F, F, F, F, F), cache=True, error_model="numpy", _nrt=False)
 def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     """Raise u (up to uhi) so that the piece to the next sample does not end
     below the deceleration ceiling.  Returns (u, tau); tau < 0: stall.
@@ -899,7 +904,7 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
 
 # ------------------------------------------------------------------ braking
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, B, KnotsType, I),
-      cache=True, error_model="numpy")
+      cache=True, error_model="numpy", _nrt=False)
 def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
@@ -1100,7 +1105,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
 
 
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
-      error_model="numpy")
+      error_model="numpy", _nrt=False)
 def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     """Whether the braking test passes, and the samples its manoeuvre spans."""
     st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
@@ -1109,7 +1114,7 @@ def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
 
 
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
-      error_model="numpy")
+      error_model="numpy", _nrt=False)
 def _margin(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
     st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
@@ -1119,7 +1124,7 @@ def _margin(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     return mg if mg <= 0.0 else 0.0
 
 
-@njit((V, V, V, I, I, I, V), cache=True, error_model="numpy")
+@njit((V, V, V, I, I, I, V), cache=True, error_model="numpy", _nrt=False)
 def _fill_samples(S, knot_s, knot_v, m, i_from, i_to, vs):
     q = m - 1
     for idx in range(min(i_to, S.shape[0] - 1), i_from, -1):
@@ -1129,7 +1134,7 @@ def _fill_samples(S, knot_s, knot_v, m, i_from, i_to, vs):
             vs[idx] = knot_v[q]
 
 
-@njit((ConeType, F, F, F, F, F, KnotsType, I, I, I), cache=True, error_model="numpy")
+@njit((ConeType, F, F, F, F, F, KnotsType, I, I, I), cache=True, error_model="numpy", _nrt=False)
 def _splice(cone, s, v, a, t, tc, knots, m, i, n):
     """Append the cone's knots after the point (s, tc) reached at time t."""
     cone_s, cone_t, cone_v, cone_a, n_cone, _ = cone
@@ -1157,7 +1162,7 @@ def _splice(cone, s, v, a, t, tc, knots, m, i, n):
 
 
 # ------------------------------------------------------------------- greedy
-@njit((F, F, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy")
+@njit((F, F, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy", _nrt=False)
 def _onto_ceiling(k1, dk1, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
     """The greedy's input moved so that its piece from (v m/s, a m/s^2),
     d m long to sample i + 1, ends on the acceleration ceiling (upper) or
@@ -1188,7 +1193,7 @@ def _onto_ceiling(k1, dk1, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
     return u, tau
 
 
-@njit((V, V, V, V, V, I, F, F, F, B), cache=True, error_model="numpy")
+@njit((V, V, V, V, V, I, F, F, F, B), cache=True, error_model="numpy", _nrt=False)
 def _greedy_piece(S, kappa, dkappa, w_env, lim, i, s, v, a, in_cone):
     """The greedy pass's next piece from (s m, v m/s, a m/s^2) in sample
     interval i: the largest input the jerk ellipse allows (on the envelope
@@ -1396,7 +1401,7 @@ def _follow_boundary(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uh
     return True, not cut, s1, v1, a1, tau_l
 
 
-@njit((V, V, V, V, F, F, F, I), cache=True, error_model="numpy")
+@njit((V, V, V, V, F, F, F, I), cache=True, error_model="numpy", _nrt=False)
 def _recover(S, kappa, dkappa, lim, s, v, a, i):
     """The greedy's next piece from a state (s m, v m/s, a m/s^2 in interval
     i) whose braking manoeuvre failed, i.e. already (slightly) above the

@@ -146,7 +146,10 @@ _FEAS_SPAN = 1e-4  # m
 
 
 
-@njit(cache=True, error_model="numpy")
+# The helpers called per point and per iteration, which neither allocate nor
+# return an array, are compiled with _nrt=False (numba's runtime does not
+# reference-count their array arguments; see mintraj.profile._kernels).
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _curvature3(S, kappa, dkappa, s, side):
     """Hermite curvature at s and its first three derivatives in s (the
     interpolant of :func:`mintraj.profile._kernels._curvature_at`).
@@ -180,7 +183,7 @@ def _curvature3(S, kappa, dkappa, s, side):
     return k, dk, ddk, d3k
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _state(x, theta, Jp):
     """State (S, V, A) at theta*h of a piece with variables x = (s0, v0, a0,
     u, h), and Jp (4, 5): the derivatives of S, V, A and u in x.  (Their
@@ -207,7 +210,7 @@ def _state(x, theta, Jp):
     return S, V, A
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _add_state_hessians(x, theta, q, Hb):
     """Hb += sum_m q[m] d2(S, V, A)[m]/dx2 at theta (lower triangle)."""
     u, h = x[3], x[4]
@@ -221,7 +224,7 @@ def _add_state_hessians(x, theta, q, Hb):
     Hb[4, 4] += q[0] * theta * theta * A + q[1] * theta * theta * u
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _point(S_, kappa, dkappa, x, theta, lim, mode, Jp, g, wts, Hb, R, s_fix, side):
     """Limits at theta of a piece: returns (acceleration ellipse, jerk
     ellipse, V).  mode >= 1: g (3, 5) gets their gradients in x; mode 2:
@@ -411,7 +414,7 @@ def _evaluate(prob, X, N, mode, Z, con):
                 cI[k, j] = -1.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _band_ldl(B, m, p):
     """In-place LDL^T of a symmetric band matrix (lower band B[i, d] =
     M[i, i - d], d = 0..p).  Returns the number of negative pivots, or -1
@@ -435,7 +438,7 @@ def _band_ldl(B, m, p):
     return neg
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _band_solve(B, m, p, r):
     """Solve with the factor of _band_ldl, in place in r."""
     for i in range(m):
@@ -510,7 +513,7 @@ def _factor(B, K, N, m, fixed, delta_w):
     return _band_ldl(B, m, _BAND)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _step(B, W, Z, N, m, gI, active, fixed, scale, mu, rp, ce, dx, dW):
     """Solve the factorised Newton system for the primal residuals rp (of
     the slack equations c_I + w = 0) and ce (continuity): dx gets the
