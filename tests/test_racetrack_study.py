@@ -161,14 +161,25 @@ def test_cli_runs_on_a_small_track(tmp_path):
     assert s["total_time_s"] == pytest.approx(s["segment_times_s"][-1])
 
 
-def test_run_continued_is_the_last_row_of_a_continued_table():
+def test_run_continued_is_the_last_row_of_a_continued_table(monkeypatch):
+    import types
+
+    from mintraj.scenarios.racetrack import study
+
+    # a clock that advances 1 s per reading of the study's own timer: the run
+    # time counts the readings, not the machine's speed
+    readings = iter(range(10**6))
+    monkeypatch.setattr(study, "time", types.SimpleNamespace(perf_counter=lambda: next(readings)))
     seg = _reduced(2)
     res = run_continued(seg.track, n_seg=2, n_free=5, segmentation=seg, max_iter=4)
     one, two = run_table(seg.track, runs=((1, 5), (2, 5)), segmentation=seg, max_iter=4,
                          ftol=1e-4)
     assert res.n_seg == 2 and res.n_free == 5
     assert res.total_time_s == pytest.approx(two.total_time_s, rel=1e-12)
-    assert res.runtime_s >= two.runtime_s
+    # the row's run time covers its own run only (2 readings); the continued
+    # run's covers the search with N_seg = 1 before it as well
+    assert two.runtime_s == 1
+    assert res.runtime_s == 3
     assert check_trajectory(res.trajectory, PAPER_LIMITS).ok()
 
 
