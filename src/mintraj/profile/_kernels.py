@@ -59,10 +59,10 @@ from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, 
 # callee, and everything it calls, once more for every such constant.
 # A kernel must therefore be defined after the kernels it calls.
 #
-# Kernels that neither allocate nor return an array are compiled with
-# _nrt=False: numba's runtime then leaves the reference counts of their array
-# arguments alone.  Each count is an atomic update, and the per-piece
-# helpers' calls made them a third of a pass's time
+# The helpers called per piece or per step that take arrays but neither
+# allocate nor return one are compiled with _nrt=False: numba's runtime then
+# leaves the reference counts of their array arguments alone.  Each count is
+# an atomic update, and these calls made them a third of a pass's time
 # (benchmarks/kernel_hotspots.py shows where the time goes).
 V = F[::1]
 
@@ -973,7 +973,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
             for _it in range(2):
                 _, v1, _ = _advance(v, a, u, tau)
                 k1 = iv.k1
-                lo1, _ = accel_bounds(max(v1, 0.0), k1, dkappa[i + 1], a_t, a_r, j_r)
+                lo1, _ = accel_bounds(max(v1, 0.0), k1, iv.d1, a_t, a_r, j_r)
                 u = (lo1 - a) / tau
                 if u < ulo:
                     u = ulo
@@ -1165,8 +1165,9 @@ def _splice(cone, s, v, a, t, tc, knots, m, i, n):
 @njit((F, F, F, F, F, F, F, F, F, F, V, B), cache=True, error_model="numpy", _nrt=False)
 def _onto_ceiling(k1, dk1, v, a, u, tau, d, c1, ulo, uhi, lim, upper):
     """The greedy's input moved so that its piece from (v m/s, a m/s^2),
-    d m long to sample i + 1, ends on the acceleration ceiling (upper) or
-    the deceleration ceiling there: two fixed-point steps from the
+    d m long to sample i + 1 (curvature k1 1/m and dkappa/ds dk1 1/m^2
+    there), ends on the acceleration ceiling (upper) or the deceleration
+    ceiling there: two fixed-point steps from the
     ceiling's value c1 (m/s^2) at the end of the piece (u m/s^3, tau s) as
     it was, never beyond the jerk ellipse's [ulo, uhi] and only ever
     lowering (upper) or raising u.  Returns (u, tau); tau < 0 where the
