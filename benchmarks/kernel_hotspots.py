@@ -12,10 +12,13 @@ minute, most of it compiling the kernels into a fresh numba cache so that
 their code and symbols are in memory):
 
     PYTHONPATH=src python benchmarks/kernel_hotspots.py [--seconds 8] [--paths 60]
+        [--stage two-step|polish]
 
 The workload is the two-step profile (``polish=False``) of the first
 `--paths` chains of bench_random_profiles.py's paper-like population
-(seed 1), run over and over while perf samples.  Shares are of all samples
+(seed 1), or with ``--stage polish`` the default profile with the
+optimisation stage forced on those of them where the default runs it, run
+over and over while perf samples.  Shares are of all samples
 of the process; functions that LLVM inlined count as their caller.
 """
 
