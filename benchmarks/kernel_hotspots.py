@@ -12,7 +12,7 @@ minute, most of it compiling the kernels into a fresh numba cache so that
 their code and symbols are in memory):
 
     PYTHONPATH=src python benchmarks/kernel_hotspots.py [--seconds 8] [--paths 60]
-        [--stage two-step|polish]
+        [--stage two-step|polish] [--only 3,17]
 
 The workload is the two-step profile (``polish=False``) of the first
 `--paths` chains of bench_random_profiles.py's paper-like population
@@ -82,6 +82,9 @@ def main(argv=None) -> None:
     ap.add_argument("--stage", choices=("two-step", "polish"), default="two-step",
                     help="time the two-step profile, or the optimisation stage on the "
                          "chains where the default runs it")
+    ap.add_argument("--only", default=None,
+                    help="comma-separated indices of the chains to time (e.g. the slow "
+                         "tail that bench_random_profiles.py reports), default all")
     args = ap.parse_args(argv)
     if shutil.which("perf") is None:
         sys.exit("kernel_hotspots: needs Linux perf on the PATH")
@@ -92,6 +95,8 @@ def main(argv=None) -> None:
         path = random_chain(rng, 1.0, 16.0)
         lim = paper_like(rng)
         cases.append((sampled(path, lim), lim))
+    if args.only:
+        cases = [cases[int(k)] for k in args.only.split(",")]
     print(f"compiling the kernels into {_CACHE} ...", flush=True)
     polish = args.stage == "polish"
     if polish:
