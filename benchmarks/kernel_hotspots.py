@@ -96,7 +96,15 @@ def main(argv=None) -> None:
         lim = paper_like(rng)
         cases.append((sampled(path, lim), lim))
     if args.only:
-        cases = [cases[int(k)] for k in args.only.split(",")]
+        try:
+            picked = [int(k) for k in args.only.split(",")]
+        except ValueError:
+            ap.error(f"--only takes comma-separated chain indices, got {args.only!r}")
+        bad = [k for k in picked if not 0 <= k < len(cases)]
+        if bad:
+            ap.error(f"--only: chain indices {bad} are outside 0..{len(cases) - 1} "
+                     f"(--paths {args.paths})")
+        cases = [cases[k] for k in picked]
     print(f"compiling the kernels into {_CACHE} ...", flush=True)
     polish = args.stage == "polish"
     if polish:
