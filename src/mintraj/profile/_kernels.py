@@ -88,6 +88,15 @@ KnotsType = types.NamedUniTuple(V, 4, Knots)
 Interval = namedtuple("Interval", ["s0", "s1", "k0", "k1", "d0", "d1"])
 IntervalType = types.NamedUniTuple(F, 6, Interval)
 
+# The greedy's state: arc length s (m), speed v (m/s), acceleration a
+# (m/s^2) at time t (s); and a piece it plans: constant jerk u (m/s^3) for
+# tau (s), whether it ends on the next sample, and the input's bounds at
+# its start (m/s^3).
+Motion = namedtuple("Motion", ["s", "v", "a", "t"])
+MotionType = types.NamedUniTuple(F, 4, Motion)
+Piece = namedtuple("Piece", ["u", "tau", "reached", "ulo", "uhi"])
+PieceType = types.NamedTuple([F, F, B, F, F], Piece)
+
 
 _BISECT = 48
 # Longest run of greedy steps between two braking tests (see greedy()):
@@ -1106,10 +1115,11 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
 
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
       error_model="numpy", _nrt=False)
-def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
-    """Whether the braking test passes, and the samples its manoeuvre spans."""
+def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, knots):
+    """Whether the braking test passes, and the samples its manoeuvre spans
+    (`knots`: any buffers; the test writes none)."""
     st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
-                                          no_knots, 0)
+                                          knots, 0)
     return st != 1, i_end - i
 
 
@@ -1442,6 +1452,161 @@ def _recover(S, kappa, dkappa, lim, s, v, a, i):
     return True, not cut, s1, v1, a1, tau
 
 
+# What the greedy does with a step after its braking test (_tested_step).
+_TAKE = 0  # take the step
+_ROLL_BACK = 1  # back to the last tested state, repeat the steps more carefully
+_SWITCH = 2  # the step fails the test: switch to braking within it
+# What the greedy does after a switch to braking (_switch_to_braking).
+_GO_ON = 0
+_AT_END = 1  # the manoeuvre reached the end of the path
+_STOP = 2  # return the status given
+
+
+@njit((V, V, V, EnvelopeType, ConeType, V, I, F, F, B, KnotsType, V), cache=True,
+      error_model="numpy", _nrt=False)
+def _start(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots, vs):
+    """The greedy's first knot (v0 m/s, a0 m/s^2 at sample i0), and the
+    recovery from it where its braking test fails.
+
+    Returns (status, s, v, a, t, i, m): OK or ERR_START, the state reached
+    and the number of knots written.
+    """
+    s, v, a, t, i = S[i0], v0, a0, 0.0, i0
+    m = _push(knots, 0, t, s, v, a)
+    vs[i0] = v
+    # (the test is given the output buffers but writes none)
+    if _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, knots)[0]:
+        return OK, s, v, a, t, i, m
+    if stop_on_envelope:
+        # a cone from a state on the envelope that is not safe: none
+        return ERR_START, s, v, a, t, i, m
+    # The driving pass starts above the envelope, which is built with less
+    # authority than the pass has: so does a start state taken from another
+    # pass (of the same path on other samples, e.g. a receding horizon's
+    # entry state braking on the deceleration ceiling).  Recover from it as
+    # from any state whose braking test fails; a start the recovery cannot
+    # slow down is refused.
+    ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
+    if not ok:
+        return ERR_START, s, v, a, t, i, m
+    t += tau
+    m = _push(knots, m, t, s, v, a)
+    if at_sample:
+        i += 1
+        vs[i] = v
+    return OK, s, v, a, t, i, m
+
+
+@njit((V, V, V, EnvelopeType, ConeType, V, MotionType, I, I, I, I, KnotsType),
+      cache=True, error_model="numpy", _nrt=False)
+def _tested_step(S, kappa, dkappa, env, cone, lim, end, i1, pending, stride, careful_to, knots):
+    """The braking test of the greedy's step to the state `end` (in
+    interval i1), and what the pass does after it.
+
+    The greedy tests lazily: a step is taken untested while a later state
+    of the same pass passes the test (that state's braking manoeuvre is
+    then a safe continuation of every state before it).  A failing test
+    rolls the pass back to the last tested state and repeats the steps one
+    by one up to where it failed.  `pending` steps are untested, the next
+    test comes after `stride` of them, and the samples up to `careful_to`
+    are tested one by one.  `knots`: the output buffers (the test writes
+    none).
+
+    Returns (verdict, pending, stride, careful_to): _TAKE, _ROLL_BACK or
+    _SWITCH, and the bookkeeping after it.
+    """
+    s1, v1, a1, t1 = end
+    ok, reach = _safe(S, kappa, dkappa, env, cone, lim, s1, v1, a1, t1, i1, knots)
+    if ok:
+        # a test costs the samples its manoeuvre spans: test that much more
+        # rarely, so that fine sampling costs O(1) tests per braking
+        # distance, not per sample
+        if stride < max(_LAZY_MAX, reach // _LAZY_SHARE) and i1 > careful_to:
+            stride *= 2
+        return _TAKE, 0, stride, careful_to
+    if pending > 0:
+        # halve the run length until the failing step is passed (a
+        # bisection for it)
+        return _ROLL_BACK, 0, max((pending + 1) // 2, 1), i1
+    return _SWITCH, pending, 1, careful_to
+
+
+@njit((V, V, V, EnvelopeType, ConeType, V, MotionType, I, I, PieceType, B, B, KnotsType, V),
+      cache=True, error_model="numpy", _nrt=False)
+def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, chatters,
+                       stop_on_envelope, knots, vs):
+    """The greedy's step from `state` (in interval i, m knots written) when
+    its piece fails the braking test: run the piece up to the latest safe
+    switch and brake from there, or, where the switch chatters along the
+    boundary of the safe set, follow that boundary with a constant input.
+
+    Returns (action, status, s, v, a, t, i, m, on_envelope): _GO_ON,
+    _AT_END or _STOP (return `status`), the state reached, and whether it
+    ends on the envelope.
+    """
+    n = S.shape[0]
+    w_env = env[0]
+    n_cone = cone[4]
+    knot_s, knot_v = knots[1], knots[2]
+    cap = knots[0].shape[0]
+    s, v, a, t = state
+    u, tau, reached, ulo, uhi = piece
+    tl = _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau, reached)
+    if (tl <= 1e-9 * tau or chatters) and reached:
+        # Running along the boundary of the safe set (a bang-bang switch
+        # would chatter): take the largest safe constant input instead.
+        taken, at_sample, s_b, v_b, a_b, tau_b = _follow_boundary(
+            S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uhi)
+        if taken:
+            if m >= cap:
+                return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
+            t += tau_b
+            m = _push(knots, m, t, s_b, v_b, a_b)
+            if at_sample:
+                i += 1
+                vs[i] = v_b
+            return _GO_ON, OK, s_b, v_b, a_b, t, i, m, False
+    if tl > 0.0:
+        dd, v, a = _advance(v, a, u, tl)
+        s = min(s + dd, S[i + 1])
+        t += tl
+        if m >= cap:
+            return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
+        m = _push(knots, m, t, s, v, a)
+    i_before = i
+    s_before = s
+    st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, True,
+                                       knots, m)
+    # record speeds at the samples passed while braking
+    _fill_samples(S, knot_s, knot_v, m, i_before, i, vs)
+    if st == -1:
+        return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
+    if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
+        # Already (slightly) above the envelope: recover from there.
+        ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
+        if not ok:
+            return _STOP, ERR_STALL, s, v, a, t, i, m, False
+        t += tau
+        if m >= cap:
+            return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
+        m = _push(knots, m, t, s, v, a)
+        if at_sample:
+            i += 1
+            vs[i] = v
+        return _GO_ON, OK, s, v, a, t, i, m, False
+    if st == 2:
+        tc, vc, acn = _cone_state(cone, s)
+        if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
+            return _GO_ON, OK, s, v, a, t, i, m, False
+        status, m, i = _splice(cone, s, v, a, t, tc, knots, m, i, n)
+        return _STOP, status, s, v, a, t, i, m, False
+    if st == 3:
+        return _AT_END, OK, s, v, a, t, i, m, False
+    on_envelope = (stop_on_envelope and i < n - 1
+                   and v >= math.sqrt(w_env[i]) * (1.0 - 1e-7))
+    return _GO_ON, OK, s, v, a, t, i, m, on_envelope
+
+
 @njit((V, V, V, EnvelopeType, ConeType, V, I, F, F, B, KnotsType, V), cache=True,
       error_model="numpy")
 def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots, vs):
@@ -1454,51 +1619,18 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
     """
     a_t, a_r, j_r, tol = lim[0], lim[1], lim[2], lim[4]
     n = S.shape[0]
-    w_env, a_follow = env
-    cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
-    knot_t, knot_s, knot_v, knot_a = knots
-    cap = knot_t.shape[0]
-    dummy = np.empty(0)
-    no_knots = Knots(dummy, dummy, dummy, dummy)
-    s = S[i0]
-    v = v0
-    a = a0
-    t = 0.0
-    i = i0
-    m = 0
-    knot_t[0] = t
-    knot_s[0] = s
-    knot_v[0] = v
-    knot_a[0] = a
-    m = 1
-    vs[i0] = v
-    if not _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i,
-                 no_knots)[0]:
-        if stop_on_envelope:
-            # a cone from a state on the envelope that is not safe: none
-            return ERR_START, m, i
-        # The driving pass starts above the envelope, which is built with
-        # less authority than the pass has: so does a start state taken from
-        # another pass (of the same path on other samples, e.g. a receding
-        # horizon's entry state braking on the deceleration ceiling).  Recover
-        # from it as from any state whose braking test fails; a start the
-        # recovery cannot slow down is refused.
-        ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
-        if not ok:
-            return ERR_START, m, i
-        t += tau
-        m = _push(knots, m, t, s, v, a)
-        if at_sample:
-            i += 1
-            vs[i] = v
+    w_env = env[0]
+    n_cone, cone_s0 = cone[4], cone[5]
+    cap = knots[0].shape[0]
+    st, s, v, a, t, i, m = _start(S, kappa, dkappa, env, cone, lim, i0, v0, a0,
+                                  stop_on_envelope, knots, vs)
+    if st != OK:
+        return st, m, i
     on_count = 0
     s_prev = -1.0
     stuck = 0
-    # Lazy braking tests: a step is committed untested while a later state
-    # of the same pass passes the test (that state's braking manoeuvre is
-    # then a safe continuation of every state before it).  A failing test
-    # rolls the pass back to the last tested state and repeats the steps
-    # one by one up to where it failed.
+    # the lazy braking tests' bookkeeping (see _tested_step) and the last
+    # tested state, which a failing test rolls the pass back to
     pending = 0
     stride = 1
     careful_to = -1
@@ -1551,9 +1683,14 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
         dd, v1, a1 = _advance(v, a, u, tau)
         s1 = S[i + 1] if reached else min(s + dd, S[i + 1])
         i1 = i + 1 if reached else i
-        if i1 < n - 1:
-            lazy = (pending + 1 < stride
-                    and not (stop_on_envelope and on_count > 0))
+        # the braking test, lazily (see _tested_step)
+        verdict = _TAKE
+        if i1 >= n - 1:
+            if pending > 0:
+                # the end is never tested: the steps before it must be
+                verdict, pending, stride, careful_to = _ROLL_BACK, 0, 1, n
+        else:
+            lazy = pending + 1 < stride and not (stop_on_envelope and on_count > 0)
             if lazy:
                 # the checks the braking test makes at its very first state
                 ve1 = _env_v(S, w_env, i1, s1) * (1.0 + tol) + 1e-12
@@ -1561,57 +1698,23 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
                 _, ahi1 = accel_bounds(max(v1, 0.0), k1, dk1, a_t, a_r, j_r)
                 lazy = v1 <= ve1 and a1 <= ahi1 + _CEIL_TOL * a_t
             if lazy:
-                ok = True
                 pending += 1
             else:
-                ok, reach = _safe(S, kappa, dkappa, env, cone, lim,
-                                  s1, v1, a1, t + tau, i1, no_knots)
-                if ok:
-                    pending = 0
-                    # a test costs the samples its manoeuvre spans: test
-                    # that much more rarely, so that fine sampling costs
-                    # O(1) tests per braking distance, not per sample
-                    if stride < max(_LAZY_MAX, reach // _LAZY_SHARE) and i1 > careful_to:
-                        stride *= 2
-                elif pending > 0:
-                    # back to the last tested state; halve the run length
-                    # until the failing step is passed (a bisection for it)
-                    for q in range(ck_i + 1, i + 1):
-                        vs[q] = math.inf
-                    careful_to = i1
-                    stride = (pending + 1) // 2
-                    if stride < 1:
-                        stride = 1
-                    s, v, a, t, i, m, on_count = ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on
-                    s_prev = -1.0
-                    pending = 0
-                    continue
-                else:
-                    stride = 1
-        elif pending > 0:
-            # the end is never tested: the steps before it must be
+                verdict, pending, stride, careful_to = _tested_step(
+                    S, kappa, dkappa, env, cone, lim, Motion(s1, v1, a1, t + tau), i1, pending,
+                    stride, careful_to, knots)
+        if verdict == _ROLL_BACK:
             for q in range(ck_i + 1, i + 1):
                 vs[q] = math.inf
-            careful_to = n
             s, v, a, t, i, m, on_count = ck_s, ck_v, ck_a, ck_t, ck_i, ck_m, ck_on
             s_prev = -1.0
-            pending = 0
-            stride = 1
             continue
-        else:
-            ok = True
-        if ok:
+        if verdict == _TAKE:
             if m >= cap:
                 return ERR_CAPACITY, m, i
             t += tau
-            s = s1
-            v = v1
-            a = a1
-            knot_t[m] = t
-            knot_s[m] = s
-            knot_v[m] = v
-            knot_a[m] = a
-            m += 1
+            s, v, a = s1, v1, a1
+            m = _push(knots, m, t, s, v, a)
             if reached:
                 i += 1
                 vs[i] = v
@@ -1623,59 +1726,15 @@ def greedy(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
                     else:
                         on_count = 0
             continue
-        tl = _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau,
-                                 reached)
-        if (tl <= 1e-9 * tau or zeno >= _ZENO or in_interval >= _CHATTER) and reached:
-            # Running along the boundary of the safe set (a bang-bang switch
-            # would chatter): take the largest safe constant input instead.
-            taken, at_sample, s_b, v_b, a_b, tau_b = _follow_boundary(
-                S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uhi)
-            if taken:
-                s, v, a = s_b, v_b, a_b
-                t += tau_b
-                if m >= cap:
-                    return ERR_CAPACITY, m, i
-                m = _push(knots, m, t, s, v, a)
-                if at_sample:
-                    i += 1
-                    vs[i] = v
-                continue
-        if tl > 0.0:
-            dd, v, a = _advance(v, a, u, tl)
-            s = min(s + dd, S[i + 1])
-            t += tl
-            if m >= cap:
-                return ERR_CAPACITY, m, i
-            m = _push(knots, m, t, s, v, a)
-        i_before = i
-        s_before = s
-        st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, True,
-                                           knots, m)
-        # record speeds at the samples passed while braking
-        _fill_samples(S, knot_s, knot_v, m, i_before, i, vs)
-        if st == -1:
-            return ERR_CAPACITY, m, i
-        if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
-            # Already (slightly) above the envelope: recover from there.
-            ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
-            if not ok:
-                return ERR_STALL, m, i
-            t += tau
-            if m >= cap:
-                return ERR_CAPACITY, m, i
-            m = _push(knots, m, t, s, v, a)
-            if at_sample:
-                i += 1
-                vs[i] = v
-            continue
-        if st == 2:
-            tc, vc, acn = _cone_state(cone, s)
-            if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
-                continue
-            return _splice(cone, s, v, a, t, tc, knots, m, i, n)
-        if st == 3:
+        action, st, s, v, a, t, i, m, on_envelope = _switch_to_braking(
+            S, kappa, dkappa, env, cone, lim, Motion(s, v, a, t), i, m,
+            Piece(u, tau, reached, ulo, uhi), zeno >= _ZENO or in_interval >= _CHATTER,
+            stop_on_envelope, knots, vs)
+        if action == _STOP:
+            return st, m, i
+        if action == _AT_END:
             break
-        if stop_on_envelope and i < n - 1 and v >= math.sqrt(w_env[i]) * (1.0 - 1e-7):
+        if on_envelope:
             on_count += 1
     if n_cone > 0:
         return ERR_END, m, i
