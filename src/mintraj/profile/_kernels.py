@@ -63,7 +63,13 @@ from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, 
 # allocate nor return one are compiled with _nrt=False: numba's runtime then
 # leaves the reference counts of their array arguments alone.  Each count is
 # an atomic update, and these calls made them a third of a pass's time
-# (benchmarks/kernel_hotspots.py shows where the time goes).
+# (benchmarks/kernel_hotspots.py shows where the time goes).  The parts of
+# the braking test's loop, which runs for most of a pass's time, are also
+# inlined (inline="always", at numba's level): as calls they cost the
+# slowest paths about 5 %.
+# A helper called once per step from a kernel that does count references
+# (the greedy) gets scalars, or is called only where it does real work:
+# every array argument of such a call is counted on the way in and out.
 V = F[::1]
 
 # The cone the forward pass joins where it reaches it tangentially (the end
@@ -911,17 +917,129 @@ def _raise_to_floor(S, kappa, dkappa, i, v, a, u, uhi, d, a_t, a_r, j_r):
     return uu, tau
 
 
+@njit((IntervalType, F, F, F, F, F, F, F, F), cache=True, error_model="numpy", _nrt=False,
+      inline="always")
+def _hold_ceiling(iv, v, a, ulo, uhi, d, a_t, a_r, j_r):
+    """The braking test's piece along the deceleration ceiling, from (v m/s,
+    a m/s^2, on the ceiling) over the d m to the next sample of interval iv:
+    the input that ends on the ceiling there, within [ulo, uhi] (m/s^3).
+
+    Returns (status, u, tau, excess): status 0 (held for tau s), 4 (the
+    speed reaches zero first) or 1 (the ceiling rises faster than the jerk
+    allows: the acceleration ends `excess` m/s^2 below it).
+    """
+    tau = time_for_distance(v, a, 0.0, d)
+    if tau < 0.0:
+        return 4, 0.0, tau, 0.0
+    u = 0.0
+    for _it in range(2):
+        _, v1, _ = _advance(v, a, u, tau)
+        lo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
+        u = (lo1 - a) / tau
+        if u < ulo:
+            u = ulo
+        if u > uhi:
+            u = uhi
+        tau = time_for_distance(v, a, u, d)
+        if tau < 0.0:
+            return 4, u, tau, 0.0
+    _, v1, a1 = _advance(v, a, u, tau)
+    lo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
+    if a1 < lo1 - _CEIL_TOL * a_t:
+        return 1, u, tau, lo1 - a1
+    return 0, u, tau, 0.0
+
+
+@njit((IntervalType, F, F, F, F, F, F, F, F, F, F), cache=True, error_model="numpy",
+      _nrt=False, inline="always")
+def _braking_input(iv, s, v, a, u, uhi, d, a_t, a_r, j_r, j_t):
+    """The braking test's input off the ceiling: the jerk ellipse's least
+    input u at the piece's start (m/s^3), raised where the ellipse at the
+    piece's end needs it (at most to uhi), for the d m to the next sample.
+
+    Returns (u, tau): the input and the piece's duration (s; negative
+    where the speed reaches zero first).
+    """
+    tau = time_for_distance(v, a, u, d)
+    if tau >= 0.0:
+        lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r, j_r, j_t)
+        if lo1 > u:
+            # the jerk ellipse must hold at the end of the piece too
+            u = lo1 if lo1 < uhi else uhi
+            tau = time_for_distance(v, a, u, d)
+            if tau >= 0.0:
+                lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r, j_r, j_t)
+                if lo1 > u:
+                    u = lo1 if lo1 < uhi else uhi
+                    tau = time_for_distance(v, a, u, d)
+    return u, tau
+
+
+@njit((V, V, ConeType, I, F, F, F, F, F, B, F), cache=True, error_model="numpy", _nrt=False,
+      inline="always")
+def _threshold_crossing(S, a_follow, cone, i, s, v, a, u, tau, reached, thr):
+    """Where the braking test's piece (input u m/s^3 for tau s from s m,
+    v m/s, a m/s^2 in interval i; `reached`: it ends on sample i + 1)
+    brings the acceleration down to the threshold, which is `thr` (m/s^2)
+    at its start.
+
+    Returns (crossed, tau): whether it does within the piece, and the
+    piece's duration up to there (s).
+    """
+    n = S.shape[0]
+    n_cone, cone_s0 = cone[4], cone[5]
+    dd, v1, a1 = _advance(v, a, u, tau)
+    s1 = s + dd if not reached else S[i + 1]
+    # the threshold along the piece: the follow threshold's linear
+    # interpolant unless the piece may reach the cone (scalars, as the root
+    # search below evaluates it many times)
+    near_cone = n_cone > 0 and S[i + 1] >= cone_s0
+    s_lo, s_hi, f_lo, f_hi = S[i], S[i + 1], a_follow[i], a_follow[i + 1]
+    if near_cone:
+        th1 = _threshold(S, a_follow, cone, i, min(s1, S[n - 1]))
+    else:
+        th1 = _lerp(s_lo, s_hi, f_lo, f_hi, min(s1, S[n - 1]))
+    if not a1 <= th1 + 1e-12:
+        return False, tau
+    # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
+    tl = 0.0
+    th = tau
+    gl = a - thr
+    gh = a1 - th1
+    side = 0
+    for _b in range(60):
+        tm = (tl * gh - th * gl) / (gh - gl) if gh != gl else 0.5 * (tl + th)
+        if not (tm > tl and tm < th):
+            tm = 0.5 * (tl + th)
+        dd, vm_, am_ = _advance(v, a, u, tm)
+        sm_ = min(s + dd, s_hi)
+        if near_cone:
+            gm = am_ - _threshold(S, a_follow, cone, i, sm_)
+        else:
+            gm = am_ - _lerp(s_lo, s_hi, f_lo, f_hi, sm_)
+        tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm <= 0.0)
+        if abs(gm) <= 1e-15:
+            th = tm
+            break
+        if th - tl <= 1e-15 * th:
+            break
+    return True, th
+
+
 # ------------------------------------------------------------------ braking
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, B, KnotsType, I),
       cache=True, error_model="numpy", _nrt=False)
 def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
-    Returns (status, s, v, a, t, i, m) with status
+    Returns (status, s, v, a, t, i, m, margin) with status
     0 = ended under the envelope, 1 = crossed it (unsafe), 4 = the speed
     reaches zero first (braking far too early: under the envelope),
-    2 = ended tangent to the cone (splice here), 3 = reached the path end.
-    With commit, the knots are appended to the output arrays.
+    2 = ended tangent to the cone (splice here), 3 = reached the path end;
+    the state where it ended; and the test's signed margin for root finding
+    (> 0: unsafe; the excess over the envelope in m/s, or over an
+    acceleration ceiling in m/s^2).  With commit, the knots are appended to
+    the output arrays.
     """
     w_env, a_follow = env
     cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
@@ -973,48 +1091,17 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
         hold = a <= alo + 1e-12
         if hold:
             # on the deceleration ceiling: stay on it
-            tau = time_for_distance(v, a, 0.0, d)
-            if tau < 0.0:
+            held, u, tau, excess = _hold_ceiling(iv, v, a, ulo, uhi, d, a_t, a_r, j_r)
+            if held == 4:
                 if commit and b_m >= 0:
                     return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
                 return 4, s, v, a, t, i, m, -1e3
-            u = 0.0
-            for _it in range(2):
-                _, v1, _ = _advance(v, a, u, tau)
-                k1 = iv.k1
-                lo1, _ = accel_bounds(max(v1, 0.0), k1, iv.d1, a_t, a_r, j_r)
-                u = (lo1 - a) / tau
-                if u < ulo:
-                    u = ulo
-                if u > uhi:
-                    u = uhi
-                tau = time_for_distance(v, a, u, d)
-                if tau < 0.0:
-                    if commit and b_m >= 0:
-                        return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
-                    return 4, s, v, a, t, i, m, -1e3
-            _, v1, a1 = _advance(v, a, u, tau)
-            lo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
-            if a1 < lo1 - _CEIL_TOL * a_t:
+            if held == 1:
                 # the deceleration ceiling rises faster than the jerk allows
-                return 1, s, v, a, t, i, m, lo1 - a1
+                return 1, s, v, a, t, i, m, excess
         stall = False
         if not hold:
-            # tighten the input with the bound at the end of the piece
-            tau = time_for_distance(v, a, u, d)
-            if tau >= 0.0:
-                lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t, a_r,
-                                           j_r, j_t)
-                if lo1 > u:
-                    # the jerk ellipse must hold at the end of the piece too
-                    u = lo1 if lo1 < uhi else uhi
-                    tau = time_for_distance(v, a, u, d)
-                    if tau >= 0.0:
-                        lo1, _ = _piece_end_bounds(iv, s, v, a, u, tau, a_t,
-                                                   a_r, j_r, j_t)
-                        if lo1 > u:
-                            u = lo1 if lo1 < uhi else uhi
-                            tau = time_for_distance(v, a, u, d)
+            u, tau = _braking_input(iv, s, v, a, u, uhi, d, a_t, a_r, j_r, j_t)
             if tau < 0.0:
                 # the speed would reach zero before the next sample: only an
                 # event before that can save the manoeuvre
@@ -1028,41 +1115,9 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
         # events inside the piece: the threshold (continuous in s: bisect in
         # time) or the deceleration ceiling
         if not hold:
-            dd, v1, a1 = _advance(v, a, u, tau)
-            s1 = s + dd if not reached else S[i + 1]
-            # the threshold along the piece: the follow threshold's linear
-            # interpolant unless the piece may reach the cone (scalars, as
-            # the root search below evaluates it many times)
-            near_cone = n_cone > 0 and S[i + 1] >= cone_s0
-            s_lo, s_hi, f_lo, f_hi = S[i], S[i + 1], a_follow[i], a_follow[i + 1]
-            if near_cone:
-                th1 = _threshold(S, a_follow, cone, i, min(s1, S[n - 1]))
-            else:
-                th1 = _lerp(s_lo, s_hi, f_lo, f_hi, min(s1, S[n - 1]))
-            if a1 <= th1 + 1e-12:
-                # Illinois regula falsi on g = a - threshold, g(0) > 0 >= g(tau)
-                tl = 0.0
-                th = tau
-                gl = a - thr
-                gh = a1 - th1
-                side = 0
-                for _b in range(60):
-                    tm = (tl * gh - th * gl) / (gh - gl) if gh != gl else 0.5 * (tl + th)
-                    if not (tm > tl and tm < th):
-                        tm = 0.5 * (tl + th)
-                    dd, vm_, am_ = _advance(v, a, u, tm)
-                    sm_ = min(s + dd, s_hi)
-                    if near_cone:
-                        gm = am_ - _threshold(S, a_follow, cone, i, sm_)
-                    else:
-                        gm = am_ - _lerp(s_lo, s_hi, f_lo, f_hi, sm_)
-                    tl, th, gl, gh, side = _illinois(tl, th, gl, gh, tm, gm, side, gm <= 0.0)
-                    if abs(gm) <= 1e-15:
-                        th = tm
-                        break
-                    if th - tl <= 1e-15 * th:
-                        break
-                tau = th
+            crossed, tau = _threshold_crossing(S, a_follow, cone, i, s, v, a, u, tau, reached,
+                                               thr)
+            if crossed:
                 reached = False
                 stall = False
             if u < 0.0:
