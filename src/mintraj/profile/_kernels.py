@@ -49,8 +49,9 @@ from numba.types import boolean as B
 from numba.types import float64 as F
 from numba.types import int64 as I
 
-from .status import (ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START, ERR_STALL, ERR_STUCK,
-                     ERR_V_END, ERR_V_START, OK)
+from .status import (BRAKE_AT_END, BRAKE_GOES_ON, BRAKE_NO_ROOM, BRAKE_ON_CONE, BRAKE_OVER,
+                     BRAKE_STOPPED, BRAKE_UNDER, ERR_CAPACITY, ERR_END, ERR_END_CONE, ERR_START,
+                     ERR_STALL, ERR_STUCK, ERR_V_END, ERR_V_START, OK)
 
 # Every kernel has an explicit signature (F float, I integer, B flag, V 1-D
 # float array), so it is compiled once, at import (or loaded from numba's
@@ -924,13 +925,14 @@ def _hold_ceiling(iv, v, a, ulo, uhi, d, a_t, a_r, j_r):
     a m/s^2, on the ceiling) over the d m to the next sample of interval iv:
     the input that ends on the ceiling there, within [ulo, uhi] (m/s^3).
 
-    Returns (status, u, tau, excess): status 0 (held for tau s), 4 (the
-    speed reaches zero first) or 1 (the ceiling rises faster than the jerk
-    allows: the acceleration ends `excess` m/s^2 below it).
+    Returns (status, u, tau, excess): status BRAKE_GOES_ON (held for tau
+    s), BRAKE_STOPPED (the speed reaches zero first) or BRAKE_OVER (the
+    ceiling rises faster than the jerk allows: the acceleration ends
+    `excess` m/s^2 below it).
     """
     tau = time_for_distance(v, a, 0.0, d)
     if tau < 0.0:
-        return 4, 0.0, tau, 0.0
+        return BRAKE_STOPPED, 0.0, tau, 0.0
     u = 0.0
     for _it in range(2):
         _, v1, _ = _advance(v, a, u, tau)
@@ -942,12 +944,12 @@ def _hold_ceiling(iv, v, a, ulo, uhi, d, a_t, a_r, j_r):
             u = uhi
         tau = time_for_distance(v, a, u, d)
         if tau < 0.0:
-            return 4, u, tau, 0.0
+            return BRAKE_STOPPED, u, tau, 0.0
     _, v1, a1 = _advance(v, a, u, tau)
     lo1, _ = accel_bounds(max(v1, 0.0), iv.k1, iv.d1, a_t, a_r, j_r)
     if a1 < lo1 - _CEIL_TOL * a_t:
-        return 1, u, tau, lo1 - a1
-    return 0, u, tau, 0.0
+        return BRAKE_OVER, u, tau, lo1 - a1
+    return BRAKE_GOES_ON, u, tau, 0.0
 
 
 @njit((IntervalType, F, F, F, F, F, F, F, F, F, F), cache=True, error_model="numpy",
@@ -1032,14 +1034,11 @@ def _threshold_crossing(S, a_follow, cone, i, s, v, a, u, tau, reached, thr):
 def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     """The braking manoeuvre: smallest input until a reaches the threshold.
 
-    Returns (status, s, v, a, t, i, m, margin) with status
-    0 = ended under the envelope, 1 = crossed it (unsafe), 4 = the speed
-    reaches zero first (braking far too early: under the envelope),
-    2 = ended tangent to the cone (splice here), 3 = reached the path end;
-    the state where it ended; and the test's signed margin for root finding
-    (> 0: unsafe; the excess over the envelope in m/s, or over an
-    acceleration ceiling in m/s^2).  With commit, the knots are appended to
-    the output arrays.
+    Returns (status, s, v, a, t, i, m, margin): status one of the BRAKE_
+    codes of :mod:`mintraj.profile.status`, the state where it ended, and
+    the test's signed margin for root finding (> 0: unsafe; the excess over
+    the envelope in m/s, or over an acceleration ceiling in m/s^2).  With
+    commit, the knots are appended to the output arrays.
     """
     w_env, a_follow = env
     cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
@@ -1069,36 +1068,36 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
         if a <= thr + 1e-12:
             if in_cone:
                 if v > vc + 1e-12 * (1.0 + vc):
-                    return 1, s, v, a, t, i, m, v - vc
+                    return BRAKE_OVER, s, v, a, t, i, m, v - vc
                 if v >= vc - 1e-12 * (1.0 + vc):
-                    return 2, s, v, a, t, i, m, v - vc
-                return 0, s, v, a, t, i, m, v - vc
+                    return BRAKE_ON_CONE, s, v, a, t, i, m, v - vc
+                return BRAKE_UNDER, s, v, a, t, i, m, v - vc
             ve = _env_v(S, w_env, i, s) * (1.0 + tol) + 1e-12
             if v > ve:
-                return 1, s, v, a, t, i, m, v - ve
+                return BRAKE_OVER, s, v, a, t, i, m, v - ve
             if commit and b_m >= 0 and b_gap < ve - v:
-                return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
-            return 0, s, v, a, t, i, m, v - ve
+                return BRAKE_UNDER, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
+            return BRAKE_UNDER, s, v, a, t, i, m, v - ve
         ulo, uhi = input_bounds(v, a, k, dk, j_r, j_t)
         alo, ahi = accel_bounds(v, k, dk, a_t, a_r, j_r)
         # The braking manoeuvre must keep the acceleration ellipse: a state
         # above a ceiling that shrinks faster than the jerk lets a fall is
         # unsafe (the greedy has to brake earlier).
         if a > ahi + _CEIL_TOL * a_t:
-            return 1, s, v, a, t, i, m, a - ahi
+            return BRAKE_OVER, s, v, a, t, i, m, a - ahi
         d = S[i + 1] - s
         u = ulo
         hold = a <= alo + 1e-12
         if hold:
             # on the deceleration ceiling: stay on it
             held, u, tau, excess = _hold_ceiling(iv, v, a, ulo, uhi, d, a_t, a_r, j_r)
-            if held == 4:
+            if held == BRAKE_STOPPED:
                 if commit and b_m >= 0:
-                    return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
-                return 4, s, v, a, t, i, m, -1e3
-            if held == 1:
+                    return BRAKE_UNDER, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
+                return BRAKE_STOPPED, s, v, a, t, i, m, -1e3
+            if held == BRAKE_OVER:
                 # the deceleration ceiling rises faster than the jerk allows
-                return 1, s, v, a, t, i, m, excess
+                return BRAKE_OVER, s, v, a, t, i, m, excess
         stall = False
         if not hold:
             u, tau = _braking_input(iv, s, v, a, u, uhi, d, a_t, a_r, j_r, j_t)
@@ -1109,8 +1108,8 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                 stall = True
                 if tau <= 0.0:
                     if commit and b_m >= 0:
-                        return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
-                    return 4, s, v, a, t, i, m, -1e3
+                        return BRAKE_UNDER, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
+                    return BRAKE_STOPPED, s, v, a, t, i, m, -1e3
         reached = not stall
         # events inside the piece: the threshold (continuous in s: bisect in
         # time) or the deceleration ceiling
@@ -1130,8 +1129,8 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
                                                         False, ulo, uhi, d, lim)
         if stall:
             if commit and b_m >= 0:
-                return 0, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
-            return 4, s, v, a, t, i, m, -1e3
+                return BRAKE_UNDER, b_s, b_v, b_a, b_t, b_i, b_m, -b_gap
+            return BRAKE_STOPPED, s, v, a, t, i, m, -1e3
         dd, v1, a1 = _advance(v, a, u, tau)
         if reached:
             s = S[i + 1]
@@ -1146,7 +1145,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
             v = 0.0
         if commit:
             if m >= cap:
-                return -1, s, v, a, t, i, m, 0.0
+                return BRAKE_NO_ROOM, s, v, a, t, i, m, 0.0
             knot_t[m] = t
             knot_s[m] = s
             knot_v[m] = v
@@ -1157,15 +1156,15 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
             if i >= n - 1:
                 if n_cone > 0 and v > cone_v[n_cone - 1] + 1e-12 * (1.0 + cone_v[n_cone - 1]):
                     # overshooting the end condition
-                    return 1, s, v, a, t, i, m, v - cone_v[n_cone - 1]
-                return 3, s, v, a, t, i, m, -1e3
+                    return BRAKE_OVER, s, v, a, t, i, m, v - cone_v[n_cone - 1]
+                return BRAKE_AT_END, s, v, a, t, i, m, -1e3
             ve = math.sqrt(w_env[i]) * (1.0 + tol) + 1e-12
             if v > ve:
-                return 1, s, v, a, t, i, m, v - ve
+                return BRAKE_OVER, s, v, a, t, i, m, v - ve
             if commit and ve - v < b_gap:
                 b_gap = ve - v
                 b_m, b_s, b_v, b_a, b_t, b_i = m, s, v, a, t, i
-    return 1, s, v, a, t, i, m, 1.0
+    return BRAKE_OVER, s, v, a, t, i, m, 1.0
 
 
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
@@ -1175,7 +1174,7 @@ def _safe(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, knots):
     (`knots`: any buffers; the test writes none)."""
     st, _, _, _, _, i_end, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
                                           knots, 0)
-    return st != 1, i_end - i
+    return st != BRAKE_OVER, i_end - i
 
 
 @njit((V, V, V, EnvelopeType, ConeType, V, F, F, F, F, I, KnotsType), cache=True,
@@ -1184,7 +1183,7 @@ def _margin(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, no_knots):
     """Signed margin of the braking test (> 0: unsafe), for root finding."""
     st, _, _, _, _, _, _, mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, False,
                                       no_knots, 0)
-    if st == 1:
+    if st == BRAKE_OVER:
         return mg if mg > 1e-300 else 1e-300
     return mg if mg <= 0.0 else 0.0
 
@@ -1634,9 +1633,10 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
                                        knots, m)
     # record speeds at the samples passed while braking
     _fill_samples(S, knot_s, knot_v, m, i_before, i, vs)
-    if st == -1:
+    if st == BRAKE_NO_ROOM:
         return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
-    if (st == 1 or st == 4 or (st == 0 and s <= s_before)) and i < n - 1:
+    if ((st == BRAKE_OVER or st == BRAKE_STOPPED or (st == BRAKE_UNDER and s <= s_before))
+            and i < n - 1):
         # Already (slightly) above the envelope: recover from there.
         ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
         if not ok:
@@ -1649,13 +1649,13 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
             i += 1
             vs[i] = v
         return _GO_ON, OK, s, v, a, t, i, m, False
-    if st == 2:
+    if st == BRAKE_ON_CONE:
         tc, vc, acn = _cone_state(cone, s)
         if abs(a - acn) > 1e-6 * (1.0 + abs(acn)):
             return _GO_ON, OK, s, v, a, t, i, m, False
         status, m, i = _splice(cone, s, v, a, t, tc, knots, m, i, n)
         return _STOP, status, s, v, a, t, i, m, False
-    if st == 3:
+    if st == BRAKE_AT_END:
         return _AT_END, OK, s, v, a, t, i, m, False
     on_envelope = (stop_on_envelope and i < n - 1
                    and v >= math.sqrt(w_env[i]) * (1.0 - 1e-7))

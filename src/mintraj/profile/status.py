@@ -2,7 +2,8 @@
 
 The compiled passes (:mod:`mintraj.profile._kernels`) return one of these
 integer codes; :func:`failure` turns a failed one into the sentence the user
-reads, with the values involved.  The codes are defined here only.
+reads, with the values involved.  The codes are defined here only, with
+those of the braking test the passes run at every switch.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from ..errors import InfeasibleProfileError, MintrajError
 
 __all__ = [
     "OK", "ERR_CAPACITY", "ERR_START", "ERR_END", "ERR_STALL", "ERR_STUCK",
-    "ERR_V_START", "ERR_V_END", "ERR_END_CONE", "FAILURES", "failure",
+    "ERR_V_START", "ERR_V_END", "ERR_END_CONE", "BRAKE_UNDER", "BRAKE_OVER", "BRAKE_ON_CONE",
+    "BRAKE_AT_END", "BRAKE_STOPPED", "BRAKE_GOES_ON", "BRAKE_NO_ROOM", "FAILURES", "failure",
 ]
 
 OK = 0
@@ -25,6 +27,16 @@ ERR_STUCK = 5  # no progress (numerical trouble)
 ERR_V_START = 6  # v_start cannot be braked for the curvature/end ahead (step 1)
 ERR_V_END = 7  # v_end cannot be reached (step 1)
 ERR_END_CONE = 8  # the end state cannot be reached backwards
+
+# How the greedy's braking test (the braking manoeuvre simulated from a
+# state, kernels' _brake) ends.  Only BRAKE_OVER fails the test.
+BRAKE_UNDER = 0  # the acceleration reached the threshold under the envelope
+BRAKE_OVER = 1  # the manoeuvre crossed the envelope, the end cone or a ceiling
+BRAKE_ON_CONE = 2  # it reached the end cone tangentially (the pass splices there)
+BRAKE_AT_END = 3  # it reached the end of the path
+BRAKE_STOPPED = 4  # the speed reaches zero first (braking far too early)
+BRAKE_GOES_ON = 5  # (of one piece of it) the manoeuvre goes on after the piece
+BRAKE_NO_ROOM = -1  # a committed manoeuvre filled the knot buffer
 
 # What each failure means to the user; the fields are filled in by failure().
 FAILURES = {
