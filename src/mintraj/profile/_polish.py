@@ -716,6 +716,164 @@ def _project(prob, X, N, m, fixed, scale, Z, con, B, dx):
     return worst
 
 
+# The arrays of one interior-point iteration (see polish): the banded
+# Newton matrix K and its factor B; the step dx in the variables and dW in
+# the slacks, dZ in the multipliers; the residuals rp of the inequalities;
+# the second-order correction's step dsoc, dWs and residuals rps, ces; the
+# trial point Xt, Wt.
+Workspace = namedtuple("Workspace", ["K", "B", "dx", "dW", "dZ", "rp", "dsoc", "dWs", "rps",
+                                     "ces", "Xt", "Wt"])
+
+
+@njit(cache=True, error_model="numpy")
+def _active_limits(N, fixed, s_joint):
+    """Which inequalities of each piece are imposed (N, _NI): not the
+    acceleration ellipse at the end of a piece (the next one's start has
+    it), the jerk ellipse's left limit only at a joint, and nothing on what
+    the boundary conditions fix."""
+    active = np.ones((N, _NI), dtype=np.bool_)
+    for k in range(N - 1):
+        active[k, _I_ACC + _NP - 1] = False
+    for k in range(N):
+        active[k, _I_JERK_L] = k > 0 and s_joint[k - 1] == s_joint[k - 1]
+    active[0, _I_VNEG] = not fixed[1]
+    active[0, _I_VMAX] = not fixed[1]
+    active[0, _I_ACC] = not (fixed[1] and fixed[2])
+    return active
+
+
+@njit(cache=True, error_model="numpy")
+def _newton_step(ws, con, W, Z, N, m, active, fixed, scale, mu, delta_w):
+    """The primal-dual Newton step at the current iterate, into ws.dx, ws.dW
+    and ws.dZ: the matrix regularised by delta_w, raised until its inertia
+    is right (3N negative pivots).
+
+    Returns (ok, delta_w): False where the regularisation would pass
+    _DELTA_MAX; the regularisation used.
+    """
+    cI, gI, cE, JE, Hb = con
+    _assemble(ws.K, Hb, W, Z, N, m, gI, JE, active, fixed, scale)
+    while True:
+        neg = _factor(ws.B, ws.K, N, m, fixed, delta_w)
+        if neg == 3 * N:
+            break
+        delta_w = _DELTA_MIN if delta_w == 0.0 else 8.0 * delta_w
+        if delta_w > _DELTA_MAX:
+            return False, delta_w
+    rp, dW, dZ = ws.rp, ws.dW, ws.dZ
+    for k in range(N):
+        for j in range(_NI):
+            rp[k, j] = cI[k, j] + W[k, j] if active[k, j] else 0.0
+    _step(ws.B, W, Z, N, m, gI, active, fixed, scale, mu, rp, cE, ws.dx, dW)
+    for k in range(N):
+        for j in range(_NI):
+            if active[k, j]:
+                dZ[k, j] = (mu - Z[k, j] * dW[k, j]) / W[k, j] - Z[k, j]
+            else:
+                dZ[k, j] = 0.0
+    return True, delta_w
+
+
+@njit(cache=True, error_model="numpy")
+def _line_search(prob, X, W, Z, N, m, active, fixed, scale, mu, con, con_t, ws, filt, nf,
+                 theta_min, theta_max):
+    """The filter line search along the Newton step in ws: the full step to
+    the boundary, second-order corrections of it (the Maratos effect), then
+    backtracking.  The accepted trial point is left in ws.Xt, ws.Wt (and its
+    limits in con_t); a corrected step replaces ws.dx.
+
+    Returns (accepted, ftype, alpha, theta0, phi0): whether a step was
+    accepted, whether by the switching condition (no filter entry), its
+    length, and the current iterate's infeasibility and barrier objective.
+    """
+    cI, gI, cE, JE, Hb = con
+    cIt, cEt = con_t.cI, con_t.cE
+    dx, dW, Xt, Wt = ws.dx, ws.dW, ws.Xt, ws.Wt
+    rp, rps, ces, dsoc, dWs = ws.rp, ws.rps, ws.ces, ws.dsoc, ws.dWs
+    theta0, phi0 = _infeasibility(X, W, cI, cE, N, mu, active)
+    dphi = 0.0
+    for k in range(N):
+        dphi += dx[k * _STRIDE + 4]
+        for j in range(_NI):
+            if active[k, j]:
+                dphi -= mu * dW[k, j] / W[k, j]
+    alpha = _to_boundary(W, dW, N, active)
+    ftype = False
+    accepted = False
+    for ls in range(_BACKTRACK_MAX):
+        _trial(X, W, dx, dW, alpha, N, Xt, Wt)
+        _evaluate(prob, Xt, N, 0, Z, con_t)
+        theta1, phi1 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
+        accepted, ftype = _filter_ok(theta1, phi1, theta0, phi0, dphi, alpha, theta_min,
+                                     theta_max, filt, nf)
+        if accepted:
+            break
+        if ls == 0 and theta1 >= theta0 and math.isfinite(theta1):
+            # second-order corrections of the full step (Maratos effect)
+            a_soc = alpha
+            for k in range(N):
+                for mm in range(3):
+                    ces[k, mm] = a_soc * cE[k, mm] + cEt[k, mm]
+                for j in range(_NI):
+                    rps[k, j] = (a_soc * rp[k, j] + cIt[k, j] + Wt[k, j]
+                                 if active[k, j] else 0.0)
+            theta_prev = theta1
+            for q in range(_SOC_MAX):
+                _step(ws.B, W, Z, N, m, gI, active, fixed, scale, mu, rps, ces, dsoc, dWs)
+                a_soc = _to_boundary(W, dWs, N, active)
+                _trial(X, W, dsoc, dWs, a_soc, N, Xt, Wt)
+                _evaluate(prob, Xt, N, 0, Z, con_t)
+                theta2, phi2 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
+                accepted, ftype = _filter_ok(theta2, phi2, theta0, phi0, dphi, alpha,
+                                             theta_min, theta_max, filt, nf)
+                if accepted or not theta2 <= 0.99 * theta_prev:
+                    break
+                theta_prev = theta2
+                for k in range(N):
+                    for mm in range(3):
+                        ces[k, mm] = a_soc * ces[k, mm] + cEt[k, mm]
+                    for j in range(_NI):
+                        if active[k, j]:
+                            rps[k, j] = a_soc * rps[k, j] + cIt[k, j] + Wt[k, j]
+            if accepted:
+                for i in range(m):
+                    dx[i] = dsoc[i]
+                alpha = a_soc
+                break
+        alpha *= 0.5
+    return accepted, ftype, alpha, theta0, phi0
+
+
+@njit(cache=True, error_model="numpy")
+def _move_to_trial(X, W, Z, ws, N, alpha, alpha_d, active):
+    """Take the accepted step: the variables and slacks from the trial
+    point, the continuity multipliers a share alpha of the way to the
+    step's, the inequality multipliers alpha_d along dZ (kept positive)."""
+    Xt, Wt, dx, dZ = ws.Xt, ws.Wt, ws.dx, ws.dZ
+    for k in range(N):
+        b = k * _STRIDE
+        for c in range(_NX):
+            X[b + c] = Xt[b + c]
+        for mm in range(3):
+            y = X[b + _NX + mm]
+            X[b + _NX + mm] = y + alpha * (dx[b + _NX + mm] - y)
+        for j in range(_NI):
+            W[k, j] = Wt[k, j]
+            if active[k, j]:
+                Z[k, j] = max(Z[k, j] + alpha_d * dZ[k, j], 1e-20)
+    for c in range(3):
+        X[N * _STRIDE + c] = Xt[N * _STRIDE + c]
+
+
+@njit(cache=True, error_model="numpy")
+def _duration(X, N):
+    """The iterate's travel time (s): the sum of its pieces' durations."""
+    T = 0.0
+    for k in range(N):
+        T += X[k * _STRIDE + 4]
+    return T
+
+
 @njit(cache=True, error_model="numpy")
 def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dilatable, mu0,
            max_iter, tol):
@@ -766,15 +924,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
     for k in range(N):
         hstart[k] = X0[k * _STRIDE + 4]
     v_max = caps[2]
-    active = np.ones((N, _NI), dtype=np.bool_)
-    for k in range(N - 1):
-        active[k, _I_ACC + _NP - 1] = False
-    for k in range(N):
-        active[k, _I_JERK_L] = k > 0 and s_joint[k - 1] == s_joint[k - 1]
-    # no limits on what the boundary conditions fix
-    active[0, _I_VNEG] = not fixed[1]
-    active[0, _I_VMAX] = not fixed[1]
-    active[0, _I_ACC] = not (fixed[1] and fixed[2])
+    active = _active_limits(N, fixed, s_joint)
     cI = np.zeros((N, _NI))
     gI = np.zeros((N, _NI, _NX))
     cE = np.zeros((N, 3))
@@ -796,25 +946,13 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
     best_T = math.inf
     found = False
     if _keeps_limits(cI, cE, N, active, v_max):
-        best_T = 0.0
-        for k in range(N):
-            best_T += X[k * _STRIDE + 4]
+        best_T = _duration(X, N)
         found = True
-    B = np.zeros((m, _BAND + 1))
-    K = np.zeros((m, _BAND + 1))
-    dx = np.zeros(m)
-    dsoc = np.zeros(m)
-    dW = np.zeros((N, _NI))
-    dWs = np.zeros((N, _NI))
-    dZ = np.zeros((N, _NI))
-    rp = np.zeros((N, _NI))
-    rps = np.zeros((N, _NI))
-    ces = np.zeros((N, 3))
-    Xt = np.zeros(m)
-    Wt = np.zeros((N, _NI))
-    cIt = np.zeros((N, _NI))
-    cEt = np.zeros((N, 3))
-    con_t = Constraints(cIt, gI, cEt, JE, Hb)
+    ws = Workspace(np.zeros((m, _BAND + 1)), np.zeros((m, _BAND + 1)), np.zeros(m),
+                   np.zeros((N, _NI)), np.zeros((N, _NI)), np.zeros((N, _NI)), np.zeros(m),
+                   np.zeros((N, _NI)), np.zeros((N, _NI)), np.zeros((N, 3)), np.zeros(m),
+                   np.zeros((N, _NI)))
+    con_t = Constraints(np.zeros((N, _NI)), gI, np.zeros((N, 3)), JE, Hb)
     filt = np.zeros((_FILTER_SIZE, 2))
     nf = 0
     theta_start, _ = _infeasibility(X, W, cI, cE, N, mu, active)
@@ -835,89 +973,19 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
             nf = 0
             continue
         it += 1
-        # Newton matrix with inertia correction (3N negative pivots)
         if stalls:
             delta_w = delta_last
         else:
             delta_w = 0.0 if delta_last == 0.0 else max(_DELTA_MIN, delta_last / 3.0)
-        ok = False
-        _assemble(K, Hb, W, Z, N, m, gI, JE, active, fixed, scale)
-        while True:
-            neg = _factor(B, K, N, m, fixed, delta_w)
-            if neg == 3 * N:
-                ok = True
-                break
-            delta_w = _DELTA_MIN if delta_w == 0.0 else 8.0 * delta_w
-            if delta_w > _DELTA_MAX:
-                break
+        ok, delta_w = _newton_step(ws, con, W, Z, N, m, active, fixed, scale, mu, delta_w)
         if not ok:
             status = SINGULAR
             break
         delta_last = delta_w
-        for k in range(N):
-            for j in range(_NI):
-                rp[k, j] = cI[k, j] + W[k, j] if active[k, j] else 0.0
-        _step(B, W, Z, N, m, gI, active, fixed, scale, mu, rp, cE, dx, dW)
-        for k in range(N):
-            for j in range(_NI):
-                if active[k, j]:
-                    dZ[k, j] = (mu - Z[k, j] * dW[k, j]) / W[k, j] - Z[k, j]
-                else:
-                    dZ[k, j] = 0.0
-        alpha_p = _to_boundary(W, dW, N, active)
-        alpha_d = _to_boundary(Z, dZ, N, active)
-        theta0, phi0 = _infeasibility(X, W, cI, cE, N, mu, active)
-        dphi = 0.0
-        for k in range(N):
-            dphi += dx[k * _STRIDE + 4]
-            for j in range(_NI):
-                if active[k, j]:
-                    dphi -= mu * dW[k, j] / W[k, j]
-        # filter line search: full step, second-order corrections, backtracking
-        alpha = alpha_p
-        ftype = False
-        accepted = False
-        for ls in range(_BACKTRACK_MAX):
-            _trial(X, W, dx, dW, alpha, N, Xt, Wt)
-            _evaluate(prob, Xt, N, 0, Z, con_t)
-            theta1, phi1 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
-            accepted, ftype = _filter_ok(theta1, phi1, theta0, phi0, dphi, alpha, theta_min,
-                                         theta_max, filt, nf)
-            if accepted:
-                break
-            if ls == 0 and theta1 >= theta0 and math.isfinite(theta1):
-                # second-order corrections of the full step (Maratos effect)
-                a_soc = alpha
-                for k in range(N):
-                    for mm in range(3):
-                        ces[k, mm] = a_soc * cE[k, mm] + cEt[k, mm]
-                    for j in range(_NI):
-                        rps[k, j] = (a_soc * rp[k, j] + cIt[k, j] + Wt[k, j]
-                                     if active[k, j] else 0.0)
-                theta_prev = theta1
-                for q in range(_SOC_MAX):
-                    _step(B, W, Z, N, m, gI, active, fixed, scale, mu, rps, ces, dsoc, dWs)
-                    a_soc = _to_boundary(W, dWs, N, active)
-                    _trial(X, W, dsoc, dWs, a_soc, N, Xt, Wt)
-                    _evaluate(prob, Xt, N, 0, Z, con_t)
-                    theta2, phi2 = _infeasibility(Xt, Wt, cIt, cEt, N, mu, active)
-                    accepted, ftype = _filter_ok(theta2, phi2, theta0, phi0, dphi, alpha,
-                                                 theta_min, theta_max, filt, nf)
-                    if accepted or not theta2 <= 0.99 * theta_prev:
-                        break
-                    theta_prev = theta2
-                    for k in range(N):
-                        for mm in range(3):
-                            ces[k, mm] = a_soc * ces[k, mm] + cEt[k, mm]
-                        for j in range(_NI):
-                            if active[k, j]:
-                                rps[k, j] = a_soc * rps[k, j] + cIt[k, j] + Wt[k, j]
-                if accepted:
-                    for i in range(m):
-                        dx[i] = dsoc[i]
-                    alpha = a_soc
-                    break
-            alpha *= 0.5
+        alpha_d = _to_boundary(Z, ws.dZ, N, active)
+        accepted, ftype, alpha, theta0, phi0 = _line_search(
+            prob, X, W, Z, N, m, active, fixed, scale, mu, con, con_t, ws, filt, nf, theta_min,
+            theta_max)
         if not accepted:
             # a shorter, more gradient-like step: raise the regularisation
             # (a trust region in effect), forget the filter, try again
@@ -933,24 +1001,10 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
             filt[nf, 0] = (1.0 - _GAMMA_THETA) * theta0
             filt[nf, 1] = phi0 - _GAMMA_PHI * theta0
             nf += 1
-        for k in range(N):
-            b = k * _STRIDE
-            for c in range(_NX):
-                X[b + c] = Xt[b + c]
-            for mm in range(3):
-                y = X[b + _NX + mm]
-                X[b + _NX + mm] = y + alpha * (dx[b + _NX + mm] - y)
-            for j in range(_NI):
-                W[k, j] = Wt[k, j]
-                if active[k, j]:
-                    Z[k, j] = max(Z[k, j] + alpha_d * dZ[k, j], 1e-20)
-        for c in range(3):
-            X[N * _STRIDE + c] = Xt[N * _STRIDE + c]
+        _move_to_trial(X, W, Z, ws, N, alpha, alpha_d, active)
         _evaluate(prob, X, N, 2, Z, con)
         if _keeps_limits(cI, cE, N, active, v_max):
-            T = 0.0
-            for k in range(N):
-                T += X[k * _STRIDE + 4]
+            T = _duration(X, N)
             if T < best_T:
                 best_T = T
                 best[:] = X
@@ -959,22 +1013,20 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
             # the iterates keep the limits only near convergence: a copy
             # with its continuity restored may already
             best_T, found = _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T,
-                                           found, Xt, con_t, B, dsoc)
+                                           found, ws.Xt, con_t, ws.B, ws.dsoc)
             _evaluate(prob, X, N, 2, Z, con)
         if it % _PROJECT_EVERY == 0 and it >= _PROJECT_FROM:
             # converged in effect: the iterates' duration moved by less than
             # _STALL_GAIN over the last _PROJECT_EVERY iterations, and the
             # best profile that keeps the limits is as fast as they are
-            T = 0.0
-            for k in range(N):
-                T += X[k * _STRIDE + 4]
+            T = _duration(X, N)
             if (found and abs(checked_T - T) < _STALL_GAIN * T
                     and best_T <= T * (1.0 + _STALL_GAIN)):
                 status = STALLED
                 break
             checked_T = T
     best_T, found = _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T, found,
-                                   Xt, con_t, B, dsoc)
+                                   ws.Xt, con_t, ws.B, ws.dsoc)
     return status, best, it, found, X
 
 
