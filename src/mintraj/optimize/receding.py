@@ -21,7 +21,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ArgumentError, GeometryError, MintrajError
-from ..geometry import QuinticBezier
+from ..geometry import Path, QuinticBezier
 from ..validation import as_count
 from ..limits import Limits
 from .gates import Gate, Joint
@@ -57,7 +57,7 @@ def build_chain(gates: Sequence[Gate], joints: Sequence[Joint], d1: Sequence[flo
         When a segment cannot be constructed (e.g. the two lines that locate
         P3 are parallel) or a distance is not positive.
     """
-    from ..geometry import QuinticBezier
+    from ..geometry import Path, QuinticBezier
 
     segs = []
     for i in range(len(gates) - 1):
@@ -244,6 +244,229 @@ def _chord(gates: Sequence[Gate], i: int) -> float:
     return float(np.hypot(*(gates[i + 1].point - gates[i].point)))
 
 
+@dataclass
+class _Window:
+    """One receding-horizon window: segments `idx` (k .. k + h - 1), their
+    chords (m), the heuristic's (end joint, d1, d5) of each, the search's
+    start x0 (scaled parameters) and bounds, and the curves built for it."""
+
+    k: int
+    idx: list
+    chords: np.ndarray
+    heur: list
+    x0: np.ndarray
+    lo: list
+    hi: list
+    memo: SegmentMemo
+
+    @property
+    def h(self) -> int:
+        return len(self.idx)
+
+
+@dataclass
+class _RecedingHorizon:
+    """What every window of :func:`optimize_chain` shares: its settings, and
+    the chain kept so far (joints, and the kept segments)."""
+
+    gates: Sequence[Gate]
+    limits: Limits
+    n_free: int
+    guess: Guess
+    slacks: Slacks | None
+    n_slacks_per_segment: int
+    bounds: ChainBounds
+    ds: float
+    max_iter: int
+    eps: float
+    ftol: float
+    initial: tuple | None
+    lookahead: bool
+    search_repairs: int | None
+    end: Joint | None
+    joints: list = field(default_factory=list)
+    kept: list = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return len(self.gates) - 1
+
+    @property
+    def per(self) -> int:
+        return 2 if self.n_free == 2 else 5
+
+    @property
+    def ksc(self) -> float:
+        return max(self.bounds.kappa_max, 1e-9)
+
+    def open(self, k: int, h: int, warm: dict) -> _Window:
+        """Window k of h segments and the search's start: the previous
+        window's result where it has one (`warm`), else `initial`'s
+        segment, else the heuristic's."""
+        n, per, ksc, bounds, end, initial = (self.n, self.per, self.ksc, self.bounds, self.end,
+                                             self.initial)
+        idx = list(range(k, k + h))
+        chords = np.array([_chord(self.gates, i) for i in idx])
+        # The heuristic's segments (their end joints are the chain's when n_free == 2),
+        # each guessed from where the start point's previous segment ends: a new
+        # segment from the heuristic after warm-started ones then continues their
+        # last joint, as the previous window's look-ahead did, instead of a
+        # heuristic joint elsewhere.  (Under `initial`, or on the gate of a fixed
+        # `end`, the new segment is not the look-ahead; making the look-ahead
+        # follow those too moved laps both ways: benchmarks/RESULTS_racetrack.md.)
+        heur: list[tuple[Joint, float, float]] = []
+        j = self.joints[k]
+        x0, lo, hi = [], [], []
+        memo = SegmentMemo(self.gates, self.guess, self.ds)
+        for w, i in enumerate(idx):
+            nxt, g1, g5 = self.guess(i, j)
+            if end is not None and i == n - 1:
+                nxt = end
+            heur.append((nxt, g1, g5))
+            heuristic = np.array([g1 / chords[w], g5 / chords[w]] +
+                                 ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
+            if i in warm:
+                xi = warm[i].copy()
+            elif initial is not None:
+                ij, i1, i5 = initial
+                nj = ij[i + 1] if per == 5 else nxt
+                xi = np.array([i1[i] / chords[w], i5[i] / chords[w]] +
+                              ([nj.p, nj.phi, nj.kappa / ksc] if per == 5 else []))
+                # The initial chain's segment keeps its own d1, d5 and end
+                # joint, but starts where the window's previous segment now
+                # ends; re-anchored there it can fold into a curve the search
+                # step cannot follow, and a start no evaluation can time
+                # leaves the window's search nothing to work from.  Then
+                # the heuristic's segment from that joint is the start: the
+                # curve the previous window was timed with as its look-ahead.
+                try:
+                    memo.segment(i, j, nj, i1[i], i5[i])  # refuses what the step cannot follow
+                except (MintrajError, FloatingPointError, ZeroDivisionError):
+                    xi = heuristic
+            else:
+                xi = heuristic
+            if per == 5 and end is not None and i == n - 1:
+                xi[2:] = [end.p, end.phi, end.kappa / ksc]
+            j = Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc) if per == 5 else nxt
+            x0.extend(xi)
+            lo += [bounds.d_min, bounds.d_min]
+            hi += [bounds.d_max, bounds.d_max]
+            if per == 5 and end is not None and i == n - 1:
+                lo += list(xi[2:])
+                hi += list(xi[2:])
+            elif per == 5:
+                pl, ph = bounds.p(self.gates[i + 1])
+                lo += [pl, -bounds.phi_max, -1.0]
+                hi += [ph, bounds.phi_max, 1.0]
+        return _Window(k, idx, chords, heur, np.array(x0), lo, hi, memo)
+
+    def unpack(self, window: _Window, x: np.ndarray) -> tuple[list, list, list]:
+        """The window's joints (from the kept chain's last), d1 and d5 (m)
+        at the scaled parameters x."""
+        per, ksc = self.per, self.ksc
+        js = [self.joints[window.k]]
+        a1, a5 = [], []
+        for w, i in enumerate(window.idx):
+            xi = x[w * per:(w + 1) * per]
+            a1.append(xi[0] * window.chords[w])
+            a5.append(xi[1] * window.chords[w])
+            if per == 5:
+                js.append(Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc))
+            else:
+                js.append(window.heur[w][0])
+        return js, a1, a5
+
+    def search(self, window: _Window, extra: float, pre_from: int, v0: float, a0: float):
+        """The window's search with its slacks tightened by `extra` (m),
+        timed from (v0 m/s, a0 m/s^2) at the start of kept segment
+        `pre_from`.  Returns (result, problem, build)."""
+        k, h, memo, n, slacks = window.k, window.h, window.memo, self.n, self.slacks
+        prefix = self.kept[pre_from:k]
+        look = self.lookahead and k + h < n
+
+        def build(x, check=True):
+            js, a1, a5 = self.unpack(window, x)
+            segs = list(prefix) + memo.chain(k, js, a1, a5, check=False)
+            if look:
+                segs.append(memo.lookahead(k + h, js[-1], check=False))
+            path = Path(segs, check=False)
+            if check:
+                memo.refuse(segs[len(prefix):], path)
+            return path
+
+        def slack_fn(path, x, npre=len(prefix), h=h):
+            out = slacks(k, path.segments[npre:npre + h], extra=extra)
+            if look:
+                # The window's end state must let the next segment leave the joint
+                # inside: the look-ahead's first slack (its start) counts too.
+                out = np.concatenate([out, slacks(k + h, path.segments[npre + h:], extra=extra)[:1]])
+            return np.concatenate([out, memo.follow_slacks(path.segments[npre:])])
+
+        prob = TravelTimeProblem(
+            build=build,
+            limits=self.limits,
+            slacks=slack_fn if slacks is not None else None,
+            n_slacks=((self.n_slacks_per_segment + 1) * h + 2 * int(look)) if slacks is not None
+            else 0,
+            v_start=v0,
+            a_start=a0,
+            v_end=None,
+            a_end=None,
+            ds=self.ds,
+            search_repairs=self.search_repairs,
+            # a window's profile is not the final one (the study times
+            # the whole path once more)
+            polish=False,
+        )
+        res = minimize_travel_time(prob, window.x0, list(zip(window.lo, window.hi)),
+                                   max_iter=self.max_iter, eps=self.eps, ftol=self.ftol)
+        return res, prob, build
+
+    def worst_clearance(self, window: _Window, x: np.ndarray, verify) -> float:
+        """The dense check of what the window keeps at x (m, < 0: outside):
+        its first segment and, where the window holds more, the first
+        quarter (in the curve parameter) of the next one, whose start the
+        kept end joint fixes."""
+        k, memo = window.k, window.memo
+        js, a1, a5 = self.unpack(window, x)
+        worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)))
+        if window.h > 1:
+            nxt = memo.segment(k + 1, js[1], js[2], a1[1], a5[1], check=False)
+            head = split_segments([nxt], [4])[0]
+            worst = min(worst, float(verify(k + 1, head)))
+        return worst
+
+    def entry_profile(self, best_path, prob, prefix_from: int):
+        """The two-step profile of the window's best path, from which the
+        next window's entry state is read, and the kept segment it starts
+        at; (None, 0) where neither it nor the kept chain from rest can be
+        timed."""
+        from ..profile import min_time_profile
+
+        try:
+            # the two-step profile, as the windows' objective: the optimisation
+            # stage belongs to the final profile only
+            traj = min_time_profile(best_path, self.limits, v_start=prob.v_start,
+                                    a_start=prob.a_start, v_end=None, a_end=None, ds=self.ds,
+                                    polish=False)
+            return traj, prefix_from
+        except MintrajError:
+            # A state inside one verified profile is not always a start the
+            # verified profile accepts (its repairs may lower the speed limit
+            # closer ahead than the state can brake for).  Kept as it is, the
+            # entry state would stay where it is for every later window (whose
+            # paths all hold the same stretch), with ever longer prefixes and
+            # no window result verified; so the state at the next cut comes
+            # from the kept path timed from rest instead.
+            try:
+                return min_time_profile(Path(self.kept[:prefix_from] + list(best_path.segments),
+                                             check=False), self.limits, v_start=0.0,
+                                        a_start=0.0, v_end=None, a_end=None, ds=self.ds,
+                                        polish=False), 0
+            except MintrajError:
+                return None, 0
+
+
 def optimize_chain(
     gates: Sequence[Gate],
     start: Joint,
@@ -331,22 +554,19 @@ def optimize_chain(
     -------
     ChainResult
     """
-    from ..profile import min_time_profile
-    from ..geometry import Path
-
     if n_free not in (2, 5):
         raise ArgumentError(f"n_free must be 2 or 5, got {n_free!r}")
     as_count(n_seg, "n_seg")
     n = len(gates) - 1
     if n < 1:
         raise ArgumentError(f"need at least two gates, got {len(gates)}")
-    per = 2 if n_free == 2 else 5
-    ksc = max(bounds.kappa_max, 1e-9)
-
-    joints: list[Joint] = [start]
+    horizon = _RecedingHorizon(gates, limits, n_free, guess, slacks, n_slacks_per_segment,
+                               bounds, ds, max_iter, eps, ftol, initial, lookahead,
+                               search_repairs, end, joints=[start])
+    per = horizon.per
+    joints, kept = horizon.joints, horizon.kept
     d1 = np.zeros(n)
     d5 = np.zeros(n)
-    kept: list = []
     windows: list[WindowReport] = []
     all_ok = True
     # Warm start: x per segment index (scaled), from the previous window.
@@ -357,177 +577,35 @@ def optimize_chain(
 
     for k in range(n):
         h = min(n_seg, n - k)
-        idx = list(range(k, k + h))
-        chords = np.array([_chord(gates, i) for i in idx])
-        # The heuristic's segments (their end joints are the chain's when n_free == 2),
-        # each guessed from where the start point's previous segment ends: a new
-        # segment from the heuristic after warm-started ones then continues their
-        # last joint, as the previous window's look-ahead did, instead of a
-        # heuristic joint elsewhere.  (Under `initial`, or on the gate of a fixed
-        # `end`, the new segment is not the look-ahead; making the look-ahead
-        # follow those too moved laps both ways: benchmarks/RESULTS_racetrack.md.)
-        heur: list[tuple[Joint, float, float]] = []
-        j = joints[k]
-        x0, lo, hi = [], [], []
-        memo = SegmentMemo(gates, guess, ds)
-        for w, i in enumerate(idx):
-            nxt, g1, g5 = guess(i, j)
-            if end is not None and i == n - 1:
-                nxt = end
-            heur.append((nxt, g1, g5))
-            heuristic = np.array([g1 / chords[w], g5 / chords[w]] +
-                                 ([nxt.p, nxt.phi, nxt.kappa / ksc] if per == 5 else []))
-            if i in warm:
-                xi = warm[i].copy()
-            elif initial is not None:
-                ij, i1, i5 = initial
-                nj = ij[i + 1] if per == 5 else nxt
-                xi = np.array([i1[i] / chords[w], i5[i] / chords[w]] +
-                              ([nj.p, nj.phi, nj.kappa / ksc] if per == 5 else []))
-                # The initial chain's segment keeps its own d1, d5 and end
-                # joint, but starts where the window's previous segment now
-                # ends; re-anchored there it can fold into a curve the search
-                # step cannot follow, and a start no evaluation can time
-                # leaves the window's search nothing to work from.  Then
-                # the heuristic's segment from that joint is the start: the
-                # curve the previous window was timed with as its look-ahead.
-                try:
-                    memo.segment(i, j, nj, i1[i], i5[i])  # refuses what the step cannot follow
-                except (MintrajError, FloatingPointError, ZeroDivisionError):
-                    xi = heuristic
-            else:
-                xi = heuristic
-            if per == 5 and end is not None and i == n - 1:
-                xi[2:] = [end.p, end.phi, end.kappa / ksc]
-            j = Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc) if per == 5 else nxt
-            x0.extend(xi)
-            lo += [bounds.d_min, bounds.d_min]
-            hi += [bounds.d_max, bounds.d_max]
-            if per == 5 and end is not None and i == n - 1:
-                lo += list(xi[2:])
-                hi += list(xi[2:])
-            elif per == 5:
-                pl, ph = bounds.p(gates[i + 1])
-                lo += [pl, -bounds.phi_max, -1.0]
-                hi += [ph, bounds.phi_max, 1.0]
-        x0 = np.array(x0)
-
-        def unpack(x, idx=idx, chords=chords, heur=heur, k=k):
-            js = [joints[k]]
-            a1, a5 = [], []
-            for w, i in enumerate(idx):
-                xi = x[w * per:(w + 1) * per]
-                a1.append(xi[0] * chords[w])
-                a5.append(xi[1] * chords[w])
-                if per == 5:
-                    js.append(Joint(float(xi[2]), float(xi[3]), float(xi[4]) * ksc))
-                else:
-                    js.append(heur[w][0])
-            return js, a1, a5
-
-        def solve(extra: float, pre_from: int, v0: float, a0: float, k=k, h=h, x0=x0,
-                  lo=lo, hi=hi, memo=memo):
-            prefix = kept[pre_from:k]
-
-            def build(x, check=True):
-                js, a1, a5 = unpack(x)
-                segs = list(prefix) + memo.chain(k, js, a1, a5, check=False)
-                if lookahead and k + h < n:
-                    segs.append(memo.lookahead(k + h, js[-1], check=False))
-                path = Path(segs, check=False)
-                if check:
-                    memo.refuse(segs[len(prefix):], path)
-                return path
-
-            look = lookahead and k + h < n
-
-            def slack_fn(path, x, npre=len(prefix), h=h):
-                out = slacks(k, path.segments[npre:npre + h], extra=extra)
-                if look:
-                    # The window's end state must let the next segment leave the joint
-                    # inside: the look-ahead's first slack (its start) counts too.
-                    out = np.concatenate([out, slacks(k + h, path.segments[npre + h:], extra=extra)[:1]])
-                return np.concatenate([out, memo.follow_slacks(path.segments[npre:])])
-
-            prob = TravelTimeProblem(
-                build=build,
-                limits=limits,
-                slacks=slack_fn if slacks is not None else None,
-                n_slacks=((n_slacks_per_segment + 1) * h + 2 * int(look)) if slacks is not None
-                else 0,
-                v_start=v0,
-                a_start=a0,
-                v_end=None,
-                a_end=None,
-                ds=ds,
-                search_repairs=search_repairs,
-                # a window's profile is not the final one (the study times
-                # the whole path once more)
-                polish=False,
-            )
-            res = minimize_travel_time(prob, x0, list(zip(lo, hi)), max_iter=max_iter, eps=eps,
-                                       ftol=ftol)
-            return res, prob, build
-
-        res, prob, build = solve(0.0, prefix_from, state_v, state_a)
+        window = horizon.open(k, h, warm)
+        res, prob, build = horizon.search(window, 0.0, prefix_from, state_v, state_a)
         if not math.isfinite(res.time_start) and prefix_from > 0:
             # The entry state does not suit this window: time it from rest at the start.
             prefix_from, state_v, state_a = 0, 0.0, 0.0
-            res, prob, build = solve(0.0, prefix_from, state_v, state_a)
+            res, prob, build = horizon.search(window, 0.0, prefix_from, state_v, state_a)
         if verify is not None and slacks is not None:
             # The search samples the curves; check the kept segment densely and, if it
             # still leaves the corridor between samples, search again with more margin.
             extra = 0.0
             for _attempt in range(3):
-                js, a1, a5 = unpack(res.x)
-                worst = float(verify(k, memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)))
-                if h > 1:
-                    # the kept end joint fixes where, how and how sharply the
-                    # next segment starts: its first quarter (in the curve
-                    # parameter) must fit too
-                    nxt = memo.segment(k + 1, js[1], js[2], a1[1], a5[1], check=False)
-                    head = split_segments([nxt], [4])[0]
-                    worst = min(worst, float(verify(k + 1, head)))
+                worst = horizon.worst_clearance(window, res.x, verify)
                 if worst >= 0.0:
                     break
                 extra += -worst + 2e-3
-                res, prob, build = solve(extra, prefix_from, state_v, state_a)
+                res, prob, build = horizon.search(window, extra, prefix_from, state_v, state_a)
             else:
                 res = replace(res, feasible=False)
         all_ok &= res.feasible
-        js, a1, a5 = unpack(res.x)
+        js, a1, a5 = horizon.unpack(window, res.x)
         joints.append(js[1])
         d1[k], d5[k] = a1[0], a5[0]
-        seg_k = memo.segment(k, js[0], js[1], a1[0], a5[0], check=False)
-        kept.append(seg_k)
-        for w, i in enumerate(idx[1:], start=1):
+        kept.append(window.memo.segment(k, js[0], js[1], a1[0], a5[0], check=False))
+        for w, i in enumerate(window.idx[1:], start=1):
             warm[i] = res.x[w * per:(w + 1) * per].copy()
         windows.append(WindowReport(k, h, res.time_start, res.time, res.feasible, res.n_eval,
                                     res.runtime_s))
         # Entry state of the next window's prefix, from this window's best profile.
-        best_path = build(res.x, check=False)
-        try:
-            # the two-step profile, as the windows' objective: the optimisation
-            # stage belongs to the final profile only
-            traj = min_time_profile(best_path, limits, v_start=prob.v_start, a_start=prob.a_start,
-                                    v_end=None, a_end=None, ds=ds, polish=False)
-            from_segment = prefix_from
-        except MintrajError:
-            # A state inside one verified profile is not always a start the
-            # verified profile accepts (its repairs may lower the speed limit
-            # closer ahead than the state can brake for).  Kept as it is, the
-            # entry state would stay where it is for every later window (whose
-            # paths all hold the same stretch), with ever longer prefixes and
-            # no window result verified; so the state at the next cut comes
-            # from the kept path timed from rest instead.
-            traj = None
-            try:
-                traj = min_time_profile(Path(kept[:prefix_from] + list(best_path.segments),
-                                             check=False), limits, v_start=0.0, a_start=0.0,
-                                        v_end=None, a_end=None, ds=ds, polish=False)
-            except MintrajError:
-                pass
-            from_segment = 0
+        traj, from_segment = horizon.entry_profile(build(res.x, check=False), prob, prefix_from)
         if traj is not None:
             best_total = float(traj.duration)
             new_from = max(0, k + 1 - prefix_segments)
