@@ -223,6 +223,152 @@ def gradient_groups(n: int, closed: bool, spacing: int) -> list[list[int]]:
     return colour
 
 
+class _JointProblem:
+    """The refinement's problem: the chain's parameters as one vector
+    (:data:`N_SLOTS` per owner, scaled; owner o holds the shape of segment
+    o and the state of joint o + 1), their bounds, and the evaluations of
+    the lap time and the slacks, remembered by parameter vector, with their
+    grouped finite-difference gradients.
+
+    Every evaluation that can be timed and keeps each slack above its floor
+    (0, or the start's value where that is below 0: a start that keeps its
+    corridor only by the dense check; one floor for all would let a
+    clearance sink to the worst curvature slack) is recorded in `feasible`,
+    and the fastest in `best_t`, `best_x`.
+    """
+
+    def __init__(self, chain: FreeChain, timer, slacks, *, closed: bool,
+                 end_line: np.ndarray | None, length_scale: float, kappa_max: float,
+                 eps: float, group_spacing: int):
+        n = self.n = chain.n_segments
+        self.timer, self.slacks_of, self.closed, self.eps = timer, slacks, closed, eps
+        self.kappa_max, self.w = kappa_max, length_scale
+        j_ref = self.j_ref = chain.joints.copy()
+        self.chords = np.maximum(np.hypot(*np.diff(j_ref[:, :2], axis=0).T), 1e-9)
+        # joint o+1 free (all: the start is not an owner's)
+        self.free_joint = np.ones(n, dtype=bool)
+        # x layout: per owner, 8 slots; slots of fixed things are pinned by bounds.
+        lo = self.lo = np.zeros((n, N_SLOTS))
+        hi = self.hi = np.zeros((n, N_SLOTS))
+        x0 = self.x0 = np.zeros((n, N_SLOTS))
+        for o in range(n):
+            j = j_ref[o + 1]
+            if self.free_joint[o]:
+                lo[o, :4] = [-2.0, -2.0, -0.6, -1.0]
+                hi[o, :4] = [2.0, 2.0, 0.6, 1.0]
+                x0[o, 3] = float(np.clip(j[3] / kappa_max, -1.0, 1.0))
+                lo[o, 3] = min(-1.0, x0[o, 3])
+                hi[o, 3] = max(1.0, x0[o, 3])
+            else:
+                x0[o, 3] = j[3] / kappa_max
+                lo[o, 3] = hi[o, 3] = x0[o, 3]
+            if o == n - 1 and not closed and end_line is not None:
+                lo[o, 1] = hi[o, 1] = 0.0  # along the line only (slot 0), see unpack
+            sh = chain.shape[o] / self.chords[o]
+            x0[o, 4:] = sh
+            lo[o, 4:] = [min(0.02, sh[0]), min(0.02, sh[1]), min(-0.5, sh[2]), min(-0.5, sh[3])]
+            hi[o, 4:] = [max(1.0, sh[0]), max(1.0, sh[1]), max(1.0, sh[2]), max(1.0, sh[3])]
+        self.line = None if end_line is None else np.asarray(end_line, dtype=float)
+        self.cache: dict[bytes, tuple[float, np.ndarray | None, np.ndarray]] = {}
+        self.failures: dict[str, int] = {}
+        self.best_t, self.best_x = math.inf, None
+        self.feasible: list[tuple[float, np.ndarray]] = []
+        self.floor = 0.0
+        self.n_eval = 0
+        self.n_sl = None
+        self.groups = gradient_groups(n, closed, group_spacing)
+        # credit[g][j]: the member of group g nearest to segment j
+        self.credit = []
+        for members in self.groups:
+            d = np.abs(np.arange(n)[:, None] + 0.5 - (np.array(members)[None, :] + 1.0))
+            if closed:
+                d = np.minimum(d, n - d)
+            self.credit.append(np.array(members)[np.argmin(d, axis=1)])
+
+    def unpack(self, xv: np.ndarray) -> FreeChain:
+        """The chain at the parameter vector xv."""
+        n, j_ref, line, w, kappa_max = self.n, self.j_ref, self.line, self.w, self.kappa_max
+        xv = xv.reshape(n, N_SLOTS)
+        joints = j_ref.copy()
+        for o in range(n):
+            if not self.free_joint[o]:
+                continue
+            j = joints[o + 1]
+            if o == n - 1 and not self.closed and line is not None:
+                j[:2] = j_ref[o + 1, :2] + w * xv[o, 0] * line
+            else:
+                j[:2] = j_ref[o + 1, :2] + w * xv[o, :2]
+            j[2] = j_ref[o + 1, 2] + xv[o, 2]
+            j[3] = xv[o, 3] * kappa_max
+        if self.closed:
+            joints[0, :2] = joints[n, :2]
+            joints[0, 2] = joints[n, 2] - (j_ref[n, 2] - j_ref[0, 2])
+            joints[0, 3] = joints[n, 3]
+        shape = xv[:, 4:] * self.chords[:, None]
+        return FreeChain(joints, shape)
+
+    def evaluate(self, xv: np.ndarray):
+        """(lap time s, time per segment s or None where it cannot be
+        timed, slacks) at xv."""
+        n = self.n
+        key = xv.tobytes()
+        if key in self.cache:
+            return self.cache[key]
+        self.n_eval += 1
+        try:
+            segs = self.unpack(xv).segments()
+            sl = [np.asarray(self.slacks_of(i, sg), dtype=float) for i, sg in enumerate(segs)]
+            sl = np.concatenate(sl)
+            per = np.asarray(self.timer(segs), dtype=float)
+            if per.shape != (n,) or not np.all(np.isfinite(per)):
+                raise InfeasibleProfileError("the path could not be timed")
+        except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
+                ZeroDivisionError, np.linalg.LinAlgError) as exc:
+            self.failures[type(exc).__name__] = self.failures.get(type(exc).__name__, 0) + 1
+            per = None
+            sl = np.full(self.n_sl if self.n_sl is not None else n, -1.0)
+        if self.n_sl is None:
+            self.n_sl = sl.size
+        total = float(per.sum()) if per is not None else math.inf
+        if per is not None and bool(np.all(sl >= self.floor - ACCEPT_TOLERANCE)):
+            self.feasible.append((total, xv.copy()))
+            if total < self.best_t:
+                self.best_t, self.best_x = self.feasible[-1]
+        self.cache[key] = (total, per, sl)
+        return self.cache[key]
+
+    def gradients(self, xv: np.ndarray, penalty: float):
+        """The lap time's gradient (an untimed point costs `penalty` s) and
+        the slacks' Jacobian at xv, by grouped finite differences."""
+        n, lo, hi, eps, closed = self.n, self.lo, self.hi, self.eps, self.closed
+        t0, p0, s0 = self.evaluate(xv)
+        per_seg = s0.size // n
+        g = np.zeros((n, N_SLOTS))
+        jac = np.zeros((s0.size, n, N_SLOTS))
+        for slot in range(N_SLOTS):
+            for gi, members in enumerate(self.groups):
+                movable = [o for o in members if lo[o, slot] < hi[o, slot]]
+                if not movable:
+                    continue
+                xp = xv.reshape(n, N_SLOTS).copy()
+                steps = {}
+                for o in movable:
+                    h = eps if xp[o, slot] + eps <= hi[o, slot] else -eps
+                    xp[o, slot] += h
+                    steps[o] = h
+                t1, p1, s1 = self.evaluate(xp.reshape(-1))
+                for o, h in steps.items():
+                    if p1 is None or p0 is None:
+                        g[o, slot] = (penalty - (t0 if p0 is not None else penalty)) / h
+                    else:
+                        g[o, slot] = float((p1 - p0)[self.credit[gi] == o].sum()) / h
+                    rows = [o, (o + 1) % n] if closed else [o] + ([o + 1] if o + 1 < n else [])
+                    for r in rows:
+                        sl = slice(r * per_seg, (r + 1) * per_seg)
+                        jac[sl, o, slot] = (s1[sl] - s0[sl]) / h
+        return g.reshape(-1), jac.reshape(s0.size, -1)
+
+
 def refine_chain(
     chain: FreeChain,
     timer: Callable[[list], np.ndarray],
@@ -289,150 +435,29 @@ def refine_chain(
     RefineResult
     """
     t_begin = time.perf_counter()
-    n = chain.n_segments
     if closed and not np.allclose(chain.joints[0, [0, 1, 3]], chain.joints[-1, [0, 1, 3]],
                                   atol=1e-9):
         raise GeometryError("a closed chain must end in the state it starts from")
-    j_ref = chain.joints.copy()
-    chords = np.maximum(np.hypot(*np.diff(j_ref[:, :2], axis=0).T), 1e-9)
-    # Owner o holds the shape of segment o and the state of joint o+1.
-    free_joint = np.ones(n, dtype=bool)  # joint o+1 free (all: the start is not an owner's)
-    # x layout: per owner, 8 slots; slots of fixed things are pinned by bounds.
-    lo = np.zeros((n, N_SLOTS))
-    hi = np.zeros((n, N_SLOTS))
-    x0 = np.zeros((n, N_SLOTS))
-    w = length_scale
-    for o in range(n):
-        j = j_ref[o + 1]
-        if free_joint[o]:
-            lo[o, :4] = [-2.0, -2.0, -0.6, -1.0]
-            hi[o, :4] = [2.0, 2.0, 0.6, 1.0]
-            x0[o, 3] = float(np.clip(j[3] / kappa_max, -1.0, 1.0))
-            lo[o, 3] = min(-1.0, x0[o, 3])
-            hi[o, 3] = max(1.0, x0[o, 3])
-        else:
-            x0[o, 3] = j[3] / kappa_max
-            lo[o, 3] = hi[o, 3] = x0[o, 3]
-        if o == n - 1 and not closed and end_line is not None:
-            lo[o, 1] = hi[o, 1] = 0.0  # along the line only (slot 0), see below
-        sh = chain.shape[o] / chords[o]
-        x0[o, 4:] = sh
-        lo[o, 4:] = [min(0.02, sh[0]), min(0.02, sh[1]), min(-0.5, sh[2]), min(-0.5, sh[3])]
-        hi[o, 4:] = [max(1.0, sh[0]), max(1.0, sh[1]), max(1.0, sh[2]), max(1.0, sh[3])]
-    line = None if end_line is None else np.asarray(end_line, dtype=float)
-
-    def unpack(xv: np.ndarray) -> FreeChain:
-        xv = xv.reshape(n, N_SLOTS)
-        joints = j_ref.copy()
-        for o in range(n):
-            if not free_joint[o]:
-                continue
-            j = joints[o + 1]
-            if o == n - 1 and not closed and line is not None:
-                j[:2] = j_ref[o + 1, :2] + w * xv[o, 0] * line
-            else:
-                j[:2] = j_ref[o + 1, :2] + w * xv[o, :2]
-            j[2] = j_ref[o + 1, 2] + xv[o, 2]
-            j[3] = xv[o, 3] * kappa_max
-        if closed:
-            joints[0, :2] = joints[n, :2]
-            joints[0, 2] = joints[n, 2] - (j_ref[n, 2] - j_ref[0, 2])
-            joints[0, 3] = joints[n, 3]
-        shape = xv[:, 4:] * chords[:, None]
-        return FreeChain(joints, shape)
-
-    cache: dict[bytes, tuple[float, np.ndarray | None, np.ndarray]] = {}
-    failures: dict[str, int] = {}
-    best = {"t": math.inf, "x": None}
-    feasible: list[tuple[float, np.ndarray]] = []
-    # Feasible: every slack >= its floor (0, or the start's value where that
-    # is below 0: a start that keeps its corridor only by the dense check);
-    # one floor for all would let a clearance sink to the worst curvature slack
-    floor = {"v": 0.0}
-    counter = {"n": 0}
-    n_sl = None
-
-    def evaluate(xv: np.ndarray):
-        nonlocal n_sl
-        key = xv.tobytes()
-        if key in cache:
-            return cache[key]
-        counter["n"] += 1
-        try:
-            segs = unpack(xv).segments()
-            sl = [np.asarray(slacks(i, sg), dtype=float) for i, sg in enumerate(segs)]
-            sl = np.concatenate(sl)
-            per = np.asarray(timer(segs), dtype=float)
-            if per.shape != (n,) or not np.all(np.isfinite(per)):
-                raise InfeasibleProfileError("the path could not be timed")
-        except (GeometryError, InfeasibleProfileError, MintrajError, FloatingPointError,
-                ZeroDivisionError, np.linalg.LinAlgError) as exc:
-            failures[type(exc).__name__] = failures.get(type(exc).__name__, 0) + 1
-            per = None
-            sl = np.full(n_sl if n_sl is not None else n, -1.0)
-        if n_sl is None:
-            n_sl = sl.size
-        total = float(per.sum()) if per is not None else math.inf
-        if per is not None and bool(np.all(sl >= floor["v"] - ACCEPT_TOLERANCE)):
-            feasible.append((total, xv.copy()))
-            if total < best["t"]:
-                best["t"], best["x"] = feasible[-1]
-        cache[key] = (total, per, sl)
-        return cache[key]
-
-    x_start = x0.reshape(-1)
+    problem = _JointProblem(chain, timer, slacks, closed=closed, end_line=end_line,
+                            length_scale=length_scale, kappa_max=kappa_max, eps=eps,
+                            group_spacing=group_spacing)
+    lo, hi, evaluate = problem.lo, problem.hi, problem.evaluate
+    x_start = problem.x0.reshape(-1)
     t_start, per0, sl0 = evaluate(x_start)
     if per0 is None:
         raise InfeasibleProfileError("the refinement's start cannot be timed")
-    floor["v"] = np.minimum(0.0, sl0)
-    if best["x"] is None:
-        best["t"], best["x"] = t_start, x_start.copy()
-    per_seg = sl0.size // n
+    problem.floor = np.minimum(0.0, sl0)
+    if problem.best_x is None:
+        problem.best_t, problem.best_x = t_start, x_start.copy()
     penalty = 2.0 * t_start
     scale = t_start
-    groups = gradient_groups(n, closed, group_spacing)
-    # credit[g][j]: the member of group g nearest to segment j
-    credit = []
-    for members in groups:
-        d = np.abs(np.arange(n)[:, None] + 0.5 - (np.array(members)[None, :] + 1.0))
-        if closed:
-            d = np.minimum(d, n - d)
-        credit.append(np.array(members)[np.argmin(d, axis=1)])
-
-    def gradients(xv: np.ndarray):
-        t0, p0, s0 = evaluate(xv)
-        g = np.zeros((n, N_SLOTS))
-        jac = np.zeros((s0.size, n, N_SLOTS))
-        for slot in range(N_SLOTS):
-            for gi, members in enumerate(groups):
-                movable = [o for o in members if lo[o, slot] < hi[o, slot]]
-                if not movable:
-                    continue
-                xp = xv.reshape(n, N_SLOTS).copy()
-                steps = {}
-                for o in movable:
-                    h = eps if xp[o, slot] + eps <= hi[o, slot] else -eps
-                    xp[o, slot] += h
-                    steps[o] = h
-                t1, p1, s1 = evaluate(xp.reshape(-1))
-                for o, h in steps.items():
-                    if p1 is None or p0 is None:
-                        g[o, slot] = (penalty - (t0 if p0 is not None else penalty)) / h
-                    else:
-                        g[o, slot] = float((p1 - p0)[credit[gi] == o].sum()) / h
-                    rows = [o, (o + 1) % n] if closed else [o] + ([o + 1] if o + 1 < n else [])
-                    for r in rows:
-                        sl = slice(r * per_seg, (r + 1) * per_seg)
-                        jac[sl, o, slot] = (s1[sl] - s0[sl]) / h
-        return g.reshape(-1), jac.reshape(s0.size, -1)
-
     jac_cache: dict[bytes, tuple] = {}
 
     def grads(xv):
         key = xv.tobytes()
         if key not in jac_cache:
             jac_cache.clear()
-            jac_cache[key] = gradients(np.array(xv, dtype=float))
+            jac_cache[key] = problem.gradients(np.array(xv, dtype=float), penalty)
         return jac_cache[key]
 
     def fun(xv):
@@ -445,7 +470,7 @@ def refine_chain(
     def cons(xv):
         # SLSQP's steps end on their linearised constraints, a hair outside
         # the true ones: aim a millimetre inside the bound
-        return evaluate(np.array(xv, dtype=float))[2] - floor["v"] - CONSTRAINT_BUFFER
+        return evaluate(np.array(xv, dtype=float))[2] - problem.floor - CONSTRAINT_BUFFER
 
     def cons_jac(xv):
         return grads(xv)[1]
@@ -455,7 +480,7 @@ def refine_chain(
     def callback(xk):
         iters["k"] += 1
         if progress is not None:
-            progress(iters["k"], best["t"])
+            progress(iters["k"], problem.best_t)
 
     bounds = list(zip(lo.reshape(-1), hi.reshape(-1)))
     message = ""
@@ -468,18 +493,20 @@ def refine_chain(
         evaluate(np.clip(res.x, lo.reshape(-1), hi.reshape(-1)))
     except (ValueError, FloatingPointError) as exc:  # pragma: no cover - scipy internals
         message = f"optimiser stopped: {exc}"
-    x_best = best["x"] if best["x"] is not None else x_start
+    best_t = problem.best_t
+    x_best = problem.best_x if problem.best_x is not None else x_start
     if verify is not None:
         # The slacks sample the curves, and where the start met its corridor
         # only by the dense check they may sink to the start's values: the
         # fastest chain is kept only if the dense check accepts it.
-        best["t"], x_best = t_start, x_start
-        for total, xv in sorted(feasible, key=lambda e: e[0])[:n_verify]:
+        best_t, x_best = t_start, x_start
+        for total, xv in sorted(problem.feasible, key=lambda e: e[0])[:n_verify]:
             if total >= t_start:
                 break
-            if verify(unpack(xv).segments()):
-                best["t"], x_best = total, xv
+            if verify(problem.unpack(xv).segments()):
+                best_t, x_best = total, xv
                 break
-    return RefineResult(chain=unpack(x_best), time=min(best["t"], t_start), time_start=t_start,
-                        n_eval=counter["n"], n_iter=iters["k"], message=message,
-                        runtime_s=time.perf_counter() - t_begin, failures=failures)
+    return RefineResult(chain=problem.unpack(x_best), time=min(best_t, t_start),
+                        time_start=t_start, n_eval=problem.n_eval, n_iter=iters["k"],
+                        message=message, runtime_s=time.perf_counter() - t_begin,
+                        failures=problem.failures)
