@@ -775,8 +775,7 @@ def _newton_step(ws, con, W, Z, N, m, active, fixed, scale, mu, delta_w):
 
 
 @njit(cache=True, error_model="numpy")
-def _line_search(prob, X, W, Z, N, m, active, fixed, scale, mu, con, con_t, ws, filt, nf,
-                 theta_min, theta_max):
+def _line_search(prob, X, W, Z, N, fixed, scale, mu, con, con_t, ws, filt, nf, theta_limits):
     """The filter line search along the Newton step in ws: the full step to
     the boundary, second-order corrections of it (the Maratos effect), then
     backtracking.  The accepted trial point is left in ws.Xt, ws.Wt (and its
@@ -785,7 +784,11 @@ def _line_search(prob, X, W, Z, N, m, active, fixed, scale, mu, con, con_t, ws, 
     Returns (accepted, ftype, alpha, theta0, phi0): whether a step was
     accepted, whether by the switching condition (no filter entry), its
     length, and the current iterate's infeasibility and barrier objective.
+    `theta_limits`: the filter's (theta_min, theta_max).
     """
+    m = N * _STRIDE + 3
+    active = prob.active
+    theta_min, theta_max = theta_limits
     cI, gI, cE, JE, Hb = con
     cIt, cEt = con_t.cI, con_t.cE
     dx, dW, Xt, Wt = ws.dx, ws.dW, ws.Xt, ws.Wt
@@ -984,8 +987,7 @@ def polish(S_, kappa, dkappa, lim, caps, X0, N, fixed, scale, span, s_joint, dil
         delta_last = delta_w
         alpha_d = _to_boundary(Z, ws.dZ, N, active)
         accepted, ftype, alpha, theta0, phi0 = _line_search(
-            prob, X, W, Z, N, m, active, fixed, scale, mu, con, con_t, ws, filt, nf, theta_min,
-            theta_max)
+            prob, X, W, Z, N, fixed, scale, mu, con, con_t, ws, filt, nf, (theta_min, theta_max))
         if not accepted:
             # a shorter, more gradient-like step: raise the regularisation
             # (a trust region in effect), forget the filter, try again
