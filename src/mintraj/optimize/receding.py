@@ -57,7 +57,7 @@ def build_chain(gates: Sequence[Gate], joints: Sequence[Joint], d1: Sequence[flo
         When a segment cannot be constructed (e.g. the two lines that locate
         P3 are parallel) or a distance is not positive.
     """
-    from ..geometry import Path, QuinticBezier
+    from ..geometry import QuinticBezier
 
     segs = []
     for i in range(len(gates) - 1):

@@ -1600,7 +1600,6 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
     """
     n = S.shape[0]
     w_env = env[0]
-    n_cone = cone[4]
     knot_s, knot_v = knots[1], knots[2]
     cap = knots[0].shape[0]
     s, v, a, t = state
