@@ -273,7 +273,7 @@ class _JointProblem:
         self.failures: dict[str, int] = {}
         self.best_t, self.best_x = math.inf, None
         self.feasible: list[tuple[float, np.ndarray]] = []
-        self.floor = 0.0
+        self.floor = 0.0  # set by evaluate_start
         self.n_eval = 0
         self.n_sl = None
         self.groups = gradient_groups(n, closed, group_spacing)
@@ -336,6 +336,20 @@ class _JointProblem:
                 self.best_t, self.best_x = self.feasible[-1]
         self.cache[key] = (total, per, sl)
         return self.cache[key]
+
+    def evaluate_start(self) -> float:
+        """Evaluate the start x0: its lap time (s), which is returned; the
+        slacks' floors (the start's values where they are below 0); and the
+        start as the best point where no evaluation was feasible.  Raises
+        InfeasibleProfileError where the start cannot be timed."""
+        x_start = self.x0.reshape(-1)
+        t_start, per0, sl0 = self.evaluate(x_start)
+        if per0 is None:
+            raise InfeasibleProfileError("the refinement's start cannot be timed")
+        self.floor = np.minimum(0.0, sl0)
+        if self.best_x is None:
+            self.best_t, self.best_x = t_start, x_start.copy()
+        return t_start
 
     def gradients(self, xv: np.ndarray, penalty: float):
         """The lap time's gradient (an untimed point costs `penalty` s) and
@@ -443,12 +457,7 @@ def refine_chain(
                             group_spacing=group_spacing)
     lo, hi, evaluate = problem.lo, problem.hi, problem.evaluate
     x_start = problem.x0.reshape(-1)
-    t_start, per0, sl0 = evaluate(x_start)
-    if per0 is None:
-        raise InfeasibleProfileError("the refinement's start cannot be timed")
-    problem.floor = np.minimum(0.0, sl0)
-    if problem.best_x is None:
-        problem.best_t, problem.best_x = t_start, x_start.copy()
+    t_start = problem.evaluate_start()
     penalty = 2.0 * t_start
     scale = t_start
     jac_cache: dict[bytes, tuple] = {}
@@ -493,8 +502,7 @@ def refine_chain(
         evaluate(np.clip(res.x, lo.reshape(-1), hi.reshape(-1)))
     except (ValueError, FloatingPointError) as exc:  # pragma: no cover - scipy internals
         message = f"optimiser stopped: {exc}"
-    best_t = problem.best_t
-    x_best = problem.best_x if problem.best_x is not None else x_start
+    best_t, x_best = problem.best_t, problem.best_x
     if verify is not None:
         # The slacks sample the curves, and where the start met its corridor
         # only by the dense check they may sink to the start's values: the
