@@ -1074,9 +1074,7 @@ def _try_projected(prob, X, N, m, fixed, scale, dilatable, best, best_T, found, 
         _evaluate(prob, Xp, N, 0, Z, con)
         if not _keeps_limits(cI, cE, N, active, v_max):
             return best_T, found
-    T = 0.0
-    for k in range(N):
-        T += Xp[k * _STRIDE + 4]
+    T = _duration(Xp, N)
     if T < best_T:
         best[:] = Xp
         return T, True
