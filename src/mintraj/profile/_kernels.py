@@ -823,6 +823,24 @@ def _push(knots, m, t, s, v, a):
     return m + 1
 
 
+@njit((KnotsType, V, I, I, F, F, F, F, F, B), cache=True, error_model="numpy", _nrt=False)
+def _commit(knots, vs, m, i, t, tau, s, v, a, at_sample):
+    """Append a piece of tau s that ends in the state (s m, v m/s, a m/s^2):
+    its knot, and the speed at sample i + 1 where it ends there.
+
+    Returns (ok, t, i, m): ok is False (nothing written) where the output
+    buffers are full; the time, interval and knot count after the piece.
+    """
+    if m >= knots[0].shape[0]:
+        return False, t, i, m
+    t += tau
+    m = _push(knots, m, t, s, v, a)
+    if at_sample:
+        i += 1
+        vs[i] = v
+    return True, t, i, m
+
+
 @njit((V, V, V, I, F, F, F, F, F, F, F, F, V), cache=True, error_model="numpy", _nrt=False)
 def _fitted_piece(S, kappa, dkappa, i, s, v, a, u, tau, ulo, uhi, d, lim):
     """The piece of input u (m/s^3) for tau (s) from (s, v, a) towards
@@ -1543,12 +1561,8 @@ def _start(S, kappa, dkappa, env, cone, lim, i0, v0, a0, stop_on_envelope, knots
     ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
     if not ok:
         return ERR_START, s, v, a, t, i, m
-    t += tau
-    m = _push(knots, m, t, s, v, a)
-    if at_sample:
-        i += 1
-        vs[i] = v
-    return OK, s, v, a, t, i, m
+    ok, t, i, m = _commit(knots, vs, m, i, t, tau, s, v, a, at_sample)
+    return OK if ok else ERR_CAPACITY, s, v, a, t, i, m
 
 
 @njit((V, V, V, EnvelopeType, ConeType, V, MotionType, I, I, I, I, KnotsType),
@@ -1611,13 +1625,9 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
         taken, at_sample, s_b, v_b, a_b, tau_b = _follow_boundary(
             S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, ulo, uhi)
         if taken:
-            if m >= cap:
+            ok, t, i, m = _commit(knots, vs, m, i, t, tau_b, s_b, v_b, a_b, at_sample)
+            if not ok:
                 return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
-            t += tau_b
-            m = _push(knots, m, t, s_b, v_b, a_b)
-            if at_sample:
-                i += 1
-                vs[i] = v_b
             return _GO_ON, OK, s_b, v_b, a_b, t, i, m, False
     if tl > 0.0:
         dd, v, a = _advance(v, a, u, tl)
@@ -1640,13 +1650,9 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
         ok, at_sample, s, v, a, tau = _recover(S, kappa, dkappa, lim, s, v, a, i)
         if not ok:
             return _STOP, ERR_STALL, s, v, a, t, i, m, False
-        t += tau
-        if m >= cap:
+        ok, t, i, m = _commit(knots, vs, m, i, t, tau, s, v, a, at_sample)
+        if not ok:
             return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
-        m = _push(knots, m, t, s, v, a)
-        if at_sample:
-            i += 1
-            vs[i] = v
         return _GO_ON, OK, s, v, a, t, i, m, False
     if st == BRAKE_ON_CONE:
         tc, vc, acn = _cone_state(cone, s)
