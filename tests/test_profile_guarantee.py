@@ -264,6 +264,9 @@ _DATA = FsPath(__file__).parent / "data"
 # the jerk ellipse at their end, the repair loop lowered the speed (which
 # cannot cure that) until an end cone from rest stalled, braking so hard that
 # it stopped before the next sample instead of creeping.
+# decades_forced_upward_input (another draw of the same generator, at a
+# given ds) failed where v^3 kappa^2 exceeds j_t,max: the jerk ellipse then
+# forces the acceleration to rise, and the follow threshold did not count it.
 _FORMERLY_REFUSED = sorted((_DATA / "false_refusals").glob("*.json"))
 _COARSE_DS_CASE = _DATA / "refused_at_coarse_ds" / "default_track_loaded_split.json"
 # Of those, the ones still more than 1 % slower than the NLP's optimum (the

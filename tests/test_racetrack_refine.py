@@ -205,9 +205,14 @@ def test_refine_chain_keeps_only_a_chain_its_dense_check_accepts(loop_run):
 
     free, seen_free = run(lambda segs: True)
     assert len(seen_free) == 1 and free.time < res.path.length - 1e-4
-    bound = 0.5 * (free.time + res.path.length)
+    # a bound just above the fastest chain: the check refuses it and must
+    # accept the next one (whichever that is; SLSQP's evaluations are not
+    # known in advance, so no bound further up is sure to have one below the
+    # start)
+    bound = free.time * (1.0 + 1e-9)
     held, seen_held = run(lambda segs: sum(sg.length for sg in segs) >= bound)
     assert held.time >= bound - 1e-12 and held.time < res.path.length
+    assert seen_held[0] == pytest.approx(free.time, rel=1e-12) and len(seen_held) >= 2
     assert sum(sg.length for sg in held.chain.segments()) == pytest.approx(held.time, rel=1e-12)
     assert seen_held == sorted(seen_held) and len(seen_held) <= 10
     none, _ = run(lambda segs: False)

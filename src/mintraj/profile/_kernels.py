@@ -544,11 +544,12 @@ def follow_threshold(S, kappa, dkappa, w_env, a_t, a_r, j_r, j_t):
         ds = S[i + 1] - S[i]
         vm = 0.5 * (math.sqrt(w_env[i]) + math.sqrt(w_env[i + 1]))
         lo, hi = input_bounds(vm, a_env[i], kappa[i], dkappa[i], j_r, j_t)
-        jb = -lo
-        if jb < 0.0:
-            jb = 0.0
         tau = ds / vm if vm > 1e-9 else 1e9
-        nxt = a_follow[i + 1] + jb * tau
+        # lo is the fastest fall of a; where v^3 kappa^2 exceeds the
+        # tangential jerk limit it is > 0 (j_T = u - v^3 kappa^2: the
+        # acceleration rises whatever the input), and the threshold lies
+        # below the next one by that rise
+        nxt = a_follow[i + 1] - lo * tau
         a_follow[i] = a_env[i] if a_env[i] < nxt else nxt
         _, ahi = accel_bounds(math.sqrt(w_env[i]), kappa[i], dkappa[i], a_t, a_r, j_r)
         if ahi < a_follow[i]:
