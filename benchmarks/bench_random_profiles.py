@@ -83,6 +83,27 @@ def decades(rng) -> Limits:
                   j_r_max=lu(0.5, 1e4), j_t_max=lu(0.5, 1e4))
 
 
+# name: (limits generator, shortest and longest total length in m)
+POPULATIONS = {"paper": (paper_like, 1.0, 16.0), "decades": (decades, 0.05, 20.0)}
+
+
+def drawn(name: str, n: int, seed: int = 1, size: int = 200) -> list[tuple[Path, Limits]]:
+    """The first `n` chains and limits of population `name` as :func:`main`
+    draws them with ``--seed seed --paths size`` (the warm-up chain first,
+    then the populations in order), so that an index printed by another
+    script is the same problem here."""
+    if name not in POPULATIONS:
+        raise ValueError(f"population must be one of {sorted(POPULATIONS)}, got {name!r}")
+    rng = np.random.default_rng(seed)
+    random_chain(rng, 1.0, 2.0)
+    for other, (make_limits, lo, hi) in POPULATIONS.items():
+        count = n if other == name else size
+        out = [(random_chain(rng, lo, hi), make_limits(rng)) for _ in range(count)]
+        if other == name:
+            return out
+    raise AssertionError("unreachable")
+
+
 def sampled(path: Path, lim: Limits):
     """The samples min_time_profile takes by default, made once (the timed
     calls then get a SampledPath that needs no resampling)."""
@@ -198,8 +219,10 @@ def main(argv=None) -> None:
     min_time_profile(warm, PAPER, polish=True)
     accel_limited_speed(warm, PAPER)
     t0 = time.perf_counter()
-    population("paper", paper_like, 1.0, 16.0, args.paths, rng, not args.no_peers)
-    population("decades", decades, 0.05, 20.0, args.paths, rng, False)
+    # in the order drawn() reproduces
+    for name, (make_limits, lo, hi) in POPULATIONS.items():
+        with_peers = name == "paper" and not args.no_peers
+        population(name, make_limits, lo, hi, args.paths, rng, with_peers)
     population("no-jerk", paper_like, 1.0, 16.0, max(20, args.paths // 4), rng, False,
                no_jerk=True)
     print(f"\nseed {args.seed}, {time.perf_counter() - t0:.0f} s")

@@ -12,11 +12,13 @@ minute, most of it compiling the kernels into a fresh numba cache so that
 their code and symbols are in memory):
 
     PYTHONPATH=src python benchmarks/kernel_hotspots.py [--seconds 8] [--paths 60]
-        [--stage two-step|polish] [--only 3,17]
+        [--population paper|decades] [--stage two-step|polish] [--only 3,17]
 
 The workload is the two-step profile (``polish=False``) of the first
-`--paths` chains of bench_random_profiles.py's paper-like population
-(seed 1), or with ``--stage polish`` the default profile with the
+`--paths` chains of a population of bench_random_profiles.py (seed 1, drawn
+as its main draws them, so path k is its path k; decades path 177 is
+``--population decades --paths 178 --only 177``), or with ``--stage
+polish`` the default profile with the
 optimisation stage forced on those of them where the default runs it, run
 over and over while perf samples.  Shares are of all samples
 of the process; functions that LLVM inlined count as their caller.
@@ -47,10 +49,9 @@ ROOT = FsPath(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-import numpy as np  # noqa: E402
 from numba.core.runtime import nrt  # noqa: E402
 
-from bench_random_profiles import paper_like, random_chain, sampled  # noqa: E402
+from bench_random_profiles import drawn, sampled  # noqa: E402
 from mintraj import min_time_profile  # noqa: E402
 from mintraj.profile import _kernels, _polish  # noqa: E402
 
@@ -82,6 +83,9 @@ def main(argv=None) -> None:
     ap.add_argument("--stage", choices=("two-step", "polish"), default="two-step",
                     help="time the two-step profile, or the optimisation stage on the "
                          "chains where the default runs it")
+    ap.add_argument("--population", choices=("paper", "decades"), default="paper",
+                    help="which population of bench_random_profiles.py (seed 1, 200 paths "
+                         "each) the chains are the first of")
     ap.add_argument("--only", default=None,
                     help="comma-separated indices of the chains to time (e.g. the slow "
                          "tail that bench_random_profiles.py reports), default all")
@@ -89,12 +93,7 @@ def main(argv=None) -> None:
     if shutil.which("perf") is None:
         sys.exit("kernel_hotspots: needs Linux perf on the PATH")
 
-    rng = np.random.default_rng(1)
-    cases = []
-    for _ in range(args.paths):
-        path = random_chain(rng, 1.0, 16.0)
-        lim = paper_like(rng)
-        cases.append((sampled(path, lim), lim))
+    cases = [(sampled(path, lim), lim) for path, lim in drawn(args.population, args.paths)]
     if args.only:
         try:
             picked = [int(k) for k in args.only.split(",")]
