@@ -363,6 +363,35 @@ def test_still_refused_problems_are_solved(case_file):
     assert traj.duration <= case["nlp_s"] * 1.01
 
 
+# Valid curves the sampling refuses as "a cusp or nearly" (each file's
+# "found" says how it was found and why): the curve is no cusp (its
+# parametric speed stays well above zero), and a strict xfail until the
+# profile samples and solves it.
+_REFUSED_CURVES = sorted((_DATA / "refused_curves").glob("*.json"))
+
+
+@pytest.mark.parametrize("case_file", _REFUSED_CURVES, ids=lambda f: f.stem)
+def test_refused_curves_are_no_cusps(case_file):
+    path = Path.from_dict(json.loads(case_file.read_text())["path"])
+    for seg in path.segments:
+        if isinstance(seg, QuinticBezier):
+            u = np.linspace(0.0, 1.0, 20001)
+            cp = np.asarray(seg.control_points)
+            d = 5.0 * np.diff(cp, axis=0)
+            speed = np.hypot(*sum(math.comb(4, i) * np.outer(u ** i * (1 - u) ** (4 - i), d[i])
+                                  for i in range(5)).T)
+            assert speed.min() >= 0.1 * speed.max()
+
+
+@pytest.mark.xfail(strict=True, raises=GeometryError,
+                   reason="a valid curve refused by the sampling (see the file's found)")
+@pytest.mark.parametrize("case_file", _REFUSED_CURVES, ids=lambda f: f.stem)
+def test_refused_curves_are_solved(case_file):
+    case, lim, traj = _solve_stored(case_file)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration <= case["nlp_s"] * 1.01
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case_file", _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM + _STILL_REFUSED,
                          ids=lambda f: f.stem)
