@@ -330,15 +330,17 @@ def test_far_from_optimum_problems_are_within_1_percent_of_the_nlp(case_file):
 
 # Step 1 keeps only the speed and acceleration limits, so no motion under
 # every limit is faster: its time should lie below every stored NLP optimum
-# (up to the NLP's own discretisation, 1e-3).  Where it does not, its
-# envelope cuts off speeds the optimum uses (see the far_from_optimum case's
-# "found"): a strict xfail until step 1 bounds them.
+# (up to the NLP's own discretisation, 1e-3).  Where it does not, at the
+# default sampling, it is step 1's own discretisation: over each interval
+# it takes the acceleration bound of the tighter end, a first-order loss
+# where that bound changes fast (test below): a strict xfail until the
+# sampling bounds that loss.
 _STEP1_ABOVE_OPTIMUM = {"decades_seed1_path152", "decades_seed7_path33"}
 
 
 @pytest.mark.parametrize("case_file", [
     pytest.param(f, marks=pytest.mark.xfail(
-        strict=True, reason="step 1's envelope lies below the optimum after curvature peaks"))
+        strict=True, reason="step 1's discretisation at the default sampling"))
     if f.stem in _STEP1_ABOVE_OPTIMUM else f
     for f in _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM + [_COARSE_DS_CASE]],
     ids=lambda f: f.stem)
@@ -346,6 +348,20 @@ def test_step1_is_never_slower_than_the_nlp_optimum(case_file):
     case = json.loads(case_file.read_text())
     step1 = accel_limited_speed(Path.from_dict(case["path"]), Limits(**case["limits"]))
     assert step1.duration <= case["nlp_s"] * (1.0 + 1e-3)
+
+
+@pytest.mark.parametrize("name", sorted(_STEP1_ABOVE_OPTIMUM))
+def test_step1_above_the_optimum_is_its_discretisation(name):
+    """At 16 times the default samples step 1 is no slower than the optimum,
+    and its loss falls with the step."""
+    case_file = next(f for f in _FORMERLY_REFUSED + _FAR_FROM_OPTIMUM if f.stem == name)
+    case = json.loads(case_file.read_text())
+    path, lim = Path.from_dict(case["path"]), Limits(**case["limits"])
+    times = [accel_limited_speed(path, lim, ds=path.length / n).duration
+             for n in (1000, 4000, 16000)]
+    assert times[0] > case["nlp_s"] * (1.0 + 1e-3)
+    assert times[0] > times[1] > times[2]
+    assert times[2] <= case["nlp_s"] * (1.0 + 1e-3)
 
 
 # Feasible problems the profile still refuses (each file's "found" says how
