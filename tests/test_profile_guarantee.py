@@ -368,22 +368,25 @@ def test_step1_above_the_optimum_is_its_discretisation(name):
 # it was found): a strict xfail until the profile solves them, proven and
 # within 1 % of the NLP's optimum (which the slow run checks live).
 _STILL_REFUSED = sorted((_DATA / "still_refused").glob("*.json"))
-
-
-@pytest.mark.xfail(strict=True, raises=InfeasibleProfileError,
-                   reason="a known false refusal (see the file's found)")
-@pytest.mark.parametrize("case_file", _STILL_REFUSED, ids=lambda f: f.stem)
-def test_still_refused_problems_are_solved(case_file):
-    case, lim, traj = _solve_stored(case_file)
-    _assert_proven_and_checked(traj, lim)
-    assert traj.duration <= case["nlp_s"] * 1.01
-
-
 # Valid curves the sampling refuses as "a cusp or nearly" (each file's
 # "found" says how it was found and why): the curve is no cusp (its
 # parametric speed stays well above zero), and a strict xfail until the
 # profile samples and solves it.
 _REFUSED_CURVES = sorted((_DATA / "refused_curves").glob("*.json"))
+
+
+@pytest.mark.parametrize("case_file", [
+    *(pytest.param(f, marks=pytest.mark.xfail(
+        strict=True, raises=InfeasibleProfileError,
+        reason="a known false refusal (see the file's found)")) for f in _STILL_REFUSED),
+    *(pytest.param(f, marks=pytest.mark.xfail(
+        strict=True, raises=GeometryError,
+        reason="a valid curve refused by the sampling (see the file's found)"))
+      for f in _REFUSED_CURVES)], ids=lambda f: f.stem)
+def test_still_refused_problems_are_solved(case_file):
+    case, lim, traj = _solve_stored(case_file)
+    _assert_proven_and_checked(traj, lim)
+    assert traj.duration <= case["nlp_s"] * 1.01
 
 
 @pytest.mark.parametrize("case_file", _REFUSED_CURVES, ids=lambda f: f.stem)
@@ -397,15 +400,6 @@ def test_refused_curves_are_no_cusps(case_file):
             speed = np.hypot(*sum(math.comb(4, i) * np.outer(u ** i * (1 - u) ** (4 - i), d[i])
                                   for i in range(5)).T)
             assert speed.min() >= 0.1 * speed.max()
-
-
-@pytest.mark.xfail(strict=True, raises=GeometryError,
-                   reason="a valid curve refused by the sampling (see the file's found)")
-@pytest.mark.parametrize("case_file", _REFUSED_CURVES, ids=lambda f: f.stem)
-def test_refused_curves_are_solved(case_file):
-    case, lim, traj = _solve_stored(case_file)
-    _assert_proven_and_checked(traj, lim)
-    assert traj.duration <= case["nlp_s"] * 1.01
 
 
 @pytest.mark.slow
