@@ -92,16 +92,14 @@ def drawn(name: str, n: int, seed: int = 1, size: int = 200) -> list[tuple[Path,
     draws them with ``--seed seed --paths size`` (the warm-up chain first,
     then the populations in order), so that an index printed by another
     script is the same problem here."""
-    if name not in POPULATIONS:
-        raise ValueError(f"population must be one of {sorted(POPULATIONS)}, got {name!r}")
     rng = np.random.default_rng(seed)
     random_chain(rng, 1.0, 2.0)
     for other, (make_limits, lo, hi) in POPULATIONS.items():
-        count = n if other == name else size
-        out = [(random_chain(rng, lo, hi), make_limits(rng)) for _ in range(count)]
+        drawn_here = [(random_chain(rng, lo, hi), make_limits(rng))
+                      for _ in range(n if other == name else size)]
         if other == name:
-            return out
-    raise AssertionError("unreachable")
+            return drawn_here
+    raise ValueError(f"population must be one of {sorted(POPULATIONS)}, got {name!r}")
 
 
 def sampled(path: Path, lim: Limits):

@@ -51,7 +51,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from numba.core.runtime import nrt  # noqa: E402
 
-from bench_random_profiles import drawn, sampled  # noqa: E402
+from bench_random_profiles import POPULATIONS, drawn, sampled  # noqa: E402
 from mintraj import min_time_profile  # noqa: E402
 from mintraj.profile import _kernels, _polish  # noqa: E402
 
@@ -83,7 +83,7 @@ def main(argv=None) -> None:
     ap.add_argument("--stage", choices=("two-step", "polish"), default="two-step",
                     help="time the two-step profile, or the optimisation stage on the "
                          "chains where the default runs it")
-    ap.add_argument("--population", choices=("paper", "decades"), default="paper",
+    ap.add_argument("--population", choices=sorted(POPULATIONS), default="paper",
                     help="which population of bench_random_profiles.py (seed 1, 200 paths "
                          "each) the chains are the first of")
     ap.add_argument("--only", default=None,

@@ -1061,10 +1061,9 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
     """
     w_env, a_follow = env
     cone_s, cone_t, cone_v, cone_a, n_cone, cone_s0 = cone
-    knot_t, knot_s, knot_v, knot_a = knots
     a_t, a_r, j_r, j_t, tol = lim[0], lim[1], lim[2], lim[3], lim[4]
     n = S.shape[0]
-    cap = knot_t.shape[0]
+    cap = knots[0].shape[0]
     # The sample where the committed manoeuvre came closest to the envelope
     # (its binding point).  The switch to braking was timed for that point;
     # braking on past it is not needed to stay under the envelope (the
@@ -1165,11 +1164,7 @@ def _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, commit, knots, m):
         if commit:
             if m >= cap:
                 return BRAKE_NO_ROOM, s, v, a, t, i, m, 0.0
-            knot_t[m] = t
-            knot_s[m] = s
-            knot_v[m] = v
-            knot_a[m] = a
-            m += 1
+            m = _push(knots, m, t, s, v, a)
         if reached:
             i += 1
             if i >= n - 1:
@@ -1616,7 +1611,6 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
     n = S.shape[0]
     w_env = env[0]
     knot_s, knot_v = knots[1], knots[2]
-    cap = knots[0].shape[0]
     s, v, a, t = state
     u, tau, reached, ulo, uhi = piece
     tl = _latest_safe_switch(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, u, tau, reached)
@@ -1633,10 +1627,9 @@ def _switch_to_braking(S, kappa, dkappa, env, cone, lim, state, i, m, piece, cha
     if tl > 0.0:
         dd, v, a = _advance(v, a, u, tl)
         s = min(s + dd, S[i + 1])
-        t += tl
-        if m >= cap:
+        ok, t, i, m = _commit(knots, vs, m, i, t, tl, s, v, a, False)
+        if not ok:
             return _STOP, ERR_CAPACITY, s, v, a, t, i, m, False
-        m = _push(knots, m, t, s, v, a)
     i_before = i
     s_before = s
     st, s, v, a, t, i, m, _mg = _brake(S, kappa, dkappa, env, cone, lim, s, v, a, t, i, True,
